@@ -1,0 +1,37 @@
+// shapesac/consensus/inlier_count.hpp — RANSAC's score (Fischler & Bolles 1981):
+// the number of points within the threshold.
+#pragma once
+
+#include <shapesac/consensus/score.hpp>
+
+#include <Eigen/Core>
+
+namespace shapesac {
+
+struct InlierCount {
+    static constexpr bool kNeedsAllResiduals = false;
+    static constexpr const char* kName = "ransac";
+
+    struct Accumulator {
+        std::size_t inliers = 0;
+    };
+
+    void prepare(const ScoringContext& ctx) { threshold_ = float(ctx.threshold); }
+
+    /// Adds a block of absolute residuals; false once even all `remaining`
+    /// points being inliers could not beat `best` (ties do not win).
+    bool accumulate(Accumulator& acc, const float* residuals, std::size_t count, std::size_t remaining, const Score& best) const {
+        const Eigen::Map<const Eigen::ArrayXf> r(residuals, Eigen::Index(count));
+        acc.inliers += std::size_t((r < threshold_).count());
+        return -double(acc.inliers + remaining) < best.cost;
+    }
+
+    Score finish(const Accumulator& acc, float* /*all residuals*/, std::size_t /*n*/) const {
+        return Score{-double(acc.inliers), acc.inliers, double(threshold_), acc.inliers};
+    }
+
+private:
+    float threshold_ = 0.f;
+};
+
+}  // namespace shapesac

@@ -1,0 +1,367 @@
+// shapesac/consensus/sample_consensus.hpp — one loop, five policy slots.
+//
+//   SampleConsensus<Model, Sampler, Scorer, Stopping, Refiner>
+//
+// The loop (Fischler & Bolles 1981, with the refinements named per policy):
+//   draw a minimal sample (Sampler) -> sample constraints -> minimal solver
+//   -> hypothesis constraints -> score over the cloud in blocks, stopping as
+//   soon as the hypothesis cannot beat the best (Scorer) -> on a new best:
+//   inliers, consensus constraints, local optimisation (Refiner), a new
+//   required iteration count (Stopping) -> final refit, checked again.
+//
+// Determinism: samples are drawn serially from one seeded generator in
+// batches; with several threads the batch's hypotheses are scored in parallel
+// against the best known at the batch start and reduced in sample order. A
+// hypothesis that stops early cannot have been the winner either way, so the
+// result is the same for every thread count (and equals the serial loop).
+// No allocation per hypothesis: residual buffers live for the whole call.
+#pragma once
+
+#include <shapesac/consensus/inlier_count.hpp>
+#include <shapesac/consensus/options.hpp>
+#include <shapesac/consensus/refiners.hpp>
+#include <shapesac/consensus/score.hpp>
+#include <shapesac/consensus/stopping.hpp>
+#include <shapesac/consensus/uniform_sampler.hpp>
+#include <shapesac/constraints/constraint.hpp>
+#include <shapesac/core/cloud_view.hpp>
+#include <shapesac/core/error.hpp>
+#include <shapesac/core/point_cloud.hpp>
+#include <shapesac/core/random.hpp>
+#include <shapesac/core/result.hpp>
+#include <shapesac/core/task_pool.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace shapesac {
+
+template <class Model, class Sampler = UniformSampler, class Scorer = InlierCount, class Stopping = AdaptiveStopping,
+          class Refiner = LeastSquares>
+class SampleConsensus {
+public:
+    using ModelType = Model;
+    using SamplerType = Sampler;
+    using ScorerType = Scorer;
+    using StoppingType = Stopping;
+    using RefinerType = Refiner;
+
+    /// Points scored per block: small enough for L1, large enough to vectorise.
+    static constexpr Index kBlock = 2048;
+    explicit SampleConsensus(ConsensusOptions options = {}, Sampler sampler = {}, Scorer scorer = {}, Stopping stopping = {},
+                             Refiner refiner = {})
+        : options_(options), sampler_(std::move(sampler)), scorer_(std::move(scorer)), stopping_(std::move(stopping)),
+          refiner_(std::move(refiner)) {}
+
+    ConsensusOptions& options() noexcept { return options_; }
+    const ConsensusOptions& options() const noexcept { return options_; }
+    Sampler& sampler() noexcept { return sampler_; }
+    Scorer& scorer() noexcept { return scorer_; }
+    Stopping& stopping() noexcept { return stopping_; }
+
+    /// Fits one model. `seed` fixes every random choice.
+    template <class Map, class C = NoConstraint>
+    Result<Model> fit(const BasicCloudView<Map>& view, std::uint64_t seed = 0, const C& constraint = C{}) const;
+
+    template <class C = NoConstraint>
+    Result<Model> fit(const PointCloud& cloud, std::uint64_t seed = 0, const C& constraint = C{}) const {
+        return fit(cloud.view(), seed, constraint);
+    }
+
+private:
+    ConsensusOptions options_;
+    Sampler sampler_;
+    Scorer scorer_;
+    Stopping stopping_;
+    Refiner refiner_;
+};
+
+namespace detail {
+
+/// Hypotheses drawn ahead per batch (fixed, so results never depend on threads).
+inline constexpr std::size_t kConsensusBatch = 16;
+
+/// The cloud's bounding-box diagonal (MLESAC's outlier range).
+template <class Map>
+double bounding_diagonal(const Map& points) {
+    if (points.rows() == 0) return 0.0;
+    const Eigen::Vector3f lo = points.colwise().minCoeff().transpose(), hi = points.colwise().maxCoeff().transpose();
+    return double((hi - lo).norm());
+}
+
+/// Everything one fit() call owns; kept out of the class so fit() stays const
+/// and thread-safe on a shared estimator.
+template <class Model, class View, class Sampler, class Scorer, class Stopping, class Refiner, class C>
+class ConsensusRun {
+public:
+    using Block = Index;
+    static constexpr std::size_t m = Model::kSampleSize;
+
+    ConsensusRun(const View& view, const ConsensusOptions& options, const Sampler& sampler, const Scorer& scorer,
+                 const Stopping& stopping, const C& constraint, std::uint64_t seed)
+        : view_(view), options_(options), sampler_(sampler), scorer_(scorer), stopping_(stopping), constraint_(constraint),
+          rng_(seed) {}
+
+    Result<Model> run(Index block) {
+        Stopwatch clock;
+        Result<Model> result;
+        const Index n = view_.size();
+        block_ = block;
+        if (n < m) {
+            result.stop_reason = StopReason::TooFewPoints;
+            result.message = "the cloud has " + std::to_string(n) + " points; a minimal sample needs " + std::to_string(m);
+            result.elapsed_ms = clock.elapsed_ms();
+            return result;
+        }
+        ScoringContext ctx{n, m, options_.threshold, 0.0};
+        if constexpr (Scorer::kNeedsAllResiduals) ctx.bounding_diagonal = bounding_diagonal(view_.points());
+        scorer_.prepare(ctx);
+        sampler_state_ = sampler_.start(n, m);
+
+        const unsigned threads = std::max(1u, options_.threads);
+        const std::size_t buffer = Scorer::kNeedsAllResiduals ? std::size_t(n) : std::size_t(std::min(block_, n));
+        buffers_.assign(threads, std::vector<float>(buffer));
+        std::unique_ptr<TaskPool> pool;
+        if (threads > 1) pool = std::make_unique<TaskPool>(threads);
+
+        struct Candidate {
+            Model model;
+            std::size_t iteration;
+            Score score;
+            bool bailed;
+        };
+        std::vector<Candidate> batch;
+        batch.reserve(kConsensusBatch * Model::kMaxSolutions);
+        std::array<Index, m> sample{};
+        std::array<Model, Model::kMaxSolutions> solutions{};
+
+        const auto deadline_passed = [&] { return options_.time_budget_ms && clock.elapsed_ms() >= *options_.time_budget_ms; };
+        std::size_t t = 0;
+        bool stop = false;
+        StopReason reason = StopReason::MaxIterations;
+        while (!stop) {
+            if (t >= required_) {
+                reason = StopReason::Converged;
+                break;
+            }
+            if (t >= options_.max_iterations) {
+                reason = StopReason::MaxIterations;
+                break;
+            }
+            if (deadline_passed()) {
+                reason = StopReason::Deadline;
+                break;
+            }
+            // 1. Draw a batch of hypotheses serially (deterministic).
+            batch.clear();
+            const std::size_t end = std::min({t + kConsensusBatch, options_.max_iterations, required_});
+            for (std::size_t it = t; it < end; ++it) {
+                sampler_.draw(sampler_state_, rng_, it, sample.data());
+                ++stats_.samples_drawn;
+                if (!check_sample(constraint_, view_, sample.data(), m)) {
+                    ++stats_.degenerate_samples;
+                    continue;
+                }
+                const std::size_t k = Model::solve(view_, sample.data(), solutions.data());
+                if (k == 0) {
+                    ++stats_.degenerate_samples;
+                    continue;
+                }
+                for (std::size_t s = 0; s < k; ++s) {
+                    if (!check_hypothesis(constraint_, solutions[s])) {
+                        ++stats_.rejected_hypotheses;
+                        continue;
+                    }
+                    batch.push_back(Candidate{solutions[s], it, Score{}, false});
+                }
+            }
+            const std::size_t batch_end = end;
+            // 2. Score, 3. reduce in sample order.
+            if (!pool) {
+                for (auto& cand : batch) {
+                    if (cand.iteration >= required_) break;
+                    if (deadline_passed()) {
+                        t = cand.iteration;
+                        reason = StopReason::Deadline;
+                        stop = true;
+                        break;
+                    }
+                    cand.score = score(cand.model, best_score_, buffers_[0].data(), cand.bailed);
+                    account(cand.bailed);
+                    if (cand.score.better_than(best_score_)) consider(cand.model, cand.score, cand.iteration);
+                }
+            } else {
+                const Score start_best = best_score_;
+                pool->parallel_for(batch.size(), [&](std::size_t i, unsigned worker) {
+                    batch[i].score = score(batch[i].model, start_best, buffers_[worker].data(), batch[i].bailed);
+                });
+                for (auto& cand : batch) {
+                    if (cand.iteration >= required_) break;
+                    account(cand.bailed);
+                    if (cand.score.better_than(best_score_)) consider(cand.model, cand.score, cand.iteration);
+                }
+            }
+            if (!stop) t = std::min(batch_end, required_);
+        }
+        iterations_ = std::min(t, options_.max_iterations);
+
+        if (best_) {
+            finalize();
+            result.model = *best_;
+            result.inliers = std::move(best_inliers_);
+            result.score = best_score_.cost;
+            result.stop_reason = reason;
+        } else {
+            result.stop_reason = reason == StopReason::Deadline ? StopReason::Deadline : StopReason::NoValidModel;
+            result.message = "no model found in " + std::to_string(iterations_) + " hypotheses: " +
+                             std::to_string(stats_.degenerate_samples) + " degenerate samples, " +
+                             std::to_string(stats_.rejected_hypotheses) + " rejected before scoring, " +
+                             std::to_string(stats_.rejected_consensus) + " refused after scoring";
+            if (reason == StopReason::Deadline) result.message = "deadline reached before any model was accepted; " + result.message;
+        }
+        result.iterations = iterations_;
+        result.statistics = stats_;
+        result.elapsed_ms = clock.elapsed_ms();
+        return result;
+    }
+
+private:
+    void account(bool bailed) {
+        ++stats_.scored_hypotheses;
+        if (bailed) ++stats_.early_exits;
+    }
+
+    /// Scores one hypothesis block by block; stops once it cannot beat `best`.
+    Score score(const Model& h, const Score& best, float* buffer, bool& bailed) const {
+        typename Scorer::Accumulator acc{};
+        const Index n = view_.size();
+        bailed = false;
+        for (Index begin = 0; begin < n; begin += block_) {
+            const Index count = std::min(block_, n - begin);
+            float* out = Scorer::kNeedsAllResiduals ? buffer + begin : buffer;
+            h.residuals(view_, begin, count, out);
+            if (!scorer_.accumulate(acc, out, count, std::size_t(n - begin - count), best)) {
+                bailed = true;
+                return Score{};
+            }
+        }
+        return scorer_.finish(acc, buffer, n);
+    }
+
+    Score full_score(const Model& h) {
+        bool bailed = false;
+        return score(h, Score{}, buffers_[0].data(), bailed);
+    }
+
+    void collect(const Model& h, double threshold, std::vector<Index>& out) {
+        out.clear();
+        const Index n = view_.size();
+        float* buf = buffers_[0].data();
+        const float t = float(threshold);
+        for (Index begin = 0; begin < n; begin += block_) {
+            const Index count = std::min(block_, n - begin);
+            h.residuals(view_, begin, count, buf);
+            for (Index i = 0; i < count; ++i)
+                if (buf[i] < t) out.push_back(begin + i);
+        }
+    }
+
+    /// A hypothesis that beat the best: constraints on its consensus, LO, stopping.
+    void consider(const Model& h, const Score& s, std::size_t iteration) {
+        collect(h, s.inlier_threshold, candidate_inliers_);
+        if (!accepts(constraint_, h, Consensus<View>{view_, candidate_inliers_})) {
+            ++stats_.rejected_consensus;
+            return;
+        }
+        Model model = h;
+        Score model_score = s;
+        for (std::size_t i = 0; i < Refiner::kLocalIterations; ++i) {
+            auto refined = Model::refit(view_, candidate_inliers_, model);
+            ++stats_.refits;
+            if (!refined || !check_hypothesis(constraint_, *refined)) break;
+            const Score rs = full_score(*refined);
+            if (!rs.better_than(model_score)) break;
+            collect(*refined, rs.inlier_threshold, scratch_inliers_);
+            if (!accepts(constraint_, *refined, Consensus<View>{view_, scratch_inliers_})) break;
+            model = *refined;
+            model_score = rs;
+            std::swap(candidate_inliers_, scratch_inliers_);
+        }
+        best_ = model;
+        best_score_ = model_score;
+        std::swap(best_inliers_, candidate_inliers_);
+        StoppingContext<typename Sampler::State> ctx;
+        ctx.points = view_.size();
+        ctx.sample_size = m;
+        ctx.confidence = options_.confidence;
+        ctx.iteration = iteration + 1;
+        ctx.best_inliers = best_score_.support;
+        ctx.inliers = &best_inliers_;
+        ctx.sampler = &sampler_state_;
+        required_ = std::max<std::size_t>(stopping_.required(ctx), 1);
+    }
+
+    /// The final non-minimal refit; kept only if every constraint still holds.
+    void finalize() {
+        if constexpr (Refiner::kFinalRefit) {
+            auto refined = Model::refit(view_, best_inliers_, *best_);
+            ++stats_.refits;
+            if (refined && check_hypothesis(constraint_, *refined)) {
+                const Score rs = full_score(*refined);
+                collect(*refined, rs.inlier_threshold, scratch_inliers_);
+                if (!scratch_inliers_.empty() && accepts(constraint_, *refined, Consensus<View>{view_, scratch_inliers_})) {
+                    best_ = *refined;
+                    best_score_ = rs;
+                    std::swap(best_inliers_, scratch_inliers_);
+                }
+            }
+        }
+    }
+
+    const View& view_;
+    const ConsensusOptions& options_;
+    const Sampler& sampler_;
+    Scorer scorer_;
+    const Stopping& stopping_;
+    const C& constraint_;
+    Random rng_;
+    Index block_ = 2048;
+    typename Sampler::State sampler_state_;
+    std::vector<std::vector<float>> buffers_;
+    std::optional<Model> best_;
+    Score best_score_;
+    std::vector<Index> best_inliers_, candidate_inliers_, scratch_inliers_;
+    std::size_t required_ = std::numeric_limits<std::size_t>::max();
+    std::size_t iterations_ = 0;
+    Statistics stats_;
+};
+
+}  // namespace detail
+
+template <class Model, class Sampler, class Scorer, class Stopping, class Refiner>
+template <class Map, class C>
+Result<Model> SampleConsensus<Model, Sampler, Scorer, Stopping, Refiner>::fit(const BasicCloudView<Map>& view, std::uint64_t seed,
+                                                                              const C& constraint) const {
+    options_.validate();
+    if constexpr (Model::kNeedsNormals) {
+        if (!view.has_normals()) detail::throw_invalid("this model needs normals; the cloud has none (estimate them with shapesac/spatial)");
+    }
+    if (!view.known_finite()) {
+        const auto [bad, first] = count_non_finite(view.points());
+        if (bad)
+            detail::throw_invalid("points contain " + std::to_string(bad) + " non-finite rows (first at index " + std::to_string(first) +
+                                  "); build a PointCloud from them, which drops such rows");
+    }
+    using View = BasicCloudView<Map>;
+    detail::ConsensusRun<Model, View, Sampler, Scorer, Stopping, Refiner, C> run(view, options_, sampler_, scorer_, stopping_,
+                                                                                   constraint, seed);
+    return run.run(kBlock);
+}
+
+}  // namespace shapesac

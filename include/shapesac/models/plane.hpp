@@ -1,0 +1,274 @@
+// shapesac/models/plane.hpp — the plane model n·p + d = 0 with |n| = 1.
+//
+// What the sample-consensus engine needs from a model: a minimal solver that
+// may refuse a degenerate sample, a batch residual over the cloud (one
+// vectorised pass, no per-point virtual call), and a non-minimal refit. The
+// refit is PCA with centred double accumulation and also reports the
+// parameters' covariance so a SLAM back end can use the plane as a landmark.
+#pragma once
+
+#include <shapesac/core/cloud_view.hpp>
+#include <shapesac/core/error.hpp>
+#include <shapesac/core/types.hpp>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <optional>
+#include <vector>
+
+namespace shapesac {
+
+template <class T>
+class Plane {
+public:
+    using Scalar = T;
+    static constexpr std::size_t kSampleSize = 3;   ///< points in a minimal sample
+    static constexpr std::size_t kMaxSolutions = 1; ///< hypotheses per minimal sample
+    static constexpr bool kNeedsNormals = false;
+
+    /// Smallest sine of the angle at the sample's first point (between the two
+    /// edges) that still counts as a triangle. Scale-free: the same test holds
+    /// for millimetre and kilometre samples.
+    static constexpr double kMinSampleSine = 1e-4;
+
+    Plane() = default;
+
+    /// n·p + offset = 0. The normal is normalised; a zero or non-finite normal throws.
+    Plane(const Vector3<T>& normal, T offset) {
+        const T length = normal.norm();
+        if (!(length > T(0)) || !std::isfinite(double(length)) || !std::isfinite(double(offset)))
+            detail::throw_invalid("Plane: the normal must be finite and non-zero");
+        normal_ = normal / length;
+        offset_ = offset / length;
+    }
+
+    /// The plane through `point` with normal `normal`.
+    static Plane through(const Vector3<T>& point, const Vector3<T>& normal) {
+        const Vector3<T> n = normal.normalized();
+        return Plane(n, -n.dot(point));
+    }
+
+    const Vector3<T>& normal() const noexcept { return normal_; }
+    T offset() const noexcept { return offset_; }
+    /// (a, b, c, d) with a x + b y + c z + d = 0, as PCL prints planes.
+    Eigen::Matrix<T, 4, 1> coefficients() const { return (Eigen::Matrix<T, 4, 1>() << normal_, offset_).finished(); }
+
+    T signed_distance(const Vector3<T>& p) const noexcept { return normal_.dot(p) + offset_; }
+    T distance(const Vector3<T>& p) const noexcept { return std::abs(signed_distance(p)); }
+    Vector3<T> project(const Vector3<T>& p) const noexcept { return p - signed_distance(p) * normal_; }
+    /// The point of the plane closest to the origin.
+    Vector3<T> origin_foot() const noexcept { return -offset_ * normal_; }
+
+    /// The same plane with the normal pointing the other way.
+    Plane flipped() const noexcept { return from_raw(-normal_, -offset_); }
+    /// Oriented so that n·v >= 0 (e.g. v = the direction to the camera).
+    Plane oriented_toward(const Vector3<T>& v) const noexcept { return normal_.dot(v) < T(0) ? flipped() : *this; }
+
+    /// The plane moved by a rigid motion: if q = R p + t then the image plane
+    /// holds every q whose p was on this plane.
+    template <class Isometry>
+    Plane transformed(const Isometry& motion) const {
+        const Matrix3<T> r = motion.rotation().template cast<T>();
+        const Vector3<T> t = motion.translation().template cast<T>();
+        const Vector3<T> n = r * normal_;
+        return from_raw(n, offset_ - n.dot(t));
+    }
+
+    /// Angle between the planes' normals in [0, pi/2], ignoring orientation.
+    T angle_to(const Plane& other) const noexcept { return angle_between_lines(normal_, other.normal_); }
+    /// Angle between the normal and a direction in [0, pi/2], ignoring orientation.
+    T angle_to_axis(const Vector3<T>& axis) const noexcept { return angle_between_lines(normal_, axis.normalized()); }
+    /// Difference of offsets after orienting `other` like this plane.
+    T offset_difference(const Plane& other) const noexcept {
+        const Plane o = other.normal_.dot(normal_) < T(0) ? other.flipped() : other;
+        return std::abs(offset_ - o.offset_);
+    }
+
+    template <class U>
+    Plane<U> cast() const {
+        return Plane<U>::from_raw(normal_.template cast<U>(), U(offset_));
+    }
+
+    /// Trusted constructor: `n` must already be unit length.
+    static Plane from_raw(const Vector3<T>& n, T offset) noexcept {
+        Plane p;
+        p.normal_ = n;
+        p.offset_ = offset;
+        return p;
+    }
+
+    // ---- minimal solver -------------------------------------------------
+
+    /// The plane through three points, or nothing when they are coincident or
+    /// collinear. Computed in double whatever T is. The test is on the sine of
+    /// the angle between the edges a->b and a->c, scaled by their lengths, and
+    /// on the edge lengths relative to the points' magnitude, so it rejects the
+    /// same shapes at every scale.
+    static std::optional<Plane> from_points(const Vector3<T>& a, const Vector3<T>& b, const Vector3<T>& c) {
+        const Eigen::Vector3d pa = a.template cast<double>(), pb = b.template cast<double>(), pc = c.template cast<double>();
+        const Eigen::Vector3d ab = pb - pa, ac = pc - pa, bc = pc - pb;
+        const double lab = ab.norm(), lac = ac.norm(), lbc = bc.norm();
+        // Edges shorter than four float ulps of the coordinates are noise, not geometry.
+        const double magnitude = std::max({pa.cwiseAbs().maxCoeff(), pb.cwiseAbs().maxCoeff(), pc.cwiseAbs().maxCoeff()});
+        const double ulp_floor = 4.0 * double(std::numeric_limits<float>::epsilon()) * magnitude;
+        if (!(std::min({lab, lac, lbc}) > ulp_floor)) return std::nullopt;
+        const Eigen::Vector3d cross = ab.cross(ac);
+        const double cross_norm = cross.norm();
+        // |ab x ac| = |ab||ac| sin(angle); use the largest angle's sine bound
+        // through the two edges around the smallest angle: require every
+        // triangle angle to be bounded away from 0 and pi.
+        const double longest = std::max({lab, lac, lbc});
+        const double sine_floor = kMinSampleSine * longest * longest;
+        if (!(cross_norm > sine_floor) || !std::isfinite(cross_norm)) return std::nullopt;
+        const Eigen::Vector3d n = cross / cross_norm;
+        const double d = -n.dot((pa + pb + pc) / 3.0);
+        return from_raw(n.cast<T>(), T(d));
+    }
+
+    /// Engine hook: at most one hypothesis from sample[0..2].
+    template <class View>
+    static std::size_t solve(const View& view, const Index* sample, Plane* out) {
+        const auto p = from_points(view.point(sample[0]).template cast<T>(), view.point(sample[1]).template cast<T>(),
+                                   view.point(sample[2]).template cast<T>());
+        if (!p) return 0;
+        out[0] = *p;
+        return 1;
+    }
+
+    // ---- residuals --------------------------------------------------------
+
+    /// |n·p + d| for points [begin, begin + count) into out[0..count). With a
+    /// CloudView the columns are contiguous and this is one vectorised pass.
+    template <class View>
+    void residuals(const View& view, Index begin, Index count, float* out) const {
+        const auto& pts = view.points();
+        const float nx = float(normal_.x()), ny = float(normal_.y()), nz = float(normal_.z()), d = float(offset_);
+        Eigen::Map<Eigen::ArrayXf> o(out, Eigen::Index(count));
+        o = (pts.col(0).segment(begin, count).array() * nx + pts.col(1).segment(begin, count).array() * ny +
+             pts.col(2).segment(begin, count).array() * nz + d)
+                .abs();
+    }
+
+    // ---- non-minimal refit -----------------------------------------------
+
+    /// Least-squares plane (PCA) through the given points, with covariance.
+    struct Fit;
+
+    /// PCA over `indices` (all points when empty is *not* implied: pass them).
+    /// Returns nothing for fewer than 3 points or a degenerate (line-like) set.
+    template <class View>
+    static std::optional<Fit> fit(const View& view, const std::vector<Index>& indices);
+
+    /// PCA over every point of the view (the plain least-squares baseline).
+    template <class View>
+    static std::optional<Fit> fit_all(const View& view);
+
+    /// Engine hook: refit on inliers, keeping the hint's orientation.
+    template <class View>
+    static std::optional<Plane> refit(const View& view, const std::vector<Index>& inliers, const Plane& hint) {
+        auto f = fit(view, inliers);
+        if (!f) return std::nullopt;
+        return f->plane.normal().dot(hint.normal()) < T(0) ? f->plane.flipped() : f->plane;
+    }
+
+private:
+    static T angle_between_lines(const Vector3<T>& a, const Vector3<T>& b) noexcept {
+        // atan2 of |a x b| and |a·b| is accurate near 0 and pi/2, unlike acos.
+        return T(std::atan2(double(a.cross(b).norm()), std::abs(double(a.dot(b)))));
+    }
+
+    template <class Accumulate>
+    static std::optional<Fit> fit_impl(std::size_t n, Accumulate&& for_each_point);
+
+    Vector3<T> normal_ = Vector3<T>::UnitZ();
+    T offset_ = T(0);
+};
+
+template <class T>
+struct Plane<T>::Fit {
+    Plane<T> plane;
+    Eigen::Vector3d centroid;
+    /// Covariance of (n_x, n_y, n_z, d) for the plane's own (normal, offset).
+    /// Normal part: sigma^2 * sum_k e_k e_k^T / (lambda_k - lambda_0) over the
+    /// two in-plane eigenvectors of the centred scatter (the inverse Hessian of
+    /// the squared-distance cost on the unit sphere); offset: d = -n·c, so
+    /// Var(d) = c^T Cov(n) c + sigma^2 / N and Cov(n, d) = -Cov(n) c.
+    Eigen::Matrix4d covariance;
+    double rms = 0.0;        ///< root-mean-square point-to-plane distance
+    double sigma = 0.0;      ///< noise estimate sqrt(SSR / (N - 3))
+    std::size_t points = 0;
+    /// Eigenvalues of the centred scatter / N, ascending (lambda_0 is the
+    /// mean squared residual; lambda_0 / sum is the "curvature").
+    Eigen::Vector3d eigenvalues;
+};
+
+template <class T>
+template <class Accumulate>
+std::optional<typename Plane<T>::Fit> Plane<T>::fit_impl(std::size_t n, Accumulate&& for_each_point) {
+    if (n < 3) return std::nullopt;
+    // Two passes: the centroid first, then the scatter of centred points, both
+    // in double, so a plane far from the origin (UTM coordinates, a 1 km
+    // LiDAR map) loses no precision to cancellation.
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for_each_point([&](const Eigen::Vector3d& p) { sum += p; });
+    const Eigen::Vector3d centroid = sum / double(n);
+    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+    for_each_point([&](const Eigen::Vector3d& p) {
+        const Eigen::Vector3d q = p - centroid;
+        scatter.noalias() += q * q.transpose();
+    });
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
+    if (eig.info() != Eigen::Success) return std::nullopt;
+    const Eigen::Vector3d lambda = eig.eigenvalues().cwiseMax(0.0);  // ascending
+    // A line-like set has two vanishing eigenvalues: no plane is defined.
+    if (!(lambda(1) > 1e-12 * lambda(2)) || !(lambda(2) > 0.0)) return std::nullopt;
+    const Eigen::Vector3d normal = eig.eigenvectors().col(0).normalized();
+    const double d = -normal.dot(centroid);
+
+    Fit f;
+    f.plane = from_raw(normal.cast<T>(), T(d));
+    f.centroid = centroid;
+    f.points = n;
+    f.eigenvalues = lambda / double(n);
+    f.rms = std::sqrt(lambda(0) / double(n));
+    const double sigma2 = n > 3 ? lambda(0) / double(n - 3) : 0.0;
+    f.sigma = std::sqrt(sigma2);
+    Eigen::Matrix3d cov_n = Eigen::Matrix3d::Zero();
+    for (int k = 1; k < 3; ++k) {
+        const Eigen::Vector3d e = eig.eigenvectors().col(k);
+        cov_n.noalias() += e * e.transpose() * (sigma2 / (lambda(k) - lambda(0)));
+    }
+    f.covariance.setZero();
+    f.covariance.template topLeftCorner<3, 3>() = cov_n;
+    const Eigen::Vector3d cross = -cov_n * centroid;
+    f.covariance.template topRightCorner<3, 1>() = cross;
+    f.covariance.template bottomLeftCorner<1, 3>() = cross.transpose();
+    f.covariance(3, 3) = centroid.dot(cov_n * centroid) + sigma2 / double(n);
+    return f;
+}
+
+template <class T>
+template <class View>
+std::optional<typename Plane<T>::Fit> Plane<T>::fit(const View& view, const std::vector<Index>& indices) {
+    const auto& pts = view.points();
+    return fit_impl(indices.size(), [&](auto&& visit) {
+        for (const Index i : indices) visit(Eigen::Vector3d(double(pts(i, 0)), double(pts(i, 1)), double(pts(i, 2))));
+    });
+}
+
+template <class T>
+template <class View>
+std::optional<typename Plane<T>::Fit> Plane<T>::fit_all(const View& view) {
+    const auto& pts = view.points();
+    const Eigen::Index n = pts.rows();
+    return fit_impl(std::size_t(n), [&](auto&& visit) {
+        for (Eigen::Index i = 0; i < n; ++i) visit(Eigen::Vector3d(double(pts(i, 0)), double(pts(i, 1)), double(pts(i, 2))));
+    });
+}
+
+}  // namespace shapesac

@@ -1,0 +1,155 @@
+// Core: the point cloud, views over user memory, the seeded generator.
+#include <doctest/doctest.h>
+
+#include <shapesac/core/cloud_view.hpp>
+#include <shapesac/core/point_cloud.hpp>
+#include <shapesac/core/random.hpp>
+#include <shapesac/core/result.hpp>
+
+#include <cmath>
+#include <limits>
+#include <set>
+#include <vector>
+
+using namespace shapesac;
+
+TEST_CASE("PointCloud drops non-finite rows and counts them") {
+    PointMatrix p(5, 3);
+    const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+    p << 0, 0, 0, nan, 1, 1, 2, 2, 2, 3, -inf, 3, 4, 4, 4;
+    const PointCloud cloud(p);
+    CHECK(cloud.size() == 3);
+    CHECK(cloud.dropped_non_finite() == 2);
+    CHECK(cloud.point(1).isApprox(Eigen::Vector3f(2, 2, 2)));
+    CHECK(cloud.source_index(1) == 2);
+    CHECK(cloud.source_index(2) == 4);
+    CHECK(cloud.view().known_finite());
+    CHECK_FALSE(cloud.has_normals());
+    CHECK_THROWS_AS(cloud.normals(), InvalidArgument);
+}
+
+TEST_CASE("organized PointCloud maps pixels to points and back") {
+    const int w = 4, h = 3;
+    PointMatrix px(w * h, 3);
+    for (int i = 0; i < w * h; ++i) px.row(i) << float(i), float(i), 1.f;
+    px.row(5).setConstant(std::numeric_limits<float>::quiet_NaN());
+    const auto cloud = PointCloud::organized(w, h, px);
+    CHECK(cloud.is_organized());
+    CHECK(cloud.size() == 11);
+    CHECK(cloud.index_at_pixel(1, 1) == -1);  // pixel 5
+    CHECK(cloud.index_at_pixel(1, 2) == 5);   // pixel 6 is the 6th valid point
+    CHECK(cloud.source_index(5) == 6);
+    CHECK(cloud.index_at_pixel(-1, 0) == -1);
+    CHECK(cloud.index_at_pixel(0, 4) == -1);
+
+    const auto sub = cloud.select({0, 5, 10});
+    CHECK(sub.size() == 3);
+    CHECK(sub.is_organized());
+    CHECK(sub.index_at_pixel(1, 2) == 1);
+    CHECK(sub.index_at_pixel(0, 1) == -1);
+    CHECK(sub.source_index(2) == cloud.source_index(10));
+
+    CHECK_THROWS_AS(PointCloud::organized(0, 3, px), InvalidArgument);
+    CHECK_THROWS_AS(PointCloud::organized(5, 3, px), InvalidArgument);
+    CHECK_THROWS_AS(cloud.select({11}), InvalidArgument);
+    CHECK_THROWS_AS(PointCloud(px).index_at_pixel(0, 0), InvalidArgument);
+}
+
+TEST_CASE("normals travel with their points") {
+    PointMatrix p(3, 3), n(3, 3);
+    p << 0, 0, 0, std::numeric_limits<float>::quiet_NaN(), 0, 0, 1, 1, 1;
+    n << 0, 0, 1, 0, 1, 0, 1, 0, 0;
+    const PointCloud cloud(p, n);
+    REQUIRE(cloud.has_normals());
+    CHECK(cloud.normal(1).isApprox(Eigen::Vector3f(1, 0, 0)));
+    CHECK_THROWS_AS(PointCloud(p, PointMatrix(2, 3)), InvalidArgument);
+}
+
+TEST_CASE("views over an array of structs (PCL PointXYZ layout) need no copy") {
+    struct alignas(16) PointXYZ {
+        float x, y, z, pad;
+    };
+    std::vector<PointXYZ> pts{{1, 2, 3, 0}, {4, 5, 6, 0}, {7, 8, 9, 0}};
+    const auto view = view_of_structs(pts.data(), pts.size(), sizeof(PointXYZ));
+    CHECK(view.size() == 3);
+    CHECK(view.point(1).isApprox(Eigen::Vector3f(4, 5, 6)));
+    CHECK(view.points().data() == &pts[0].x);  // the same memory
+    pts[0].y = 42;
+    CHECK(view.point(0).y() == 42);
+
+    struct WithNormal {
+        float x, y, z, nx, ny, nz;
+    };
+    std::vector<WithNormal> wn{{0, 0, 0, 0, 0, 1}};
+    const auto v2 = view_of_structs(wn.data(), wn.size(), sizeof(WithNormal), 0, offsetof(WithNormal, nx));
+    CHECK(v2.normal(0).isApprox(Eigen::Vector3f(0, 0, 1)));
+
+    CHECK_THROWS_AS(view_of_structs(pts.data(), 3, 10), InvalidArgument);  // stride not a float multiple
+    CHECK_THROWS_AS(view_of_structs(pts.data(), 3, 8), InvalidArgument);   // x y z do not fit
+    CHECK_THROWS_AS(view_of_structs(nullptr, 3, 16), InvalidArgument);
+
+    const auto owned = PointCloud::from_view(view);
+    CHECK(owned.size() == 3);
+}
+
+TEST_CASE("count_non_finite finds the first bad row") {
+    PointMatrix p = PointMatrix::Zero(4, 3);
+    p(2, 1) = std::numeric_limits<float>::infinity();
+    p(3, 0) = std::numeric_limits<float>::quiet_NaN();
+    const auto [bad, first] = count_non_finite(view_of(p).points());
+    CHECK(bad == 2);
+    CHECK(first == 2);
+}
+
+TEST_CASE("Random is the same sequence on every platform") {
+    // PCG32 reference: seed 42, stream 54 (O'Neill's pcg32-demo first outputs).
+    Random rng(42, 54);
+    const std::uint32_t expected[] = {0xa15c02b7u, 0x7b47f409u, 0xba1d3330u, 0x83d2f293u, 0xbfa4784bu, 0xcbed606eu};
+    for (const auto e : expected) CHECK(rng.next_u32() == e);
+
+    Random a(7), b(7), c(8);
+    bool differs = false;
+    for (int i = 0; i < 100; ++i) {
+        const auto x = a.next_u32();
+        CHECK(x == b.next_u32());
+        differs = differs || x != c.next_u32();
+    }
+    CHECK(differs);
+}
+
+TEST_CASE("Random's bounded integers, uniforms and normals are in range and unbiased") {
+    Random rng(1);
+    std::vector<int> hist(7, 0);
+    for (int i = 0; i < 70000; ++i) {
+        const auto k = rng.uniform_index(7);
+        REQUIRE(k < 7);
+        ++hist[k];
+    }
+    for (const int h : hist) CHECK(std::abs(h - 10000) < 500);
+    CHECK(rng.uniform_index(0) == 0);
+    CHECK(rng.uniform_index(1) == 0);
+    double sum = 0, sum2 = 0;
+    for (int i = 0; i < 100000; ++i) {
+        const double u = rng.uniform01();
+        REQUIRE(u >= 0.0);
+        REQUIRE(u < 1.0);
+        const double z = rng.normal();
+        sum += z;
+        sum2 += z * z;
+    }
+    CHECK(std::abs(sum / 1e5) < 0.02);
+    CHECK(std::abs(sum2 / 1e5 - 1.0) < 0.02);
+    // Split streams are reproducible and distinct.
+    const Random base(99);
+    CHECK(base.split(3).split(0).uniform01() == base.split(3).split(0).uniform01());
+    Random s1 = base.split(1), s2 = base.split(2);
+    CHECK(s1.next_u64() != s2.next_u64());
+}
+
+TEST_CASE("StopReason names are stable strings") {
+    CHECK(std::string(to_string(StopReason::Converged)) == "converged");
+    CHECK(std::string(to_string(StopReason::MaxIterations)) == "max_iterations");
+    CHECK(std::string(to_string(StopReason::Deadline)) == "deadline");
+    CHECK(std::string(to_string(StopReason::TooFewPoints)) == "too_few_points");
+    CHECK(std::string(to_string(StopReason::NoValidModel)) == "no_valid_model");
+}
