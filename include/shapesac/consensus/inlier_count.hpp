@@ -4,6 +4,8 @@
 
 #include <shapesac/consensus/score.hpp>
 
+#include <shapesac/core/types.hpp>
+
 #include <Eigen/Core>
 
 namespace shapesac {
@@ -23,6 +25,14 @@ struct InlierCount {
     bool accumulate(Accumulator& acc, const float* residuals, std::size_t count, std::size_t remaining, const Score& best) const {
         const Eigen::Map<const Eigen::ArrayXf> r(residuals, Eigen::Index(count));
         acc.inliers += std::size_t((r < threshold_).count());
+        return -double(acc.inliers + remaining) < best.cost;
+    }
+
+    /// Fused path, used when the model offers count_within (no residual buffer).
+    template <class Model, class View>
+    bool accumulate_model(Accumulator& acc, const Model& h, const View& view, Index begin, Index count, std::size_t remaining,
+                          const Score& best) const {
+        acc.inliers += h.count_within(view, begin, count, threshold_);
         return -double(acc.inliers + remaining) < best.cost;
     }
 

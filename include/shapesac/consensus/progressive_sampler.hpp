@@ -67,6 +67,7 @@ public:
         std::size_t n = 0;         ///< current subset size
         std::size_t n_star = 0;    ///< termination length (growth stops there)
         double t_n = 0.0;          ///< T_n
+        double t_m = 0.0;          ///< T_m (where the growth started)
         std::size_t t_prime = 1;   ///< T'_n
     };
 
@@ -87,6 +88,7 @@ public:
         double t = double(growth_max_samples);
         for (std::size_t i = 0; i < m; ++i) t *= double(m - i) / double(points - i);
         s.t_n = t;
+        s.t_m = t;
         s.t_prime = 1;
         return s;
     }

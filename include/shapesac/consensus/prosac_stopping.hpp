@@ -5,8 +5,9 @@
 //    I_min(n), the count a wrong model would reach by chance with probability
 //    below psi, each point being a chance inlier with probability beta;
 //  * maximality (Eq. 10): k_n = log(eta) / log(1 - prod_j (I_n - j)/(n - j))
-//    samples from the top n have been drawn.
-// The loop stops once t >= k_{n*}; the sampler stops growing at n*.
+//    samples from the top n have been drawn (counting the samples drawn while
+//    the sampler was within the top n, T'_n of Eq. 5).
+// The loop stops once that holds for some n; the sampler stops growing at n*.
 #pragma once
 
 #include <shapesac/consensus/progressive_sampler.hpp>
@@ -20,6 +21,7 @@ namespace shapesac {
 
 struct ProsacStopping {
     static constexpr const char* kName = "prosac";
+    static constexpr bool kNeedsInliers = true;  ///< reads the best model's inlier list
     double beta = 0.05;  ///< probability that a random point supports a wrong model
     double psi = 0.05;   ///< significance of the non-randomness test
 
@@ -50,44 +52,67 @@ struct ProsacStopping {
         return m;
     }
 
+    /// Smallest termination length considered, as a share of N. Chum & Matas
+    /// search every n; with spatially clustered quality (depth-based noise
+    /// models rank the nearest points first) a tiny top-n prefix passes the
+    /// non-randomness test trivially and stops the loop on a local plane, so
+    /// by default n* is at least a quarter of the cloud. 0 gives the paper's rule.
+    double min_prefix_share = 0.25;
+
     template <class Ctx>
     std::size_t required(const Ctx& ctx) const {
         auto& s = *ctx.sampler;
-        const std::size_t N = ctx.points, m = ctx.sample_size;
-        // Support among the top n for every n: a histogram over ranks, then prefix sums on a
-        // geometric grid of n (every 2 %), enough to place n* without an O(N) loop per n.
+        const std::size_t N = ctx.points, m = ctx.sample_size, t = ctx.iteration;
+        // Support among the top n: a histogram over ranks, prefix sums on a
+        // geometric grid of n (every 2 %).
         std::vector<std::size_t> by_rank(N + 1, 0);
         for (const Index i : *ctx.inliers) ++by_rank[s.rank[i] + 1];
-        std::size_t best_k = std::numeric_limits<std::size_t>::max(), best_n = N;
-        std::size_t support = 0, next_n = std::max<std::size_t>(m + 1, 16);
+        const std::size_t n_min = std::max<std::size_t>(m + 1, std::size_t(min_prefix_share * double(N)));
+        std::size_t best_total = std::numeric_limits<std::size_t>::max(), best_n = N;
+        std::size_t support = 0, next_n = std::max<std::size_t>(n_min, 16);
         const double log_eta = std::log1p(-ctx.confidence);
+        // T'_n along n (Eq. 5), to count the samples drawn entirely from U_n.
+        double t_n = double(s.t_m);
+        double t_prime = 1.0;
         for (std::size_t n = 1; n <= N; ++n) {
             support += by_rank[n];
-            if (n != next_n && n != N) continue;
+            if (n > m) {
+                const double next = t_n * double(n) / double(n - m);
+                t_prime += std::ceil(next - t_n);
+                t_n = next;
+            }
+            if (n < n_min || (n != next_n && n != N)) continue;
             next_n = std::max(next_n + 1, std::size_t(double(next_n) * 1.02));
-            if (support < min_support(n, m)) continue;  // non-randomness fails for this prefix
+            if (support < min_support(n, m)) continue;  // non-randomness (Eq. 9) fails for this prefix
             double good = 1.0;
             for (std::size_t j = 0; j < m; ++j) good *= double(support > j ? support - j : 0) / double(n - j);
-            std::size_t k;
-            if (good >= 1.0) k = 1;
-            else if (good <= 0.0) continue;
-            else {
+            if (good <= 0.0) continue;
+            // Maximality (Eq. 10): k_n samples from U_n.
+            std::size_t k_n = 1;
+            if (good < 1.0) {
                 const double kk = log_eta / std::log1p(-good);
-                k = kk < 1e18 ? std::max<std::size_t>(1, std::size_t(std::ceil(kk))) : std::numeric_limits<std::size_t>::max();
+                if (!(kk < 1e18)) continue;
+                k_n = std::max<std::size_t>(1, std::size_t(std::ceil(kk)));
             }
-            if (k < best_k) {
-                best_k = k;
+            // Samples drawn from U_n so far: all of them while the sampler was
+            // within n, i.e. up to T'_n; later ones only while it still is.
+            const std::size_t drawn_from_n = std::min<std::size_t>(t, std::size_t(std::min(t_prime, 1e18)));
+            std::size_t total;
+            if (k_n <= drawn_from_n) total = t;
+            else if (n >= s.n) total = t + (k_n - drawn_from_n);  // future samples still come from U_n
+            else continue;                                          // the sampler has moved past n
+            if (total < best_total) {
+                best_total = total;
                 best_n = n;
             }
         }
-        s.n_star = std::max<std::size_t>(best_n, m);
-        return best_k;
+        if (best_n >= s.n) s.n_star = std::max<std::size_t>(best_n, m);
+        return best_total;
     }
 
 private:
     static double normal_quantile(double p) {
-        // Acklam's rational approximation is overkill here; psi is a fixed small
-        // significance, so bisect the complementary error function instead.
+        // Called once per new best with a fixed psi: bisection on erfc is plenty.
         double lo = -10, hi = 10;
         for (int i = 0; i < 100; ++i) {
             const double mid = 0.5 * (lo + hi);

@@ -37,6 +37,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -86,6 +87,20 @@ namespace detail {
 
 /// Hypotheses drawn ahead per batch (fixed, so results never depend on threads).
 inline constexpr std::size_t kConsensusBatch = 16;
+
+/// Optional fused hook: scorer.accumulate_model(acc, model, view, begin, count, remaining, best).
+template <class Scorer, class Model, class View, class = void>
+struct has_fused_scoring : std::false_type {};
+template <class Scorer, class Model, class View>
+struct has_fused_scoring<Scorer, Model, View,
+                         std::void_t<decltype(std::declval<const Scorer&>().accumulate_model(
+                             std::declval<typename Scorer::Accumulator&>(), std::declval<const Model&>(), std::declval<const View&>(),
+                             Index{}, Index{}, std::size_t{}, std::declval<const Score&>()))>> : std::true_type {};
+
+template <class S, class = void>
+struct stopping_needs_inliers : std::false_type {};
+template <class S>
+struct stopping_needs_inliers<S, std::enable_if_t<S::kNeedsInliers>> : std::true_type {};
 
 /// The cloud's bounding-box diagonal (MLESAC's outlier range).
 template <class Map>
@@ -244,9 +259,15 @@ private:
         bailed = false;
         for (Index begin = 0; begin < n; begin += block_) {
             const Index count = std::min(block_, n - begin);
-            float* out = Scorer::kNeedsAllResiduals ? buffer + begin : buffer;
-            h.residuals(view_, begin, count, out);
-            if (!scorer_.accumulate(acc, out, count, std::size_t(n - begin - count), best)) {
+            bool more;
+            if constexpr (has_fused_scoring<Scorer, Model, View>::value) {
+                more = scorer_.accumulate_model(acc, h, view_, begin, count, std::size_t(n - begin - count), best);
+            } else {
+                float* out = Scorer::kNeedsAllResiduals ? buffer + begin : buffer;
+                h.residuals(view_, begin, count, out);
+                more = scorer_.accumulate(acc, out, count, std::size_t(n - begin - count), best);
+            }
+            if (!more) {
                 bailed = true;
                 return Score{};
             }
@@ -259,21 +280,43 @@ private:
         return score(h, Score{}, buffers_[0].data(), bailed);
     }
 
+    /// Indices with residual below `threshold`, ascending. Branch-free
+    /// compaction into a block-sized slack at the end of `out`.
     void collect(const Model& h, double threshold, std::vector<Index>& out) {
-        out.clear();
         const Index n = view_.size();
         float* buf = buffers_[0].data();
         const float t = float(threshold);
+        std::size_t k = 0;
         for (Index begin = 0; begin < n; begin += block_) {
             const Index count = std::min(block_, n - begin);
             h.residuals(view_, begin, count, buf);
-            for (Index i = 0; i < count; ++i)
-                if (buf[i] < t) out.push_back(begin + i);
+            if (out.size() < k + count) out.resize(std::max<std::size_t>(k + count, std::min<std::size_t>(2 * out.size() + count, n)));
+            Index* dst = out.data() + k;
+            std::size_t m = 0;
+            for (Index i = 0; i < count; ++i) {
+                dst[m] = begin + i;
+                m += buf[i] < t ? 1 : 0;
+            }
+            k += m;
         }
+        out.resize(k);
     }
+
+    /// Whether a new best needs its inlier list at once (for a consensus
+    /// constraint, local optimisation or PROSAC's stopping rule); plain RANSAC
+    /// collects inliers only once, for the final model.
+    static constexpr bool kInliersOnNewBest =
+        !std::is_same_v<C, NoConstraint> || Refiner::kLocalIterations > 0 || stopping_needs_inliers<Stopping>::value;
 
     /// A hypothesis that beat the best: constraints on its consensus, LO, stopping.
     void consider(const Model& h, const Score& s, std::size_t iteration) {
+        if constexpr (!kInliersOnNewBest) {
+            best_ = h;
+            best_score_ = s;
+            inliers_stale_ = true;
+            update_required(iteration);
+            return;
+        }
         collect(h, s.inlier_threshold, candidate_inliers_);
         if (!accepts(constraint_, h, Consensus<View>{view_, candidate_inliers_})) {
             ++stats_.rejected_consensus;
@@ -296,6 +339,11 @@ private:
         best_ = model;
         best_score_ = model_score;
         std::swap(best_inliers_, candidate_inliers_);
+        inliers_stale_ = false;
+        update_required(iteration);
+    }
+
+    void update_required(std::size_t iteration) {
         StoppingContext<typename Sampler::State> ctx;
         ctx.points = view_.size();
         ctx.sample_size = m;
@@ -309,6 +357,8 @@ private:
 
     /// The final non-minimal refit; kept only if every constraint still holds.
     void finalize() {
+        if (inliers_stale_) collect(*best_, best_score_.inlier_threshold, best_inliers_);
+        inliers_stale_ = false;
         if constexpr (Refiner::kFinalRefit) {
             auto refined = Model::refit(view_, best_inliers_, *best_);
             ++stats_.refits;
@@ -339,6 +389,7 @@ private:
     std::vector<Index> best_inliers_, candidate_inliers_, scratch_inliers_;
     std::size_t required_ = std::numeric_limits<std::size_t>::max();
     std::size_t iterations_ = 0;
+    bool inliers_stale_ = false;
     Statistics stats_;
 };
 

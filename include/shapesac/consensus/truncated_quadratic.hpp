@@ -5,6 +5,8 @@
 
 #include <shapesac/consensus/score.hpp>
 
+#include <shapesac/core/types.hpp>
+
 #include <Eigen/Core>
 
 namespace shapesac {
@@ -28,6 +30,16 @@ struct TruncatedQuadratic {
         const Eigen::Map<const Eigen::ArrayXf> r(residuals, Eigen::Index(count));
         acc.cost += double(r.square().min(threshold2_).sum());
         acc.inliers += std::size_t((r < threshold_).count());
+        return acc.cost < best.cost;
+    }
+
+    /// Fused path, used when the model offers truncated_sum (no residual buffer).
+    template <class Model, class View>
+    bool accumulate_model(Accumulator& acc, const Model& h, const View& view, Index begin, Index count, std::size_t,
+                          const Score& best) const {
+        const auto [cost, inside] = h.truncated_sum(view, begin, count, threshold_);
+        acc.cost += cost;
+        acc.inliers += inside;
         return acc.cost < best.cost;
     }
 

@@ -19,6 +19,7 @@
 #include <cstddef>
 #include <limits>
 #include <optional>
+#include <utility>
 #include <vector>
 
 namespace shapesac {
@@ -154,6 +155,59 @@ public:
                 .abs();
     }
 
+    /// Fused kernel for RANSAC's score: how many of points [begin, begin +
+    /// count) lie strictly within `threshold`, in one pass without a buffer.
+    /// Plain pointer loops over the contiguous columns, which g++ and clang
+    /// vectorise at -O3 (with FMA under -march=native); strided views fall back
+    /// to the Eigen expression.
+    template <class View>
+    std::size_t count_within(const View& view, Index begin, Index count, float threshold) const {
+        const auto& pts = view.points();
+        const float nx = float(normal_.x()), ny = float(normal_.y()), nz = float(normal_.z()), d = float(offset_);
+        if constexpr (View::MapType::InnerStrideAtCompileTime == 1) {
+            const Eigen::Index stride = pts.outerStride();
+            const float* x = pts.data() + begin;
+            const float* y = x + stride;
+            const float* z = y + stride;
+            std::uint32_t inside = 0;
+            for (Index i = 0; i < count; ++i) inside += std::abs(x[i] * nx + y[i] * ny + z[i] * nz + d) < threshold ? 1u : 0u;
+            return inside;
+        } else {
+            return std::size_t((((pts.col(0).segment(begin, count).array() * nx + pts.col(1).segment(begin, count).array() * ny +
+                                  pts.col(2).segment(begin, count).array() * nz + d)
+                                     .abs()) < threshold)
+                                   .count());
+        }
+    }
+
+    /// Fused kernel for MSAC's score: sum of min(r^2, t^2) and the count within t.
+    template <class View>
+    std::pair<double, std::size_t> truncated_sum(const View& view, Index begin, Index count, float threshold) const {
+        const auto& pts = view.points();
+        const float nx = float(normal_.x()), ny = float(normal_.y()), nz = float(normal_.z()), d = float(offset_);
+        const float t2 = threshold * threshold;
+        if constexpr (View::MapType::InnerStrideAtCompileTime == 1) {
+            const Eigen::Index stride = pts.outerStride();
+            const float* x = pts.data() + begin;
+            const float* y = x + stride;
+            const float* z = y + stride;
+            float sum = 0.f;
+            std::uint32_t inside = 0;
+            for (Index i = 0; i < count; ++i) {
+                const float r = x[i] * nx + y[i] * ny + z[i] * nz + d;
+                const float r2 = r * r;
+                sum += r2 < t2 ? r2 : t2;
+                inside += r2 < t2 ? 1u : 0u;
+            }
+            return {double(sum), inside};
+        } else {
+            const Eigen::ArrayXf r2 = (pts.col(0).segment(begin, count).array() * nx + pts.col(1).segment(begin, count).array() * ny +
+                                       pts.col(2).segment(begin, count).array() * nz + d)
+                                          .square();
+            return {double(r2.min(t2).sum()), std::size_t((r2 < t2).count())};
+        }
+    }
+
     // ---- non-minimal refit -----------------------------------------------
 
     /// Least-squares plane (PCA) through the given points, with covariance.
@@ -211,17 +265,34 @@ template <class T>
 template <class Accumulate>
 std::optional<typename Plane<T>::Fit> Plane<T>::fit_impl(std::size_t n, Accumulate&& for_each_point) {
     if (n < 3) return std::nullopt;
-    // Two passes: the centroid first, then the scatter of centred points, both
-    // in double, so a plane far from the origin (UTM coordinates, a 1 km
-    // LiDAR map) loses no precision to cancellation.
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    for_each_point([&](const Eigen::Vector3d& p) { sum += p; });
-    const Eigen::Vector3d centroid = sum / double(n);
-    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+    // One pass in double over points taken relative to a reference point of
+    // the set (the first one), so a plane far from the origin (UTM
+    // coordinates, a 1 km LiDAR map) loses nothing to cancellation:
+    // scatter = sum q q^T - n qbar qbar^T with q = p - reference.
+    bool first = true;
+    Eigen::Vector3d reference = Eigen::Vector3d::Zero(), sum = Eigen::Vector3d::Zero();
+    double sxx = 0, sxy = 0, sxz = 0, syy = 0, syz = 0, szz = 0;
     for_each_point([&](const Eigen::Vector3d& p) {
-        const Eigen::Vector3d q = p - centroid;
-        scatter.noalias() += q * q.transpose();
+        if (first) {
+            reference = p;
+            first = false;
+        }
+        const double x = p.x() - reference.x(), y = p.y() - reference.y(), z = p.z() - reference.z();
+        sum.x() += x;
+        sum.y() += y;
+        sum.z() += z;
+        sxx += x * x;
+        sxy += x * y;
+        sxz += x * z;
+        syy += y * y;
+        syz += y * z;
+        szz += z * z;
     });
+    const Eigen::Vector3d mean = sum / double(n);
+    const Eigen::Vector3d centroid = reference + mean;
+    Eigen::Matrix3d scatter;
+    scatter << sxx, sxy, sxz, sxy, syy, syz, sxz, syz, szz;
+    scatter -= double(n) * mean * mean.transpose();
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
     if (eig.info() != Eigen::Success) return std::nullopt;
     const Eigen::Vector3d lambda = eig.eigenvalues().cwiseMax(0.0);  // ascending

@@ -1,0 +1,137 @@
+// The sample-consensus engine with the plane model: the residual kernel's
+// throughput beside this machine's measured limits, and full fits per
+// estimator across N and inlier shares.
+#include "frames.hpp"
+
+#include <shapesac/consensus/estimators.hpp>
+#include <shapesac/models/plane.hpp>
+
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <memory>
+#include <vector>
+
+using namespace shapesac;
+
+namespace {
+
+const bench::Frame& frame(std::size_t n, double share) {
+    static std::map<std::pair<std::size_t, int>, std::unique_ptr<bench::Frame>> cache;
+    auto& slot = cache[{n, int(share * 100)}];
+    if (!slot) slot = std::make_unique<bench::Frame>(bench::make_frame(n, share));
+    return *slot;
+}
+
+// ---- machine limits --------------------------------------------------------
+
+/// Streaming read bandwidth: sum a 64 MiB float array (well beyond L2).
+void BM_MemoryReadBandwidth(benchmark::State& state) {
+    std::vector<float> data(std::size_t(16) << 20, 1.0f);
+    for (auto _ : state) {
+        const Eigen::Map<const Eigen::ArrayXf> a(data.data(), Eigen::Index(data.size()));
+        benchmark::DoNotOptimize(a.sum());
+    }
+    state.SetBytesProcessed(std::int64_t(state.iterations()) * std::int64_t(data.size() * sizeof(float)));
+}
+BENCHMARK(BM_MemoryReadBandwidth)->Unit(benchmark::kMillisecond);
+
+/// Peak single-precision multiply-add rate: 8 independent Eigen packets.
+void BM_FmaThroughput(benchmark::State& state) {
+    using Packet = Eigen::Array<float, 64, 1>;
+    Packet a = Packet::Constant(1.0001f), b = Packet::Constant(0.9999f), acc = Packet::Zero();
+    const int reps = 1 << 14;
+    for (auto _ : state) {
+        for (int i = 0; i < reps; ++i) acc = acc * b + a;
+        benchmark::DoNotOptimize(acc);
+    }
+    state.counters["flops"] = benchmark::Counter(double(state.iterations()) * reps * 64 * 2, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_FmaThroughput);
+
+// ---- the residual kernel -----------------------------------------------------
+
+/// RANSAC's fused kernel (count within threshold), point-evaluations per second.
+void BM_PlaneCountKernel(benchmark::State& state) {
+    const auto& f = frame(std::size_t(state.range(0)), 0.5);
+    const auto view = f.cloud.view();
+    const Plane<float> p = f.dominant.cast<float>();
+    for (auto _ : state) {
+        std::size_t total = 0;
+        for (Index b = 0; b < view.size(); b += 2048) total += p.count_within(view, b, std::min<Index>(2048, view.size() - b), 0.02f);
+        benchmark::DoNotOptimize(total);
+    }
+    state.SetItemsProcessed(std::int64_t(state.iterations()) * state.range(0));
+    state.SetBytesProcessed(std::int64_t(state.iterations()) * state.range(0) * 12);
+}
+BENCHMARK(BM_PlaneCountKernel)->RangeMultiplier(10)->Range(1000, 1000000);
+
+/// The buffered residual kernel (|n.p + d| into a block), as MLESAC and LMedS use it.
+void BM_PlaneResidualKernel(benchmark::State& state) {
+    const auto& f = frame(std::size_t(state.range(0)), 0.5);
+    const auto view = f.cloud.view();
+    const Plane<float> p = f.dominant.cast<float>();
+    std::vector<float> block(2048);
+    for (auto _ : state) {
+        for (Index b = 0; b < view.size(); b += 2048) p.residuals(view, b, std::min<Index>(2048, view.size() - b), block.data());
+        benchmark::DoNotOptimize(block.data());
+    }
+    state.SetItemsProcessed(std::int64_t(state.iterations()) * state.range(0));
+}
+BENCHMARK(BM_PlaneResidualKernel)->RangeMultiplier(10)->Range(1000, 1000000);
+
+// ---- full fits ------------------------------------------------------------
+
+template <Estimator E>
+void BM_FitPlane(benchmark::State& state) {
+    const double share = double(state.range(1)) / 100.0;
+    const auto& f = frame(std::size_t(state.range(0)), share);
+    const ConsensusOptions options{0.02, 0.99};
+    std::size_t inliers = 0, iterations = 0;
+    std::uint64_t seed = 0;
+    for (auto _ : state) {
+        const auto r = fit_with<Plane<float>>(E, f.cloud, options, ++seed, NoConstraint{}, EstimatorInputs{&f.quality});
+        inliers = r.inlier_count();
+        iterations = r.iterations;
+        benchmark::DoNotOptimize(r.model);
+    }
+    state.counters["inliers"] = double(inliers);
+    state.counters["iterations"] = double(iterations);
+}
+
+void fit_args(benchmark::internal::Benchmark* b) {
+    for (const int n : {1000, 10000, 100000, 1000000})
+        for (const int share : {20, 50, 80}) b->Args({n, share});
+    b->Unit(benchmark::kMillisecond);
+}
+void lmeds_args(benchmark::internal::Benchmark* b) {
+    for (const int n : {1000, 10000, 100000, 1000000})
+        for (const int share : {60, 80}) b->Args({n, share});  // LMedS breaks down below 50 %
+    b->Unit(benchmark::kMillisecond);
+}
+
+BENCHMARK_TEMPLATE(BM_FitPlane, Estimator::Ransac)->Apply(fit_args);
+BENCHMARK_TEMPLATE(BM_FitPlane, Estimator::Msac)->Apply(fit_args);
+BENCHMARK_TEMPLATE(BM_FitPlane, Estimator::Mlesac)->Apply(fit_args);
+BENCHMARK_TEMPLATE(BM_FitPlane, Estimator::Lmeds)->Apply(lmeds_args);
+BENCHMARK_TEMPLATE(BM_FitPlane, Estimator::Prosac)->Apply(fit_args);
+
+/// The target row: the dominant plane of a 300k-point frame, 2 cm, p = 0.99.
+template <Estimator E>
+void BM_DominantPlane300k(benchmark::State& state) {
+    const auto& f = frame(300000, 0.5);
+    const ConsensusOptions options{0.02, 0.99};
+    std::size_t inliers = 0;
+    std::uint64_t seed = 0;
+    for (auto _ : state) {
+        const auto r = fit_with<Plane<float>>(E, f.cloud, options, ++seed, NoConstraint{}, EstimatorInputs{&f.quality});
+        inliers = r.inlier_count();
+        benchmark::DoNotOptimize(r.model);
+    }
+    state.counters["inliers"] = double(inliers);
+}
+BENCHMARK_TEMPLATE(BM_DominantPlane300k, Estimator::Ransac)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_DominantPlane300k, Estimator::Msac)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_DominantPlane300k, Estimator::Prosac)->Unit(benchmark::kMillisecond);
+
+}  // namespace

@@ -1,0 +1,6 @@
+find_package(CLI11 CONFIG QUIET)
+add_executable(estimator_comparison main.cpp)
+target_link_libraries(estimator_comparison PRIVATE shapesac::shapesac shapesac_dev_flags)
+if(TARGET CLI11::CLI11)
+  target_link_libraries(estimator_comparison PRIVATE CLI11::CLI11)
+endif()
