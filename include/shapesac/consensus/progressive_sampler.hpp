@@ -21,6 +21,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <memory>
 #include <numeric>
 #include <string>
@@ -36,13 +38,43 @@ public:
     std::size_t growth_max_samples = 200000;
 
     /// Per-point quality, higher first; ties keep index order. Non-finite scores are an error.
+    /// Sorted by a stable LSD radix sort on the floats' bits (3 passes of 11
+    /// bits): O(N), a few milliseconds less than a comparison sort on a VGA frame.
     void set_quality(const std::vector<float>& quality) {
-        for (std::size_t i = 0; i < quality.size(); ++i)
+        const std::size_t n = quality.size();
+        std::vector<std::uint32_t> keys(n);
+        for (std::size_t i = 0; i < n; ++i) {
             if (!std::isfinite(quality[i]))
                 detail::throw_invalid("PROSAC quality must be finite (index " + std::to_string(i) + " is " + std::to_string(quality[i]) + ")");
-        auto order = std::make_shared<std::vector<Index>>(quality.size());
+            std::uint32_t bits;
+            std::memcpy(&bits, &quality[i], sizeof bits);
+            if (quality[i] == 0.0f) bits = 0;  // -0 and +0 tie
+            // Ascending-orderable bits, then inverted so that the sort is descending.
+            const std::uint32_t ascending = (bits & 0x80000000u) ? ~bits : (bits | 0x80000000u);
+            keys[i] = ~ascending;
+        }
+        auto order = std::make_shared<std::vector<Index>>(n);
+        std::vector<Index> tmp(n);
+        std::vector<std::uint32_t> tmp_keys(n);
         std::iota(order->begin(), order->end(), Index(0));
-        std::stable_sort(order->begin(), order->end(), [&](Index a, Index b) { return quality[a] > quality[b]; });
+        Index* src = order->data();
+        Index* dst = tmp.data();
+        std::uint32_t* ksrc = keys.data();
+        std::uint32_t* kdst = tmp_keys.data();
+        for (int pass = 0; pass < 3; ++pass) {
+            const int shift = pass * 11;
+            std::vector<std::size_t> count(2049, 0);
+            for (std::size_t i = 0; i < n; ++i) ++count[((ksrc[i] >> shift) & 0x7ffu) + 1];
+            for (std::size_t b = 1; b < count.size(); ++b) count[b] += count[b - 1];
+            for (std::size_t i = 0; i < n; ++i) {
+                const std::size_t slot = count[(ksrc[i] >> shift) & 0x7ffu]++;
+                dst[slot] = src[i];
+                kdst[slot] = ksrc[i];
+            }
+            std::swap(src, dst);
+            std::swap(ksrc, kdst);
+        }
+        if (src != order->data()) std::copy(src, src + n, order->data());
         order_ = std::move(order);
     }
 
@@ -69,6 +101,8 @@ public:
         double t_n = 0.0;          ///< T_n
         double t_m = 0.0;          ///< T_m (where the growth started)
         std::size_t t_prime = 1;   ///< T'_n
+        // Filled by ProsacStopping on its first call (per fit).
+        std::vector<std::size_t> grid, grid_t_prime, grid_min_support, grid_support;
     };
 
     State start(Index points, std::size_t m) const {

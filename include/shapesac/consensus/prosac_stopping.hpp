@@ -13,6 +13,7 @@
 #include <shapesac/consensus/progressive_sampler.hpp>
 #include <shapesac/consensus/stopping.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -63,29 +64,25 @@ struct ProsacStopping {
     std::size_t required(const Ctx& ctx) const {
         auto& s = *ctx.sampler;
         const std::size_t N = ctx.points, m = ctx.sample_size, t = ctx.iteration;
-        // Support among the top n: a histogram over ranks, prefix sums on a
-        // geometric grid of n (every 2 %).
-        std::vector<std::size_t> by_rank(N + 1, 0);
-        for (const Index i : *ctx.inliers) ++by_rank[s.rank[i] + 1];
-        const std::size_t n_min = std::max<std::size_t>(m + 1, std::size_t(min_prefix_share * double(N)));
+        if (s.grid.empty()) build_grid(s, N, m);
+        // Support within each top-n prefix of the grid: bin the inliers' ranks
+        // (O(inliers), no pass over all N points per new best).
+        std::vector<std::size_t>& support = s.grid_support;
+        support.assign(s.grid.size(), 0);
+        for (const Index i : *ctx.inliers) {
+            const std::size_t position = std::size_t(s.rank[i]) + 1;  // 1-based place in the order
+            const auto bin = std::lower_bound(s.grid.begin(), s.grid.end(), position) - s.grid.begin();
+            if (std::size_t(bin) < support.size()) ++support[std::size_t(bin)];
+        }
+        for (std::size_t j = 1; j < support.size(); ++j) support[j] += support[j - 1];
+
         std::size_t best_total = std::numeric_limits<std::size_t>::max(), best_n = N;
-        std::size_t support = 0, next_n = std::max<std::size_t>(n_min, 16);
         const double log_eta = std::log1p(-ctx.confidence);
-        // T'_n along n (Eq. 5), to count the samples drawn entirely from U_n.
-        double t_n = double(s.t_m);
-        double t_prime = 1.0;
-        for (std::size_t n = 1; n <= N; ++n) {
-            support += by_rank[n];
-            if (n > m) {
-                const double next = t_n * double(n) / double(n - m);
-                t_prime += std::ceil(next - t_n);
-                t_n = next;
-            }
-            if (n < n_min || (n != next_n && n != N)) continue;
-            next_n = std::max(next_n + 1, std::size_t(double(next_n) * 1.02));
-            if (support < min_support(n, m)) continue;  // non-randomness (Eq. 9) fails for this prefix
+        for (std::size_t j = 0; j < s.grid.size(); ++j) {
+            const std::size_t n = s.grid[j], I_n = support[j];
+            if (I_n < s.grid_min_support[j]) continue;  // non-randomness (Eq. 9) fails for this prefix
             double good = 1.0;
-            for (std::size_t j = 0; j < m; ++j) good *= double(support > j ? support - j : 0) / double(n - j);
+            for (std::size_t k = 0; k < m; ++k) good *= double(I_n > k ? I_n - k : 0) / double(n - k);
             if (good <= 0.0) continue;
             // Maximality (Eq. 10): k_n samples from U_n.
             std::size_t k_n = 1;
@@ -96,7 +93,7 @@ struct ProsacStopping {
             }
             // Samples drawn from U_n so far: all of them while the sampler was
             // within n, i.e. up to T'_n; later ones only while it still is.
-            const std::size_t drawn_from_n = std::min<std::size_t>(t, std::size_t(std::min(t_prime, 1e18)));
+            const std::size_t drawn_from_n = std::min<std::size_t>(t, s.grid_t_prime[j]);
             std::size_t total;
             if (k_n <= drawn_from_n) total = t;
             else if (n >= s.n) total = t + (k_n - drawn_from_n);  // future samples still come from U_n
@@ -111,6 +108,26 @@ struct ProsacStopping {
     }
 
 private:
+    /// The prefixes n examined (geometric, every 2 %, from n_min to N), with
+    /// I_min(n) and T'_n (Eq. 5) for each, once per fit.
+    template <class State>
+    void build_grid(State& s, std::size_t N, std::size_t m) const {
+        const std::size_t n_min = std::min(N, std::max<std::size_t>(m + 1, std::size_t(min_prefix_share * double(N))));
+        double t_n = s.t_m, t_prime = 1.0;
+        std::size_t next = std::max<std::size_t>(n_min, std::min<std::size_t>(N, 16));
+        for (std::size_t n = m + 1; n <= N; ++n) {
+            const double grown = t_n * double(n) / double(n - m);
+            t_prime += std::ceil(grown - t_n);
+            t_n = grown;
+            if (n == next || n == N) {
+                s.grid.push_back(n);
+                s.grid_t_prime.push_back(std::size_t(std::min(t_prime, 1e18)));
+                s.grid_min_support.push_back(min_support(n, m));
+                next = std::max(next + 1, std::size_t(double(next) * 1.02));
+            }
+        }
+    }
+
     static double normal_quantile(double p) {
         // Called once per new best with a fixed psi: bisection on erfc is plenty.
         double lo = -10, hi = 10;
