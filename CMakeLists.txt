@@ -14,6 +14,8 @@ option(SHAPESAC_BUILD_EXAMPLES "Build the example pipelines and the shapesac too
 option(SHAPESAC_BUILD_IO "Build the I/O target (liblzf, libpng)" ON)
 option(SHAPESAC_WARNINGS_AS_ERRORS "Treat warnings as errors in our own targets" OFF)
 option(SHAPESAC_NATIVE "Compile tests/benchmarks/examples with -march=native" OFF)
+set(SHAPESAC_SANITIZE "" CACHE STRING
+    "Sanitizers for our own binaries (tests, benchmarks, examples): address,undefined or thread")
 set(SHAPESAC_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data/real" CACHE PATH
     "Real sensor frames (../shared/data/real); tests that need them skip when absent")
 
@@ -41,6 +43,12 @@ add_library(shapesac_dev_flags INTERFACE)
 target_compile_options(shapesac_dev_flags INTERFACE -Wall -Wextra -Wpedantic
   $<$<BOOL:${SHAPESAC_WARNINGS_AS_ERRORS}>:-Werror>
   $<$<BOOL:${SHAPESAC_NATIVE}>:-march=native>)
+
+if(SHAPESAC_SANITIZE)
+  target_compile_options(shapesac_dev_flags INTERFACE -fsanitize=${SHAPESAC_SANITIZE} -fno-omit-frame-pointer
+    -fno-sanitize-recover=all -g)
+  target_link_options(shapesac_dev_flags INTERFACE -fsanitize=${SHAPESAC_SANITIZE})
+endif()
 
 include(cmake/io.cmake)
 

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The README's test command: installs missing Debian packages, builds
-# everything (Release, warnings on) and runs the whole test suite with CTest.
+# everything (Release, warnings as errors), runs the whole test suite with
+# CTest, then runs it again under ASan+UBSan and the threaded tests under TSan.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -11,3 +12,7 @@ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSHAPESAC_WARNINGS_A
       -DSHAPESAC_DATA_DIR="$(cd "$root/.." && pwd)/shared/data/real"
 cmake --build "$build" -j "$jobs"
 ctest --test-dir "$build" --output-on-failure -j "$jobs"
+# The same suite under sanitizers (set SHAPESAC_SANITIZERS=0 to skip).
+if [ "${SHAPESAC_SANITIZERS:-1}" != "0" ]; then
+  bash scripts/sanitize.sh
+fi
