@@ -13,6 +13,7 @@ option(SHAPESAC_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" $
 option(SHAPESAC_BUILD_EXAMPLES "Build the example pipelines and the shapesac tool" ${_shapesac_top})
 option(SHAPESAC_BUILD_IO "Build the I/O target (liblzf, libpng)" ON)
 option(SHAPESAC_WARNINGS_AS_ERRORS "Treat warnings as errors in our own targets" OFF)
+option(SHAPESAC_BUILD_FUZZERS "Build the libFuzzer targets (clang)" OFF)
 option(SHAPESAC_NATIVE "Compile tests/benchmarks/examples with -march=native" OFF)
 set(SHAPESAC_SANITIZE "" CACHE STRING
     "Sanitizers for our own binaries (tests, benchmarks, examples): address,undefined or thread")

@@ -20,3 +20,12 @@ target_include_directories(shapesac_io INTERFACE $<BUILD_INTERFACE:${LZF_INCLUDE
 target_link_libraries(shapesac_io INTERFACE shapesac PNG::PNG ${LZF_LIBRARY})
 install(TARGETS shapesac_io EXPORT shapesacIoTargets)
 install(EXPORT shapesacIoTargets NAMESPACE shapesac:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/shapesac)
+
+# shapesac::freenect — the libfreenect (Kinect v1) adapter. The header loads
+# libfreenect at run time (dlopen), so this target links only libdl; the
+# adapter reports a clear error when the library or a device is missing.
+add_library(shapesac_freenect INTERFACE)
+add_library(shapesac::freenect ALIAS shapesac_freenect)
+set_target_properties(shapesac_freenect PROPERTIES EXPORT_NAME freenect)
+target_link_libraries(shapesac_freenect INTERFACE shapesac_io ${CMAKE_DL_LIBS})
+install(TARGETS shapesac_freenect EXPORT shapesacIoTargets)

@@ -18,6 +18,19 @@ cmake -S . -B build/asan "${common[@]}" -DSHAPESAC_SANITIZE=address,undefined
 cmake --build build/asan -j "$jobs"
 ctest --test-dir build/asan --output-on-failure -j "$jobs"
 
+echo "== libFuzzer: the file readers, ${SHAPESAC_FUZZ_SECONDS:-15} s each =="
+cmake -S . -B build/fuzz "${common[@]}" -DSHAPESAC_BUILD_TESTS=ON -DSHAPESAC_BUILD_FUZZERS=ON
+fuzzers=$(cd build/fuzz && ninja -t targets all 2>/dev/null | sed -n 's/^\(fuzz_[a-z0-9_]*\): .*/\1/p' | sort -u)
+for f in $fuzzers; do
+  cmake --build build/fuzz --target "$f" -j "$jobs"
+  name="${f#fuzz_}"
+  scratch="build/fuzz/corpus-$name"
+  mkdir -p "$scratch"
+  # New inputs go to the scratch folder (first), never into the committed seeds.
+  "build/fuzz/tests/$f" -max_total_time="${SHAPESAC_FUZZ_SECONDS:-15}" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+      "$scratch" "tests/fuzz/corpus/$name" 2>&1 | tail -n 3
+done
+
 echo "== TSan (clang), multi-threaded tests =="
 cmake -S . -B build/tsan "${common[@]}" -DSHAPESAC_SANITIZE=thread
 cmake --build build/tsan -j "$jobs"

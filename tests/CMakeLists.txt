@@ -25,7 +25,11 @@ if(SHAPESAC_HAVE_IO AND NOT SHAPESAC_SANITIZE MATCHES "thread")
   file(GLOB SHAPESAC_IO_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
   if(SHAPESAC_IO_TESTS)
     add_executable(shapesac_io_tests main.cpp ${SHAPESAC_IO_TESTS})
-    target_link_libraries(shapesac_io_tests PRIVATE shapesac_test_support shapesac::io)
+    target_link_libraries(shapesac_io_tests PRIVATE shapesac_test_support shapesac::io ${CMAKE_DL_LIBS})
+    find_package(nlohmann_json 3 CONFIG QUIET)
+    if(TARGET nlohmann_json::nlohmann_json)
+      target_link_libraries(shapesac_io_tests PRIVATE nlohmann_json::nlohmann_json)
+    endif()
     add_test(NAME io COMMAND shapesac_io_tests)
     set_tests_properties(io PROPERTIES ENVIRONMENT "RC_PARAMS=seed=20261213")
   endif()
@@ -41,4 +45,17 @@ add_test(NAME consumer_find_package
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
     -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+endif()
+
+# libFuzzer targets for the readers (clang only): SHAPESAC_BUILD_FUZZERS=ON,
+# run by scripts/sanitize.sh for a short while each; see docs/reliability.md.
+if(SHAPESAC_BUILD_FUZZERS AND SHAPESAC_HAVE_IO)
+  file(GLOB SHAPESAC_FUZZERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_*.cpp)
+  foreach(_fuzz IN LISTS SHAPESAC_FUZZERS)
+    get_filename_component(_name ${_fuzz} NAME_WE)
+    add_executable(${_name} ${_fuzz})
+    target_link_libraries(${_name} PRIVATE shapesac::io)
+    target_compile_options(${_name} PRIVATE -g -O1 -fsanitize=fuzzer,address,undefined)
+    target_link_options(${_name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  endforeach()
 endif()

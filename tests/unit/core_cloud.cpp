@@ -153,3 +153,28 @@ TEST_CASE("StopReason names are stable strings") {
     CHECK(std::string(to_string(StopReason::TooFewPoints)) == "too_few_points");
     CHECK(std::string(to_string(StopReason::NoValidModel)) == "no_valid_model");
 }
+
+TEST_CASE("organized_valid builds the same cloud as organized, from valid points only") {
+    const int w = 5, h = 4;
+    PointMatrix px(w * h, 3);
+    PointMatrix valid(0, 3);
+    std::vector<std::uint32_t> pixels;
+    for (int i = 0; i < w * h; ++i) px.row(i) << float(i), float(2 * i), 1.f;
+    for (const int hole : {0, 7, 8, 19}) px.row(hole).setConstant(std::numeric_limits<float>::quiet_NaN());
+    for (int i = 0; i < w * h; ++i)
+        if (std::isfinite(px(i, 0))) pixels.push_back(std::uint32_t(i));
+    valid.resize(Eigen::Index(pixels.size()), 3);
+    for (std::size_t k = 0; k < pixels.size(); ++k) valid.row(Eigen::Index(k)) = px.row(pixels[k]);
+    const auto a = PointCloud::organized(w, h, px);
+    const auto b = PointCloud::organized_valid(w, h, valid, pixels);
+    REQUIRE(a.size() == b.size());
+    CHECK(a.points() == b.points());
+    CHECK(a.dropped_non_finite() == b.dropped_non_finite());
+    for (int r = 0; r < h; ++r)
+        for (int c = 0; c < w; ++c) CHECK(a.index_at_pixel(r, c) == b.index_at_pixel(r, c));
+    CHECK_THROWS_AS(PointCloud::organized_valid(w, h, valid, std::vector<std::uint32_t>(pixels.rbegin(), pixels.rend())), InvalidArgument);
+    CHECK_THROWS_AS(PointCloud::organized_valid(w, h, valid, {1, 2}), InvalidArgument);
+    PointMatrix bad = valid;
+    bad(0, 0) = std::numeric_limits<float>::infinity();
+    CHECK_THROWS_AS(PointCloud::organized_valid(w, h, bad, pixels), InvalidArgument);
+}

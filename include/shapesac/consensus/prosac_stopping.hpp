@@ -58,7 +58,7 @@ struct ProsacStopping {
     /// models rank the nearest points first) a tiny top-n prefix passes the
     /// non-randomness test trivially and stops the loop on a local plane, so
     /// by default n* is at least a quarter of the cloud. 0 gives the paper's rule.
-    double min_prefix_share = 0.25;
+    double min_prefix_share = 0.5;
 
     template <class Ctx>
     std::size_t required(const Ctx& ctx) const {

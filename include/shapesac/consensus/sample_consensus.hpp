@@ -324,14 +324,31 @@ private:
         }
         Model model = h;
         Score model_score = s;
+        // LO-RANSAC with a shrinking band (Lebeda, Matas & Chum 2012): the
+        // first refits take inliers within 3 t, then 2 t, then t, so a
+        // hypothesis tilted by sample noise is pulled onto the whole surface
+        // instead of onto the strip its own band happens to cut.
         for (std::size_t i = 0; i < Refiner::kLocalIterations; ++i) {
-            auto refined = Model::refit(view_, candidate_inliers_, model);
+            const double widen = i + 1 < Refiner::kLocalIterations ? std::max(1.0, 3.0 - double(i)) : 1.0;
+            if (widen > 1.0) collect(model, model_score.inlier_threshold * widen, scratch_inliers_);
+            auto refined = Model::refit(view_, widen > 1.0 ? scratch_inliers_ : candidate_inliers_, model);
             ++stats_.refits;
-            if (!refined || !check_hypothesis(constraint_, *refined)) break;
+            // A wide band that does not help is not the end: the narrower ones come next.
+            const bool last_chance = widen <= 1.0;
+            if (!refined || !check_hypothesis(constraint_, *refined)) {
+                if (last_chance) break;
+                continue;
+            }
             const Score rs = full_score(*refined);
-            if (!rs.better_than(model_score)) break;
+            if (!rs.better_than(model_score)) {
+                if (last_chance) break;
+                continue;
+            }
             collect(*refined, rs.inlier_threshold, scratch_inliers_);
-            if (!accepts(constraint_, *refined, Consensus<View>{view_, scratch_inliers_})) break;
+            if (!accepts(constraint_, *refined, Consensus<View>{view_, scratch_inliers_})) {
+                if (last_chance) break;
+                continue;
+            }
             model = *refined;
             model_score = rs;
             std::swap(candidate_inliers_, scratch_inliers_);

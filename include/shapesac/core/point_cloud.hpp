@@ -52,6 +52,39 @@ public:
         return cloud;
     }
 
+    /// An organized frame from its valid points only: `points` row k is the
+    /// point seen at pixel `pixels[k]` (row * width + col), pixels strictly
+    /// increasing. Both buffers are moved in, so a depth image becomes a cloud
+    /// without a width * height intermediate (paper 000, Eq. 2 callers).
+    static PointCloud organized_valid(int width, int height, PointMatrix points, std::vector<std::uint32_t> pixels) {
+        if (width <= 0 || height <= 0)
+            detail::throw_invalid("organized cloud needs width > 0 and height > 0 (got " + std::to_string(width) + " x " +
+                                  std::to_string(height) + ")");
+        const std::uint64_t area = std::uint64_t(width) * std::uint64_t(height);
+        if (area > std::uint64_t(std::numeric_limits<std::int32_t>::max()))
+            detail::throw_invalid("organized cloud of " + std::to_string(area) + " pixels exceeds 2^31 - 1");
+        if (std::uint64_t(points.rows()) != pixels.size())
+            detail::throw_invalid("organized_valid: " + std::to_string(points.rows()) + " points for " + std::to_string(pixels.size()) +
+                                  " pixel indices");
+        for (std::size_t k = 0; k < pixels.size(); ++k) {
+            if (pixels[k] >= area || (k > 0 && pixels[k] <= pixels[k - 1]))
+                detail::throw_invalid("organized_valid: pixel indices must be strictly increasing and below width * height (entry " +
+                                      std::to_string(k) + ")");
+        }
+        for (Eigen::Index i = 0; i < points.rows(); ++i)
+            if (!(std::isfinite(points(i, 0)) && std::isfinite(points(i, 1)) && std::isfinite(points(i, 2))))
+                detail::throw_invalid("organized_valid: point " + std::to_string(i) + " is not finite");
+        PointCloud cloud;
+        cloud.width_ = width;
+        cloud.height_ = height;
+        cloud.dropped_ = std::size_t(area) - pixels.size();
+        cloud.points_ = std::move(points);
+        cloud.source_ = std::move(pixels);
+        cloud.pixel_to_point_.assign(std::size_t(area), -1);
+        for (std::size_t k = 0; k < cloud.source_.size(); ++k) cloud.pixel_to_point_[cloud.source_[k]] = std::int32_t(k);
+        return cloud;
+    }
+
     /// Copies any view, dropping non-finite points.
     template <class Map>
     static PointCloud from_view(const BasicCloudView<Map>& view) {
@@ -152,11 +185,19 @@ private:
             points_ = in;
             if (normals) normals_ = *normals;
         } else {
-            points_.resize(Eigen::Index(keep.size()), 3);
-            if (normals) normals_.resize(Eigen::Index(keep.size()), 3);
-            for (std::size_t k = 0; k < keep.size(); ++k) {
-                points_.row(Eigen::Index(k)) = in.row(keep[k]);
-                if (normals) normals_.row(Eigen::Index(k)) = normals->row(keep[k]);
+            // Column by column: each gather reads and writes contiguous memory.
+            const auto kept = Eigen::Index(keep.size());
+            points_.resize(kept, 3);
+            if (normals) normals_.resize(kept, 3);
+            for (int c = 0; c < 3; ++c) {
+                const float* src = in.col(c).data();
+                float* dst = points_.col(c).data();
+                for (Eigen::Index k = 0; k < kept; ++k) dst[k] = src[keep[std::size_t(k)]];
+                if (normals) {
+                    const float* nsrc = normals->col(c).data();
+                    float* ndst = normals_.col(c).data();
+                    for (Eigen::Index k = 0; k < kept; ++k) ndst[k] = nsrc[keep[std::size_t(k)]];
+                }
             }
         }
         if (dropped_ != 0 || width > 0) source_ = std::move(keep);

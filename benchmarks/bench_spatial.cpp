@@ -1,0 +1,157 @@
+// Benchmarks of shapesac/spatial on a synthetic VGA depth frame (pinhole
+// fx = fy = 525, a table with four objects in front of a wall, ~298k valid
+// points; the renderer is tests/unit/spatial_synthetic_frame.hpp). Targets
+// (issue 3, one core): voxel grid 1 cm <= 3 ms, clustering after table removal
+// <= 5 ms, organized normals <= 5 ms, kd-tree build on 300k points <= 30 ms.
+#include <shapesac/spatial/euclidean_clustering.hpp>
+#include <shapesac/spatial/kd_tree.hpp>
+#include <shapesac/spatial/normal_estimation.hpp>
+#include <shapesac/spatial/voxel_grid.hpp>
+
+#include "../tests/unit/spatial_synthetic_frame.hpp"
+
+#include <benchmark/benchmark.h>
+
+namespace {
+
+using namespace shapesac;
+using namespace shapesac::spatial;
+
+struct Frame {
+    test::SynthFrame synth;
+    PointCloud cloud;    // the full frame
+    PointCloud objects;  // after table (and floor and wall) removal, still organized
+    Frame() : synth(test::render_frame(test::table_scene(), 8.f, 0.001, 42)) {
+        cloud = synth.cloud();
+        std::vector<Index> keep;
+        for (Index i = 0; i < cloud.size(); ++i)
+            if (synth.label[std::size_t(cloud.source_index(i))] >= test::kFirstObject) keep.push_back(i);
+        objects = cloud.select(keep);
+    }
+};
+
+const Frame& frame() {
+    static const Frame f;
+    return f;
+}
+
+void BM_VoxelGrid1cm(benchmark::State& state) {
+    const PointCloud& cloud = frame().cloud;
+    VoxelGridOptions opt;
+    opt.leaf_size = Eigen::Vector3f::Constant(0.01f);
+    std::size_t out = 0;
+    for (auto _ : state) {
+        auto r = voxel_grid(cloud, opt);
+        out = r.cloud.size();
+        benchmark::DoNotOptimize(r);
+    }
+    state.counters["points"] = double(cloud.size());
+    state.counters["voxels"] = double(out);
+}
+BENCHMARK(BM_VoxelGrid1cm)->Unit(benchmark::kMillisecond);
+
+void BM_VoxelGrid1cmReused(benchmark::State& state) {
+    // The per-frame path: one VoxelGrid, its scratch reused.
+    const PointCloud& cloud = frame().cloud;
+    VoxelGrid grid(0.01f);
+    for (auto _ : state) {
+        auto r = grid.apply(cloud);
+        benchmark::DoNotOptimize(r);
+    }
+    state.counters["points"] = double(cloud.size());
+}
+BENCHMARK(BM_VoxelGrid1cmReused)->Unit(benchmark::kMillisecond);
+
+void BM_ClusterOrganizedAfterTableRemoval(benchmark::State& state) {
+    const PointCloud& cloud = frame().objects;
+    ClusteringOptions opt;
+    opt.tolerance = 0.02f;
+    opt.min_size = 50;
+    opt.search = ClusterSearch::organized;
+    std::size_t n = 0;
+    for (auto _ : state) {
+        auto c = euclidean_clusters(cloud, opt);
+        n = c.size();
+        benchmark::DoNotOptimize(c);
+    }
+    state.counters["points"] = double(cloud.size());
+    state.counters["clusters"] = double(n);
+}
+BENCHMARK(BM_ClusterOrganizedAfterTableRemoval)->Unit(benchmark::kMillisecond);
+
+void BM_ClusterKdTreeAfterTableRemoval(benchmark::State& state) {
+    const PointCloud& cloud = frame().objects;
+    ClusteringOptions opt;
+    opt.tolerance = 0.02f;
+    opt.min_size = 50;
+    opt.search = ClusterSearch::kd_tree;
+    for (auto _ : state) {
+        auto c = euclidean_clusters(cloud, opt);  // includes the tree build
+        benchmark::DoNotOptimize(c);
+    }
+    state.counters["points"] = double(cloud.size());
+}
+BENCHMARK(BM_ClusterKdTreeAfterTableRemoval)->Unit(benchmark::kMillisecond);
+
+void BM_NormalsOrganizedVGA(benchmark::State& state) {
+    const PointCloud& cloud = frame().cloud;
+    for (auto _ : state) {
+        auto n = estimate_normals_organized(cloud);
+        benchmark::DoNotOptimize(n);
+    }
+    state.counters["points"] = double(cloud.size());
+}
+BENCHMARK(BM_NormalsOrganizedVGA)->Unit(benchmark::kMillisecond);
+
+void BM_NormalsOrganizedVGAReused(benchmark::State& state) {
+    // The per-frame path: one estimator, its buffers reused.
+    const PointCloud& cloud = frame().cloud;
+    OrganizedNormalEstimator estimator;
+    PointMatrix normals;
+    for (auto _ : state) {
+        estimator.compute(cloud, normals);
+        benchmark::DoNotOptimize(normals.data());
+    }
+    state.counters["points"] = double(cloud.size());
+}
+BENCHMARK(BM_NormalsOrganizedVGAReused)->Unit(benchmark::kMillisecond);
+
+void BM_KdTreeBuild300k(benchmark::State& state) {
+    const PointCloud& cloud = frame().cloud;
+    const int leaf = int(state.range(0));
+    for (auto _ : state) {
+        KdTree tree(cloud, leaf);
+        benchmark::DoNotOptimize(tree);
+    }
+    state.counters["points"] = double(cloud.size());
+}
+BENCHMARK(BM_KdTreeBuild300k)->Arg(10)->Arg(24)->Arg(32)->Unit(benchmark::kMillisecond);
+
+void BM_KdTreeKnn16(benchmark::State& state) {
+    const PointCloud& cloud = frame().cloud;
+    const KdTree tree(cloud, int(state.range(0)));
+    Neighbors nb;
+    Index i = 0;
+    for (auto _ : state) {
+        tree.knn(cloud.point(i), 16, nb);
+        benchmark::DoNotOptimize(nb.indices.data());
+        i = (i + 7919) % cloud.size();
+    }
+}
+BENCHMARK(BM_KdTreeKnn16)->Arg(10)->Arg(24);
+
+void BM_NormalsKnn16_30k(benchmark::State& state) {
+    // k-nearest PCA normals on the voxel-grid (1 cm) frame.
+    VoxelGridOptions opt;
+    opt.leaf_size = Eigen::Vector3f::Constant(0.01f);
+    static const PointCloud cloud = voxel_grid(frame().cloud, opt).cloud;
+    const KdTree tree(cloud);
+    for (auto _ : state) {
+        auto n = estimate_normals(cloud, tree);
+        benchmark::DoNotOptimize(n);
+    }
+    state.counters["points"] = double(cloud.size());
+}
+BENCHMARK(BM_NormalsKnn16_30k)->Unit(benchmark::kMillisecond);
+
+}  // namespace

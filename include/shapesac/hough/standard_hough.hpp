@@ -1,0 +1,306 @@
+// shapesac/hough/standard_hough.hpp — the standard 3-D Hough transform for
+// planes (paper 000, Eq. 1; the baseline of its comparison table).
+//
+// Every point votes once in every direction cell (theta, phi) of a ball layout,
+// for the rho bin of rho = n(theta, phi) . p (paper 000, Eq. 1, with paper
+// 002's n of Eqs. 3-5); votes with rho outside [0, rho_max) are dropped, which
+// counts each plane once (its other orientation has rho < 0). Peaks are the
+// cells with at least peak_fraction of the highest count, strongest first; a
+// peak within merge_angle and merge_rho of a peak already examined is the same
+// plane's spread and is skipped. A peak's cell plane is refined like an RHT
+// candidate (inliers among the unassigned points, PCA refits, constraint
+// predicates); an accepted plane's inliers are assigned and their votes
+// removed before the next peak is chosen (about one more voting pass in all).
+//
+// Cost: points x directions votes (10,314 directions with phi_num 90 and
+// theta_num 180). The direction table is precomputed once; the rho of one
+// direction for all voters is a single vectorised pass; max_points subsamples
+// the voters (deterministically, by seed) while inliers are still collected
+// from the whole cloud.
+#pragma once
+
+#include <shapesac/constraints/constraint.hpp>
+#include <shapesac/core/cloud_view.hpp>
+#include <shapesac/core/error.hpp>
+#include <shapesac/core/point_cloud.hpp>
+#include <shapesac/core/random.hpp>
+#include <shapesac/core/result.hpp>
+#include <shapesac/hough/ball_accumulator.hpp>
+#include <shapesac/hough/detail/refine.hpp>
+#include <shapesac/hough/hough_result.hpp>
+#include <shapesac/hough/plane_parameters.hpp>
+#include <shapesac/models/plane.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace shapesac::hough {
+
+struct StandardHoughOptions {
+    StandardHoughOptions() { ball.rho_num = 100; }
+    /// phiNum 90, thetaNum 180, rhoMax 5 as in paper 002, but 100 rho bins
+    /// (5 cm): every point votes, so a fine rho costs nothing extra.
+    BallOptions ball{};
+    double peak_fraction = 0.2;   ///< a peak holds at least this share of the highest count
+    std::size_t min_votes = 3;    ///< and at least this many votes
+    double merge_angle = 5.0 * kPi / 180.0;  ///< radians: peaks closer than this ...
+    double merge_rho = 0.1;       ///< ... and this (metres) are one plane
+    std::size_t max_planes = 8;
+    std::size_t max_rejected = 8; ///< peaks refused by the constraints before giving up
+    std::size_t max_points = 0;   ///< voters: 0 = every point, else a seeded random subset
+    double threshold = 0.05;      ///< inlier distance for the refit, metres
+    std::size_t min_inliers = 3;
+    std::size_t refit_rounds = 3; ///< a cell centre can be half a cell off: refit more than the RHT
+
+    void validate() const {
+        ball.validate();
+        if (!(peak_fraction > 0.0 && peak_fraction <= 1.0))
+            shapesac::detail::throw_invalid("peak_fraction must be in (0, 1] (got " + std::to_string(peak_fraction) + ")");
+        if (min_votes == 0) shapesac::detail::throw_invalid("min_votes must be >= 1 (got 0)");
+        if (!(merge_angle >= 0.0) || !(merge_angle <= 0.5 * kPi))
+            shapesac::detail::throw_invalid("merge_angle must be in [0, pi/2] radians (got " + std::to_string(merge_angle) + ")");
+        if (!(merge_rho >= 0.0) || !std::isfinite(merge_rho))
+            shapesac::detail::throw_invalid("merge_rho must be a finite distance >= 0 (got " + std::to_string(merge_rho) + ")");
+        if (max_planes == 0) shapesac::detail::throw_invalid("max_planes must be >= 1 (got 0)");
+        if (max_rejected == 0) shapesac::detail::throw_invalid("max_rejected must be >= 1 (got 0)");
+        if (!(threshold > 0.0) || !std::isfinite(threshold))
+            shapesac::detail::throw_invalid("threshold must be a finite distance > 0 (got " + std::to_string(threshold) + ")");
+    }
+};
+
+class StandardHough {
+public:
+    explicit StandardHough(StandardHoughOptions options = {}) : options_(std::move(options)), layout_(init(options_)) {
+        const std::size_t d = layout_.directions();
+        directions_.resize(Eigen::Index(d), 3);
+        for (std::size_t k = 0; k < d; ++k) directions_.row(Eigen::Index(k)) = layout_.direction_centre(Index(k)).cast<float>().transpose();
+    }
+
+    const StandardHoughOptions& options() const noexcept { return options_; }
+    const BallLayout& layout() const noexcept { return layout_; }
+
+    template <class Map, class C = NoConstraint>
+    HoughResult detect(const BasicCloudView<Map>& view, std::uint64_t seed = 0, const C& constraint = C{}) const {
+        return run(view, seed, constraint, options_.max_planes);
+    }
+    template <class C = NoConstraint>
+    HoughResult detect(const PointCloud& cloud, std::uint64_t seed = 0, const C& constraint = C{}) const {
+        return detect(cloud.view(), seed, constraint);
+    }
+    /// The strongest plane as a single Result (engine-swappable).
+    template <class Map, class C = NoConstraint>
+    Result<Plane<float>> fit(const BasicCloudView<Map>& view, std::uint64_t seed = 0, const C& constraint = C{}) const {
+        return run(view, seed, constraint, 1).first();
+    }
+    template <class C = NoConstraint>
+    Result<Plane<float>> fit(const PointCloud& cloud, std::uint64_t seed = 0, const C& constraint = C{}) const {
+        return fit(cloud.view(), seed, constraint);
+    }
+
+    /// The vote counts (directions() x rho_cells(), cell order of the layout)
+    /// of the given points; what detect() peaks on.
+    template <class Map>
+    std::vector<std::uint32_t> vote(const BasicCloudView<Map>& view, const std::vector<Index>& voters) const {
+        std::vector<std::uint32_t> counts(layout_.cells(), 0);
+        accumulate(view, voters, counts, true);
+        return counts;
+    }
+
+private:
+    /// Adds (or removes) the votes of `voters`. Removal recomputes the same
+    /// expression, so it hits the same bins; it never takes a count below 0.
+    /// A rho within a float ulp of a bin edge may land in the neighbouring bin.
+    template <class Map>
+    void accumulate(const BasicCloudView<Map>& view, const std::vector<Index>& voters, std::vector<std::uint32_t>& counts,
+                    bool add) const {
+        const Eigen::Index m = Eigen::Index(voters.size());
+        if (m == 0) return;
+        Eigen::ArrayXf x(m), y(m), z(m), rho(m);
+        Eigen::ArrayXi bin(m);
+        for (Eigen::Index k = 0; k < m; ++k) {
+            const Index i = voters[std::size_t(k)];
+            x(k) = view.points()(i, 0);
+            y(k) = view.points()(i, 1);
+            z(k) = view.points()(i, 2);
+        }
+        const int rho_num = int(layout_.rho_cells());
+        const float inv_step = float(1.0 / layout_.rho_step());
+        const float top = float(rho_num) + 1.f;
+        // Per direction: counts of the rho_num bins plus a sink for rho outside
+        // [0, rho_max), so the inner loop has no branch.
+        // Four interleaved histograms: neighbouring voters often share a bin,
+        // and one histogram would chain every increment on the last one.
+        const std::size_t stride = std::size_t(rho_num) + 1;
+        std::vector<std::uint32_t> hist(4 * stride);
+        for (Eigen::Index d = 0; d < directions_.rows(); ++d) {
+            // Paper 000, Eq. 1, for every voter at once, in bin units shifted by
+            // one so that truncation is floor: bin = floor(rho / step), -1 below 0.
+            rho = (x * directions_(d, 0) + y * directions_(d, 1) + z * directions_(d, 2)) * inv_step + 1.f;
+            bin = rho.max(0.f).min(top).template cast<int>() - 1;
+            bin = (bin < 0).select(rho_num, bin);  // below 0 -> sink; rho_max and above already hit rho_num
+            std::fill(hist.begin(), hist.end(), 0u);
+            std::uint32_t *h0 = hist.data(), *h1 = h0 + stride, *h2 = h1 + stride, *h3 = h2 + stride;
+            Eigen::Index k = 0;
+            for (; k + 4 <= m; k += 4) {
+                ++h0[bin(k)];
+                ++h1[bin(k + 1)];
+                ++h2[bin(k + 2)];
+                ++h3[bin(k + 3)];
+            }
+            for (; k < m; ++k) ++h0[bin(k)];
+            std::uint32_t* row = counts.data() + std::size_t(d) * std::size_t(rho_num);
+            for (int j = 0; j < rho_num; ++j) {
+                const std::uint32_t v = h0[j] + h1[j] + h2[j] + h3[j];
+                row[j] = add ? row[j] + v : row[j] - std::min(row[j], v);
+            }
+        }
+    }
+
+    static BallLayout init(const StandardHoughOptions& o) {
+        o.validate();
+        return BallLayout(o.ball);
+    }
+
+    template <class Map, class C>
+    HoughResult run(const BasicCloudView<Map>& view, std::uint64_t seed, const C& constraint, std::size_t wanted) const;
+
+    StandardHoughOptions options_;
+    BallLayout layout_;
+    Eigen::Matrix<float, Eigen::Dynamic, 3> directions_;  // centre of every direction cell (the trig table)
+};
+
+template <class Map, class C>
+HoughResult StandardHough::run(const BasicCloudView<Map>& view, std::uint64_t seed, const C& constraint, std::size_t wanted) const {
+    const StandardHoughOptions& o = options_;
+    Stopwatch clock;
+    HoughResult out;
+    const Index n = view.size();
+    const auto finish = [&](StopReason reason, std::string message) {
+        out.stop_reason = reason;
+        out.message = std::move(message);
+        out.elapsed_ms = clock.elapsed_ms();
+        return out;
+    };
+    if (!view.known_finite()) {
+        const auto [bad, first] = count_non_finite(view.points());
+        if (bad)
+            shapesac::detail::throw_invalid("points contain " + std::to_string(bad) + " non-finite rows (first at index " +
+                                            std::to_string(first) + "); build a PointCloud from them, which drops such rows");
+    }
+    out.remaining_points = n;
+    if (n < 3) return finish(StopReason::TooFewPoints, "the cloud has " + std::to_string(n) + " points; a plane needs 3");
+    if (!(detail::bounding_extent(view.points()) > 0.0))
+        return finish(StopReason::NoValidModel, "all " + std::to_string(n) + " points coincide; no plane is defined");
+
+    // Voters: all points, or a seeded subset (partial Fisher-Yates), ascending.
+    std::vector<Index> voters(n);
+    for (Index i = 0; i < n; ++i) voters[i] = i;
+    if (o.max_points != 0 && o.max_points < n) {
+        Random rng(seed);
+        for (std::size_t k = 0; k < o.max_points; ++k) {
+            const std::size_t j = k + rng.uniform_index(std::uint32_t(n - k));
+            std::swap(voters[k], voters[j]);
+        }
+        voters.resize(o.max_points);
+        std::sort(voters.begin(), voters.end());
+    }
+    out.iterations = voters.size();
+    const std::vector<std::uint32_t> counts = vote(view, voters);
+    std::uint32_t best = 0;
+    std::size_t total = 0;
+    for (const std::uint32_t c : counts) {
+        best = std::max(best, c);
+        total += c;
+    }
+    out.votes = total;
+    out.out_of_range = voters.size() * layout_.directions() - total;
+
+    // Peaks above a fraction of the highest count, strongest first (ties: the
+    // lower cell, so the order is fixed). After a plane is taken its voters'
+    // votes are removed and the peaks recomputed, so the spread of a big
+    // plane (tilted cells that cut it along a strip) cannot pose as a plane.
+    const auto floor_votes = std::max<std::uint32_t>(std::uint32_t(o.min_votes), std::uint32_t(std::ceil(o.peak_fraction * best)));
+    std::vector<std::uint8_t> is_voter(n, 0);
+    for (const Index v : voters) is_voter[v] = 1;
+    std::vector<Index> remaining(n);
+    for (Index i = 0; i < n; ++i) remaining[i] = i;
+    std::vector<Index> inliers, scratch, accepted_inliers, unvote;
+    std::vector<Plane<double>> examined;  // peaks already tried: their neighbours are the same plane
+    std::vector<std::pair<std::uint32_t, Index>> peaks;
+    std::vector<std::uint32_t> work = counts;
+    std::size_t peak_cells = 0;
+    double plane_start_ms = clock.elapsed_ms();
+    while (out.planes.size() < wanted && out.rejected_candidates < o.max_rejected && remaining.size() >= 3) {
+        peaks.clear();
+        for (std::size_t c = 0; c < work.size(); ++c)
+            if (work[c] >= floor_votes) peaks.emplace_back(work[c], Index(c));
+        if (out.candidates == 0) peak_cells = peaks.size();
+        std::sort(peaks.begin(), peaks.end(), [](const auto& a, const auto& b) { return a.first != b.first ? a.first > b.first : a.second < b.second; });
+        std::optional<std::pair<std::uint32_t, Index>> pick;
+        for (const auto& peak : peaks) {
+            const Plane<double> p = layout_.plane<double>(peak.second);
+            bool near = false;
+            for (const Plane<double>& e : examined)
+                if (e.angle_to(p) <= o.merge_angle && e.offset_difference(p) <= o.merge_rho) {
+                    near = true;
+                    break;
+                }
+            if (!near) {
+                pick = peak;
+                break;
+            }
+        }
+        if (!pick) break;
+        const auto [votes, cell] = *pick;
+        const Plane<double> cell_plane = layout_.plane<double>(cell);
+        examined.push_back(cell_plane);
+        ++out.candidates;
+        ++out.statistics.scored_hypotheses;
+        const Plane<float> candidate = cell_plane.cast<float>();
+        std::optional<Plane<float>> accepted;
+        if (check_hypothesis(constraint, candidate)) {
+            std::size_t refits = 0;
+            accepted = detail::refine_candidate(view, remaining, candidate, o.threshold, o.min_inliers, o.refit_rounds, constraint,
+                                                inliers, scratch, accepted_inliers, refits);
+            out.statistics.refits += refits;
+        } else {
+            ++out.statistics.rejected_hypotheses;
+        }
+        if (!accepted) {
+            ++out.rejected_candidates;
+            ++out.statistics.rejected_consensus;
+            continue;
+        }
+        Result<Plane<float>> r;
+        r.model = *accepted;
+        r.inliers = accepted_inliers;
+        r.score = -double(accepted_inliers.size());
+        r.iterations = votes;  // the peak's vote count
+        r.stop_reason = StopReason::Converged;
+        detail::remove_sorted(remaining, accepted_inliers);
+        unvote.clear();
+        for (const Index i : accepted_inliers)
+            if (is_voter[i]) unvote.push_back(i);
+        if (out.planes.size() + 1 < wanted) accumulate(view, unvote, work, false);
+        const double now = clock.elapsed_ms();
+        r.elapsed_ms = now - plane_start_ms;
+        plane_start_ms = now;
+        out.planes.push_back(std::move(r));
+    }
+    out.remaining_points = remaining.size();
+    const std::string summary = std::to_string(out.planes.size()) + " of " + std::to_string(wanted) + " planes from " +
+                                std::to_string(out.candidates) + " peaks (" + std::to_string(peak_cells) + " cells >= " +
+                                std::to_string(floor_votes) + " votes, highest " + std::to_string(best) + ")";
+    if (out.planes.size() >= wanted) return finish(StopReason::Converged, summary);
+    if (out.rejected_candidates >= o.max_rejected)
+        return finish(StopReason::NoValidModel, summary + "; stopped after max_rejected = " + std::to_string(o.max_rejected) + " rejected peaks");
+    if (remaining.size() < 3) return finish(StopReason::TooFewPoints, summary + "; fewer than 3 points left");
+    return finish(StopReason::NoValidModel, summary + "; no further peak above " + std::to_string(floor_votes) + " votes");
+}
+
+}  // namespace shapesac::hough

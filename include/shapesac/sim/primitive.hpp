@@ -1,0 +1,280 @@
+// shapesac/sim/primitive.hpp — the analytic shapes a simulated scene is made of.
+//
+// Three shapes cover the papers' scenes: planes (unbounded, or bounded
+// rectangles: floors, walls, ramps), boxes (table tops, chairs, boxes on the
+// table, hands) and cylinders (cups of paper 003, table legs, the tunnel of
+// paper 002 experiment H, a hill as a huge lying cylinder). Every shape is
+// defined in its local frame and placed by `pose` (world_from_local), so the
+// ray intersection is exact and closed form: no meshes, no tolerance.
+#pragma once
+
+#include <shapesac/core/error.hpp>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+
+namespace shapesac::sim {
+
+/// What a primitive is in the scene; labels map to these through the ids.
+/// `hand` and `shell` are the spurious returns of paper 002 (Fig. 2).
+enum class ObjectClass : std::uint8_t { floor, wall, ceiling, table, chair, cup, box, hand, shell, other };
+
+inline const char* to_string(ObjectClass c) noexcept {
+    switch (c) {
+        case ObjectClass::floor: return "floor";
+        case ObjectClass::wall: return "wall";
+        case ObjectClass::ceiling: return "ceiling";
+        case ObjectClass::table: return "table";
+        case ObjectClass::chair: return "chair";
+        case ObjectClass::cup: return "cup";
+        case ObjectClass::box: return "box";
+        case ObjectClass::hand: return "hand";
+        case ObjectClass::shell: return "shell";
+        case ObjectClass::other: return "other";
+    }
+    return "other";
+}
+
+/// Inverse of to_string; throws InvalidArgument naming the unknown class.
+inline ObjectClass object_class_from_string(const std::string& name) {
+    for (int c = 0; c <= int(ObjectClass::other); ++c)
+        if (name == to_string(ObjectClass(c))) return ObjectClass(c);
+    shapesac::detail::throw_invalid("unknown object class '" + name + "'");
+}
+
+enum class Shape : std::uint8_t { plane, box, cylinder };
+
+/// Label of a pixel or point that saw nothing of the scene.
+constexpr std::int32_t kNoLabel = -1;
+/// Label of a LiDAR return from the rolling sphere's shell (no scene primitive; see lidar.hpp).
+constexpr std::int32_t kShellLabel = -2;
+
+/// One analytic shape with a pose. Local frames:
+///  - plane: the local z axis is the normal, the surface is z = 0; a bounded
+///    plane is the rectangle |x| <= half_extents.x, |y| <= half_extents.y
+///    (infinite half extents = unbounded);
+///  - box: |x|, |y|, |z| <= half_extents;
+///  - cylinder: axis = local z, |z| <= half_extents.z, radius half_extents.x;
+///    `capped` closes it with two discs (a cup), uncapped it is a tube (a tunnel).
+struct Primitive {
+    Shape shape = Shape::plane;
+    std::int32_t id = kNoLabel;  // set by Scene::add (the index in the scene)
+    ObjectClass object_class = ObjectClass::other;
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // world_from_local
+    Eigen::Vector3d half_extents = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+    bool capped = true;
+
+    /// Unbounded plane n . p + d = 0 (n need not be unit; it is normalised).
+    static Primitive plane(const Eigen::Vector3d& normal, double offset, ObjectClass c) {
+        const double len = normal.norm();
+        if (!(len > 0.0) || !std::isfinite(len) || !std::isfinite(offset))
+            shapesac::detail::throw_invalid("plane needs a finite non-zero normal and a finite offset");
+        const Eigen::Vector3d n = normal / len;
+        Primitive p;
+        p.shape = Shape::plane;
+        p.object_class = c;
+        p.pose = frame_with_z(n, -(offset / len) * n);
+        return p;
+    }
+
+    /// Rectangle width x depth (along the pose's local x and y) centred at pose.translation(); normal = local z.
+    static Primitive rectangle(const Eigen::Isometry3d& pose, double width, double depth, ObjectClass c) {
+        require_positive(width, "rectangle width");
+        require_positive(depth, "rectangle depth");
+        Primitive p;
+        p.shape = Shape::plane;
+        p.object_class = c;
+        p.pose = pose;
+        p.half_extents = Eigen::Vector3d(width / 2, depth / 2, 0.0);
+        return p;
+    }
+
+    /// Box of full extents `size` centred at pose.translation().
+    static Primitive box(const Eigen::Isometry3d& pose, const Eigen::Vector3d& size, ObjectClass c) {
+        require_positive(size.x(), "box size x");
+        require_positive(size.y(), "box size y");
+        require_positive(size.z(), "box size z");
+        Primitive p;
+        p.shape = Shape::box;
+        p.object_class = c;
+        p.pose = pose;
+        p.half_extents = size / 2;
+        return p;
+    }
+
+    /// Cylinder of `radius` and `height` centred at pose.translation(), axis = pose's local z.
+    static Primitive cylinder(const Eigen::Isometry3d& pose, double radius, double height, ObjectClass c, bool capped = true) {
+        require_positive(radius, "cylinder radius");
+        require_positive(height, "cylinder height");
+        Primitive p;
+        p.shape = Shape::cylinder;
+        p.object_class = c;
+        p.pose = pose;
+        p.half_extents = Eigen::Vector3d(radius, radius, height / 2);
+        p.capped = capped;
+        return p;
+    }
+
+    bool bounded() const noexcept {
+        return shape != Shape::plane || (std::isfinite(half_extents.x()) && std::isfinite(half_extents.y()));
+    }
+    double radius() const noexcept { return half_extents.x(); }
+    double height() const noexcept { return 2 * half_extents.z(); }
+    Eigen::Vector3d centre() const { return pose.translation(); }
+    Eigen::Vector3d axis() const { return pose.linear().col(2); }
+
+    /// Distance of a world point to the primitive's surface (what a rendered
+    /// point labelled with this primitive must be close to).
+    double surface_distance(const Eigen::Vector3d& world_point) const {
+        const Eigen::Vector3d q = pose.inverse(Eigen::Isometry) * world_point;
+        const Eigen::Vector3d& h = half_extents;
+        switch (shape) {
+            case Shape::plane: {
+                const double ex = std::max(std::abs(q.x()) - h.x(), 0.0);
+                const double ey = std::max(std::abs(q.y()) - h.y(), 0.0);
+                return std::sqrt(q.z() * q.z() + (std::isfinite(ex) ? ex * ex : 0.0) + (std::isfinite(ey) ? ey * ey : 0.0));
+            }
+            case Shape::box: {
+                const Eigen::Vector3d a = q.cwiseAbs() - h;
+                const Eigen::Vector3d outside = a.cwiseMax(0.0);
+                const double inside = std::min(a.maxCoeff(), 0.0);
+                return std::abs(outside.norm() + inside);
+            }
+            case Shape::cylinder: {
+                const double rho = std::hypot(q.x(), q.y());
+                const double dr = rho - h.x();                    // > 0 outside the tube
+                const double dz = std::abs(q.z()) - h.z();        // > 0 beyond a cap plane
+                const double lateral = std::hypot(dr, std::max(dz, 0.0));
+                if (!capped) return lateral;
+                const double cap = std::hypot(std::max(rho - h.x(), 0.0), dz);
+                return std::min(lateral, cap);
+            }
+        }
+        return std::numeric_limits<double>::infinity();
+    }
+
+    /// Outward unit normal at a surface point given in the local frame.
+    Eigen::Vector3d local_normal(const Eigen::Vector3d& q) const {
+        const Eigen::Vector3d& h = half_extents;
+        switch (shape) {
+            case Shape::plane: return Eigen::Vector3d::UnitZ();
+            case Shape::box: {
+                const Eigen::Vector3d r = q.cwiseAbs().cwiseQuotient(h);
+                Eigen::Index axis = 0;
+                r.maxCoeff(&axis);
+                Eigen::Vector3d n = Eigen::Vector3d::Zero();
+                n[axis] = q[axis] >= 0 ? 1.0 : -1.0;
+                return n;
+            }
+            case Shape::cylinder: {
+                const double rho = std::hypot(q.x(), q.y());
+                if (capped && std::abs(std::abs(q.z()) - h.z()) < std::abs(rho - h.x()))
+                    return Eigen::Vector3d(0, 0, q.z() >= 0 ? 1.0 : -1.0);
+                if (rho <= 0) return Eigen::Vector3d::UnitX();
+                return Eigen::Vector3d(q.x() / rho, q.y() / rho, 0.0);
+            }
+        }
+        return Eigen::Vector3d::UnitZ();
+    }
+
+    /// A right-handed frame whose z axis is `z` (unit), placed at `origin`.
+    static Eigen::Isometry3d frame_with_z(const Eigen::Vector3d& z, const Eigen::Vector3d& origin) {
+        const Eigen::Vector3d helper = std::abs(z.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+        const Eigen::Vector3d x = helper.cross(z).normalized();
+        const Eigen::Vector3d y = z.cross(x);
+        Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+        t.linear().col(0) = x;
+        t.linear().col(1) = y;
+        t.linear().col(2) = z;
+        t.translation() = origin;
+        return t;
+    }
+
+private:
+    static void require_positive(double v, const char* name) {
+        if (!(v > 0.0) || !std::isfinite(v)) shapesac::detail::require(false, name, "finite and > 0", v);
+    }
+};
+
+namespace detail {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kPi = 3.14159265358979323846;
+
+inline double intersect_plane(const Eigen::Vector3d& h, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min) noexcept {
+    if (d.z() == 0.0) return kInf;
+    const double t = -o.z() / d.z();
+    if (!(t > t_min)) return kInf;
+    if (std::abs(o.x() + t * d.x()) > h.x() || std::abs(o.y() + t * d.y()) > h.y()) return kInf;
+    return t;
+}
+
+/// Slab method (Kay & Kajiya 1986).
+inline double intersect_box(const Eigen::Vector3d& h, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min) noexcept {
+    double t_near = -kInf, t_far = kInf;
+    for (int a = 0; a < 3; ++a) {
+        if (d[a] == 0.0) {
+            if (std::abs(o[a]) > h[a]) return kInf;
+            continue;
+        }
+        const double inv = 1.0 / d[a];
+        double t0 = (-h[a] - o[a]) * inv, t1 = (h[a] - o[a]) * inv;
+        if (t0 > t1) std::swap(t0, t1);
+        t_near = std::max(t_near, t0);
+        t_far = std::min(t_far, t1);
+    }
+    if (t_near > t_far) return kInf;
+    if (t_near > t_min) return t_near;
+    if (t_far > t_min) return t_far;  // origin inside the box
+    return kInf;
+}
+
+inline double intersect_cylinder(const Eigen::Vector3d& h, bool capped, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                                 double t_min) noexcept {
+    double best = kInf;
+    const double a = d.x() * d.x() + d.y() * d.y();
+    if (a > 0.0) {
+        const double b = o.x() * d.x() + o.y() * d.y();
+        const double c = o.x() * o.x() + o.y() * o.y() - h.x() * h.x();
+        const double disc = b * b - a * c;
+        if (disc >= 0.0) {
+            const double s = std::sqrt(disc);
+            // Numerically stable roots (no cancellation).
+            const double q = b >= 0 ? -(b + s) : -(b - s);
+            double r0 = q / a, r1 = q != 0.0 ? c / q : r0;
+            if (r0 > r1) std::swap(r0, r1);
+            if (r0 > t_min && std::abs(o.z() + r0 * d.z()) <= h.z()) best = r0;
+            else if (r1 > t_min && std::abs(o.z() + r1 * d.z()) <= h.z()) best = r1;
+        }
+    }
+    if (capped && d.z() != 0.0) {
+        for (const double zc : {-h.z(), h.z()}) {
+            const double t = (zc - o.z()) / d.z();
+            if (t > t_min && t < best) {
+                const double x = o.x() + t * d.x(), y = o.y() + t * d.y();
+                if (x * x + y * y <= h.x() * h.x()) best = t;
+            }
+        }
+    }
+    return best;
+}
+
+/// Smallest ray parameter t > t_min where origin + t * dir (both in the
+/// primitive's local frame) meets its surface, or +inf. `dir` need not be unit;
+/// t is then in units of |dir| (a pinhole ray with dir.z = 1 gives t = depth).
+inline double intersect_local(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min) noexcept {
+    switch (p.shape) {
+        case Shape::plane: return intersect_plane(p.half_extents, o, d, t_min);
+        case Shape::box: return intersect_box(p.half_extents, o, d, t_min);
+        case Shape::cylinder: return intersect_cylinder(p.half_extents, p.capped, o, d, t_min);
+    }
+    return kInf;
+}
+
+}  // namespace detail
+}  // namespace shapesac::sim

@@ -1,0 +1,292 @@
+// shapesac/sim/tabletop_scene.hpp — random kitchen-table scenes like papers 000 and 003.
+//
+// Paper 000 (MICA set, Sec. 4): a Kinect 0.5 - 0.8 m above a table about
+// 0.8 m high, looking down at the table, which stands in the middle of the room
+// or near a wall, sometimes with chairs next to it. Paper 003 (Sec. IV.A): the
+// Kinect on a person's torso about 0.6 m above the table; cups of height 5 - 10
+// cm and radius 3 - 5 cm, boxes of at least 10 x 10 cm (at most 20 cm wide,
+// 30 cm high), 5 - 10 cm apart. The camera's pitch below the horizontal is
+// drawn in [20, 50] deg (paper 000's alpha = 60 deg from the vertical is 30 deg
+// below the horizontal).
+//
+// World frame: z up, floor z = 0, the first wall is x = 0 (room at x > 0),
+// the optional second wall y = 0 (room at y > 0).
+#pragma once
+
+#include <shapesac/core/random.hpp>
+#include <shapesac/sim/ground_truth.hpp>
+#include <shapesac/sim/scene.hpp>
+
+#include <vector>
+
+namespace shapesac::sim {
+
+struct TabletopParams {
+    double table_height_min = 0.70, table_height_max = 0.80;
+    double table_length_min = 0.80, table_length_max = 1.60;
+    double table_width_min = 0.60, table_width_max = 1.00;
+    double table_thickness = 0.03;
+    double near_wall_probability = 0.5;
+    double second_wall_probability = 0.5;
+    int chairs_min = 0, chairs_max = 2;
+    int cups_min = 1, cups_max = 3;
+    int boxes_min = 0, boxes_max = 2;
+    double cup_radius_min = 0.03, cup_radius_max = 0.05;  // paper 003
+    double cup_height_min = 0.05, cup_height_max = 0.10;
+    double box_side_min = 0.10, box_side_max = 0.20;
+    double box_height_min = 0.05, box_height_max = 0.30;
+    double object_gap = 0.05;  // paper 003: objects 5 - 10 cm apart
+    double camera_above_table_min = 0.5, camera_above_table_max = 0.8;
+    double camera_pitch_min_deg = 20.0, camera_pitch_max_deg = 50.0;
+    double camera_roll_max_deg = 3.0;
+
+    void validate() const {
+        auto range = [](double lo, double hi, const char* name) {
+            if (!(std::isfinite(lo) && std::isfinite(hi) && lo > 0 && lo <= hi))
+                shapesac::detail::throw_invalid(std::string(name) + " range must be finite with 0 < min <= max (got [" +
+                                                std::to_string(lo) + ", " + std::to_string(hi) + "])");
+        };
+        range(table_height_min, table_height_max, "table_height");
+        range(table_length_min, table_length_max, "table_length");
+        range(table_width_min, table_width_max, "table_width");
+        range(cup_radius_min, cup_radius_max, "cup_radius");
+        range(cup_height_min, cup_height_max, "cup_height");
+        range(box_side_min, box_side_max, "box_side");
+        range(box_height_min, box_height_max, "box_height");
+        range(camera_above_table_min, camera_above_table_max, "camera_above_table");
+        range(camera_pitch_min_deg, camera_pitch_max_deg, "camera_pitch_deg");
+        shapesac::detail::require(camera_pitch_max_deg < 90, "camera_pitch_max_deg", "< 90", camera_pitch_max_deg);
+        shapesac::detail::require(table_thickness > 0 && table_thickness < table_height_min, "table_thickness",
+                                  "in (0, table_height_min)", table_thickness);
+        shapesac::detail::require(chairs_min >= 0 && chairs_min <= chairs_max && chairs_max <= 8, "chairs", "0 <= min <= max <= 8",
+                                  chairs_max);
+        shapesac::detail::require(cups_min >= 0 && cups_min <= cups_max && cups_max <= 32, "cups", "0 <= min <= max <= 32", cups_max);
+        shapesac::detail::require(boxes_min >= 0 && boxes_min <= boxes_max && boxes_max <= 32, "boxes", "0 <= min <= max <= 32",
+                                  boxes_max);
+        shapesac::detail::require(object_gap >= 0, "object_gap", ">= 0", object_gap);
+        shapesac::detail::require(camera_roll_max_deg >= 0 && camera_roll_max_deg < 45, "camera_roll_max_deg", "in [0, 45)",
+                                  camera_roll_max_deg);
+        shapesac::detail::require(near_wall_probability >= 0 && near_wall_probability <= 1, "near_wall_probability", "in [0, 1]",
+                                  near_wall_probability);
+        shapesac::detail::require(second_wall_probability >= 0 && second_wall_probability <= 1, "second_wall_probability",
+                                  "in [0, 1]", second_wall_probability);
+    }
+};
+
+struct TabletopScene {
+    Scene scene;
+    Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
+    std::int32_t floor_id = kNoLabel;
+    std::int32_t table_id = kNoLabel;  // the table top (a box); its top face is the table plane
+    std::vector<std::int32_t> wall_ids, table_leg_ids, chair_ids, object_ids;
+    bool near_wall = false;
+    double table_height = 0.0;                             // of the top surface above the floor
+    Eigen::Vector2d table_size = Eigen::Vector2d::Zero();  // length x width
+    Eigen::Vector3d table_centre_world = Eigen::Vector3d::Zero();  // centre of the top surface
+
+    /// Ground truth in the camera frame; `point_labels` (of a rendered frame) fills the visible point counts.
+    GroundTruth ground_truth(const std::vector<std::int32_t>& point_labels = {}) const {
+        GroundTruth gt;
+        gt.kind = "tabletop";
+        gt.environment = near_wall ? "near_wall" : "free_standing";
+        fill_common_truth(scene, world_from_camera, point_labels, gt);
+        std::vector<std::size_t> counts(scene.size(), 0);
+        for (std::int32_t l : point_labels)
+            if (l >= 0 && std::size_t(l) < counts.size()) ++counts[std::size_t(l)];
+        PlaneTruth top = plane_in_sensor(Eigen::Vector3d::UnitZ(), table_centre_world, world_from_camera);
+        top.id = table_id;
+        top.object_class = ObjectClass::table;
+        top.bounded = true;
+        top.visible_points = counts[std::size_t(table_id)];
+        gt.planes.push_back(top);
+        gt.table_plane = top;
+        const Eigen::Isometry3d camera_from_world = world_from_camera.inverse(Eigen::Isometry);
+        gt.table_centre = camera_from_world * table_centre_world;
+        gt.table_size = table_size;
+        for (std::int32_t id : object_ids) {
+            const Primitive& p = scene.at(id);
+            ObjectTruth o;
+            o.id = id;
+            o.object_class = p.object_class;
+            o.shape = p.shape;
+            o.centre = camera_from_world * p.centre();
+            o.rotation = camera_from_world.linear() * p.pose.linear();
+            o.size = 2 * p.half_extents;
+            o.radius = p.shape == Shape::cylinder ? p.radius() : 0.0;
+            o.height = p.height();
+            o.visible_points = counts[std::size_t(id)];
+            gt.objects.push_back(o);
+        }
+        return gt;
+    }
+};
+
+namespace detail {
+
+inline Eigen::Isometry3d yaw_pose(const Eigen::Vector3d& t, double yaw) {
+    Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+    p.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    p.translation() = t;
+    return p;
+}
+
+/// Camera frame (x right, y down, z forward) looking along `forward`, world z up, rolled by `roll`.
+inline Eigen::Isometry3d look_along(const Eigen::Vector3d& eye, const Eigen::Vector3d& forward, double roll) {
+    const Eigen::Vector3d z = forward.normalized();
+    const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
+    const Eigen::Vector3d y = z.cross(x);
+    Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+    p.linear().col(0) = x;
+    p.linear().col(1) = y;
+    p.linear().col(2) = z;
+    p.linear() = p.linear() * Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    p.translation() = eye;
+    return p;
+}
+
+/// Is the 2-D point inside the table footprint (centre c, yaw, half sizes) grown by margin?
+inline bool in_footprint(const Eigen::Vector2d& p, const Eigen::Vector2d& c, double yaw, const Eigen::Vector2d& half, double margin) {
+    const Eigen::Vector2d d = Eigen::Rotation2Dd(-yaw) * (p - c);
+    return std::abs(d.x()) <= half.x() + margin && std::abs(d.y()) <= half.y() + margin;
+}
+
+inline int uniform_int(Random& rng, int lo, int hi) { return lo + int(rng.uniform_index(std::uint32_t(hi - lo + 1))); }
+
+}  // namespace detail
+
+/// A random tabletop room; deterministic in the state of `rng`.
+inline TabletopScene make_tabletop_scene(Random& rng, const TabletopParams& prm = {}) {
+    prm.validate();
+    using detail::kPi;
+    TabletopScene s;
+    s.floor_id = s.scene.add(Primitive::plane(Eigen::Vector3d::UnitZ(), 0.0, ObjectClass::floor));
+    s.wall_ids.push_back(s.scene.add(Primitive::plane(Eigen::Vector3d::UnitX(), 0.0, ObjectClass::wall)));
+    const bool second_wall = rng.uniform01() < prm.second_wall_probability;
+    if (second_wall) s.wall_ids.push_back(s.scene.add(Primitive::plane(Eigen::Vector3d::UnitY(), 0.0, ObjectClass::wall)));
+
+    // Table: the long side along the wall, or any yaw when free-standing.
+    s.near_wall = rng.uniform01() < prm.near_wall_probability;
+    const double length = rng.uniform(prm.table_length_min, prm.table_length_max);
+    const double width = rng.uniform(prm.table_width_min, prm.table_width_max);
+    const double height = rng.uniform(prm.table_height_min, prm.table_height_max);
+    double yaw, cx, cy;
+    if (s.near_wall) {
+        const bool long_side_to_wall = rng.uniform01() < 0.5;
+        yaw = long_side_to_wall ? kPi / 2 : 0.0;
+        const double depth_from_wall = long_side_to_wall ? width : length;
+        cx = rng.uniform(0.0, 0.1) + depth_from_wall / 2;
+        cy = rng.uniform(1.0, 3.0);
+    } else {
+        yaw = rng.uniform(0.0, kPi);
+        cx = rng.uniform(1.6, 3.0);
+        cy = rng.uniform(1.6, 3.0);
+    }
+    s.table_height = height;
+    s.table_size = {length, width};
+    s.table_centre_world = {cx, cy, height};
+    const Eigen::Vector2d centre2(cx, cy);
+    const Eigen::Vector2d half(length / 2, width / 2);
+    const Eigen::Matrix2d rot2 = Eigen::Rotation2Dd(yaw).toRotationMatrix();
+    Primitive top = Primitive::box(detail::yaw_pose({cx, cy, height - prm.table_thickness / 2}, yaw),
+                                   {length, width, prm.table_thickness}, ObjectClass::table);
+    s.table_id = s.scene.add(top);
+    const double leg_h = height - prm.table_thickness;
+    for (int k = 0; k < 4; ++k) {
+        const Eigen::Vector2d corner((k & 1 ? 1 : -1) * (half.x() - 0.05), (k & 2 ? 1 : -1) * (half.y() - 0.05));
+        const Eigen::Vector2d c = centre2 + rot2 * corner;
+        s.table_leg_ids.push_back(
+            s.scene.add(Primitive::box(detail::yaw_pose({c.x(), c.y(), leg_h / 2}, yaw), {0.04, 0.04, leg_h}, ObjectClass::table)));
+    }
+
+    // Chairs beside the table's free sides (seat, backrest, four legs).
+    const int chairs = detail::uniform_int(rng, prm.chairs_min, prm.chairs_max);
+    for (int k = 0; k < chairs; ++k) {
+        const int side = int(rng.uniform_index(4));  // +x, -x, +y, -y of the table frame
+        const Eigen::Vector2d out_dir = side == 0 ? Eigen::Vector2d(1, 0) : side == 1 ? Eigen::Vector2d(-1, 0)
+                                      : side == 2 ? Eigen::Vector2d(0, 1) : Eigen::Vector2d(0, -1);
+        const double reach = (side < 2 ? half.x() : half.y()) + rng.uniform(0.15, 0.35);
+        const double along = rng.uniform(-0.3, 0.3) * (side < 2 ? half.y() : half.x());
+        const Eigen::Vector2d local = out_dir * reach + Eigen::Vector2d(-out_dir.y(), out_dir.x()) * along;
+        const Eigen::Vector2d c = centre2 + rot2 * local;
+        if (c.x() < 0.3 || (second_wall && c.y() < 0.3)) continue;  // would stand in a wall
+        const Eigen::Vector2d facing = rot2 * (-out_dir);             // the chair faces the table
+        const double chair_yaw = std::atan2(facing.y(), facing.x());
+        const double seat_h = rng.uniform(0.42, 0.48);
+        const Eigen::Matrix2d cr = Eigen::Rotation2Dd(chair_yaw).toRotationMatrix();
+        s.chair_ids.push_back(s.scene.add(
+            Primitive::box(detail::yaw_pose({c.x(), c.y(), seat_h - 0.02}, chair_yaw), {0.42, 0.42, 0.04}, ObjectClass::chair)));
+        const Eigen::Vector2d back = c + cr * Eigen::Vector2d(-0.19, 0);
+        s.chair_ids.push_back(s.scene.add(Primitive::box(detail::yaw_pose({back.x(), back.y(), seat_h + 0.22}, chair_yaw),
+                                                         {0.04, 0.42, 0.44}, ObjectClass::chair)));
+        for (int l = 0; l < 4; ++l) {
+            const Eigen::Vector2d lc = c + cr * Eigen::Vector2d((l & 1 ? 1 : -1) * 0.18, (l & 2 ? 1 : -1) * 0.18);
+            s.chair_ids.push_back(s.scene.add(Primitive::box(detail::yaw_pose({lc.x(), lc.y(), (seat_h - 0.04) / 2}, chair_yaw),
+                                                             {0.03, 0.03, seat_h - 0.04}, ObjectClass::chair)));
+        }
+    }
+
+    // Cups and boxes on the top, footprints (bounding circles) apart by object_gap.
+    struct Foot {
+        Eigen::Vector2d c;
+        double r;
+    };
+    std::vector<Foot> feet;
+    auto place = [&](double r) -> std::optional<Eigen::Vector2d> {
+        for (int attempt = 0; attempt < 200; ++attempt) {
+            const Eigen::Vector2d lp(rng.uniform(-half.x() + r + 0.03, half.x() - r - 0.03),
+                                     rng.uniform(-half.y() + r + 0.03, half.y() - r - 0.03));
+            const Eigen::Vector2d p = centre2 + rot2 * lp;
+            bool ok = true;
+            for (const Foot& f : feet) ok = ok && (p - f.c).norm() >= f.r + r + prm.object_gap;
+            if (ok) {
+                feet.push_back({p, r});
+                return p;
+            }
+        }
+        return std::nullopt;
+    };
+    const int cups = detail::uniform_int(rng, prm.cups_min, prm.cups_max);
+    const int boxes = detail::uniform_int(rng, prm.boxes_min, prm.boxes_max);
+    for (int k = 0; k < cups + boxes; ++k) {
+        if (k < cups) {
+            const double r = rng.uniform(prm.cup_radius_min, prm.cup_radius_max);
+            const double h = rng.uniform(prm.cup_height_min, prm.cup_height_max);
+            if (auto p = place(r))
+                s.object_ids.push_back(s.scene.add(
+                    Primitive::cylinder(detail::yaw_pose({p->x(), p->y(), height + h / 2}, 0.0), r, h, ObjectClass::cup)));
+        } else {
+            const Eigen::Vector3d size(rng.uniform(prm.box_side_min, prm.box_side_max),
+                                       rng.uniform(prm.box_side_min, prm.box_side_max),
+                                       rng.uniform(prm.box_height_min, prm.box_height_max));
+            const double box_yaw = rng.uniform(0.0, kPi);
+            if (auto p = place(0.5 * std::hypot(size.x(), size.y())))
+                s.object_ids.push_back(s.scene.add(
+                    Primitive::box(detail::yaw_pose({p->x(), p->y(), height + size.z() / 2}, box_yaw), size, ObjectClass::box)));
+        }
+    }
+
+    // Camera: above the table, pitched down, looking at a point of the top,
+    // standing outside the table footprint and inside the room.
+    const double roll_max = prm.camera_roll_max_deg * kPi / 180;
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    for (int attempt = 0; attempt < 200; ++attempt) {
+        const double above = rng.uniform(prm.camera_above_table_min, prm.camera_above_table_max);
+        const double pitch = rng.uniform(prm.camera_pitch_min_deg, prm.camera_pitch_max_deg) * kPi / 180;
+        const double az = s.near_wall ? kPi + rng.uniform(-kPi / 3, kPi / 3) : rng.uniform(-kPi, kPi);
+        const double spread = attempt < 100 ? 0.2 : 0.7;  // later attempts aim further from the centre
+        const Eigen::Vector2d target = centre2 + rot2 * Eigen::Vector2d(rng.uniform(-spread, spread) * half.x(),
+                                                                         rng.uniform(-spread, spread) * half.y());
+        const double dist = above / std::tan(pitch);
+        const Eigen::Vector2d dir(std::cos(az), std::sin(az));
+        const Eigen::Vector2d eye2 = target - dist * dir;
+        const double roll = rng.uniform(-roll_max, roll_max);
+        pose = detail::look_along({eye2.x(), eye2.y(), height + above},
+                                  {dir.x() * std::cos(pitch), dir.y() * std::cos(pitch), -std::sin(pitch)}, roll);
+        const bool in_room = eye2.x() > 0.3 && (!second_wall || eye2.y() > 0.3);
+        if (in_room && !detail::in_footprint(eye2, centre2, yaw, half, 0.1)) break;
+    }
+    s.world_from_camera = pose;
+    return s;
+}
+
+}  // namespace shapesac::sim

@@ -1,0 +1,142 @@
+// shapesac/spatial/plane_hull.hpp — convex hull of points on a plane.
+//
+// Paper 001 §III-D extracts "an edge of plane" by a convex hull of the plane's
+// points, because point density varies with distance and the hull does not.
+// The points are projected onto the plane n . p + d = 0 (n unit; given as raw
+// values so that this header needs no model class), expressed in an
+// orthonormal basis (u, v) of the plane, and hulled by Andrew's monotone chain
+// in double precision. The polygon is counter-clockwise seen from the side n
+// points to; collinear points on the hull's edges are left out.
+#pragma once
+
+#include <shapesac/core/cloud_view.hpp>
+#include <shapesac/core/error.hpp>
+#include <shapesac/core/point_cloud.hpp>
+#include <shapesac/core/types.hpp>
+
+#include <Eigen/Geometry>  // cross
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <string>
+#include <vector>
+
+namespace shapesac::spatial {
+
+struct PlaneHull {
+    std::vector<Index> vertices;               ///< indices into the input cloud, counter-clockwise
+    std::vector<Eigen::Vector2d> polygon_2d;   ///< the same vertices in plane coordinates (u, v)
+    std::vector<Eigen::Vector3f> polygon_3d;   ///< the same vertices projected onto the plane, in 3-D
+    double area = 0.0;                         ///< square metres (0 for fewer than 3 vertices)
+    /// Metres; for a degenerate hull (all points on one segment) twice the
+    /// segment's length, the perimeter of the zero-area polygon that encloses it.
+    double perimeter = 0.0;
+    Eigen::Vector3d origin, u, v, normal;      ///< plane frame: p = origin + a u + b v
+};
+
+namespace detail {
+
+/// Orthonormal (u, v) with u x v = n; stable for any unit n.
+inline void plane_basis(const Eigen::Vector3d& n, Eigen::Vector3d& u, Eigen::Vector3d& v) {
+    const Eigen::Vector3d helper = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    u = (helper - n * n.dot(helper)).normalized();
+    v = n.cross(u);
+}
+
+inline double cross2(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+
+}  // namespace detail
+
+/// Convex hull of the points `subset` of `cloud` (at least one), projected
+/// onto the plane n . p + d = 0. `n` need not be exactly unit: n and d are
+/// divided by |n|.
+inline PlaneHull plane_hull(const CloudView& cloud, const std::vector<Index>& subset, const Eigen::Vector3f& n, float d) {
+    using shapesac::detail::throw_invalid;
+    if (!n.allFinite() || !std::isfinite(d)) throw_invalid("plane_hull: plane normal and offset must be finite");
+    const double len = n.cast<double>().norm();
+    if (!(len > 1e-12)) throw_invalid("plane_hull: plane normal must be non-zero");
+    if (subset.empty()) throw_invalid("plane_hull: no points to hull (empty index list)");
+    const auto& P = cloud.points();
+    for (Index i : subset)
+        if (i >= cloud.size()) throw_invalid("plane_hull: index " + std::to_string(i) + " out of range " + std::to_string(cloud.size()));
+
+    PlaneHull hull;
+    hull.normal = n.cast<double>() / len;
+    const double off = double(d) / len;
+    hull.origin = -off * hull.normal;  // the plane point closest to the origin
+    detail::plane_basis(hull.normal, hull.u, hull.v);
+
+    const std::size_t m = subset.size();
+    std::vector<Eigen::Vector2d> q(m);
+    for (std::size_t k = 0; k < m; ++k) {
+        const Index i = subset[k];
+        const Eigen::Vector3d p(P(i, 0), P(i, 1), P(i, 2));
+        if (!p.allFinite()) throw_invalid("plane_hull: point " + std::to_string(i) + " is not finite");
+        const Eigen::Vector3d r = p - hull.origin;
+        q[k] = {r.dot(hull.u), r.dot(hull.v)};
+    }
+    // Sort by (a, b, index): duplicates keep the smallest index, deterministically.
+    std::vector<std::size_t> ord(m);
+    std::iota(ord.begin(), ord.end(), std::size_t(0));
+    std::sort(ord.begin(), ord.end(), [&](std::size_t a, std::size_t b) {
+        if (q[a].x() != q[b].x()) return q[a].x() < q[b].x();
+        if (q[a].y() != q[b].y()) return q[a].y() < q[b].y();
+        return subset[a] < subset[b];
+    });
+    ord.erase(std::unique(ord.begin(), ord.end(), [&](std::size_t a, std::size_t b) { return q[a] == q[b]; }), ord.end());
+
+    std::vector<std::size_t> chain;
+    if (ord.size() <= 2) {
+        chain = ord;
+    } else {
+        // Andrew's monotone chain: lower hull left to right, upper hull back;
+        // cross <= 0 pops, so collinear points are dropped.
+        chain.resize(2 * ord.size());
+        std::size_t k = 0;
+        for (std::size_t t = 0; t < ord.size(); ++t) {
+            while (k >= 2 && detail::cross2(q[chain[k - 2]], q[chain[k - 1]], q[ord[t]]) <= 0.0) --k;
+            chain[k++] = ord[t];
+        }
+        for (std::size_t t = ord.size() - 1, lo = k + 1; t-- > 0;) {
+            while (k >= lo && detail::cross2(q[chain[k - 2]], q[chain[k - 1]], q[ord[t]]) <= 0.0) --k;
+            chain[k++] = ord[t];
+        }
+        chain.resize(k - 1);  // the last point repeats the first
+    }
+
+    for (std::size_t c : chain) {
+        hull.vertices.push_back(subset[c]);
+        hull.polygon_2d.push_back(q[c]);
+        hull.polygon_3d.push_back((hull.origin + q[c].x() * hull.u + q[c].y() * hull.v).cast<float>());
+    }
+    const std::size_t h = chain.size();
+    if (h >= 2) {
+        double area2 = 0.0, perim = 0.0;
+        for (std::size_t a = 0; a < h; ++a) {
+            const Eigen::Vector2d& p0 = hull.polygon_2d[a];
+            const Eigen::Vector2d& p1 = hull.polygon_2d[(a + 1) % h];
+            area2 += p0.x() * p1.y() - p1.x() * p0.y();
+            perim += (p1 - p0).norm();
+        }
+        hull.area = h >= 3 ? 0.5 * area2 : 0.0;
+        hull.perimeter = perim;  // h == 2: there and back, twice the length
+    }
+    return hull;
+}
+
+/// All points of a cloud.
+inline PlaneHull plane_hull(const PointCloud& cloud, const Eigen::Vector3f& n, float d) {
+    std::vector<Index> all(cloud.size());
+    std::iota(all.begin(), all.end(), Index(0));
+    return plane_hull(cloud.view(), all, n, d);
+}
+
+/// The points `subset` (e.g. a plane's inliers) of a cloud.
+inline PlaneHull plane_hull(const PointCloud& cloud, const std::vector<Index>& subset, const Eigen::Vector3f& n, float d) {
+    return plane_hull(cloud.view(), subset, n, d);
+}
+
+}  // namespace shapesac::spatial
