@@ -1,5 +1,7 @@
-// shapesac/shapesac.hpp — everything in the header-only core (Eigen and
-// nanoflann only). Include the individual headers to compile less.
+// shapesac/shapesac.hpp — the header-only core in one include (Eigen only):
+// cloud, plane model, constraints, the sample-consensus estimators and the
+// Hough transforms. The spatial toolkit (nanoflann), the simulator and the
+// I/O target have their own headers. Include single headers to compile less.
 #pragma once
 
 #include <shapesac/core/cloud_view.hpp>
@@ -18,3 +20,6 @@
 
 #include <shapesac/consensus/estimators.hpp>
 #include <shapesac/consensus/sequential.hpp>
+
+#include <shapesac/hough/randomized_hough.hpp>
+#include <shapesac/hough/standard_hough.hpp>
