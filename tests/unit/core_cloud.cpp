@@ -178,3 +178,20 @@ TEST_CASE("organized_valid builds the same cloud as organized, from valid points
     bad(0, 0) = std::numeric_limits<float>::infinity();
     CHECK_THROWS_AS(PointCloud::organized_valid(w, h, bad, pixels), InvalidArgument);
 }
+
+TEST_CASE("moving points in keeps them; non-finite rows are still dropped") {
+    PointMatrix p = PointMatrix::Random(10, 3);
+    const PointMatrix copy = p;
+    const PointCloud moved(std::move(p));
+    CHECK(moved.points() == copy);
+    PointMatrix q = copy, n = PointMatrix::Zero(10, 3);
+    q(3, 2) = std::numeric_limits<float>::quiet_NaN();
+    const PointCloud dropped(std::move(q), std::move(n));
+    CHECK(dropped.size() == 9);
+    CHECK(dropped.has_normals());
+    CHECK(dropped.dropped_non_finite() == 1);
+    const auto org = PointCloud::organized(5, 2, copy);
+    REQUIRE(org.pixel_map().size() == 10);
+    CHECK(org.pixel_map()[7] == 7);
+    CHECK(moved.pixel_map().empty());
+}

@@ -27,6 +27,28 @@ public:
     /// Takes N x 3 points; rows with a non-finite coordinate are dropped.
     explicit PointCloud(const PointMatrix& points) { assign(points, nullptr, 0, 0); }
 
+    /// Moves the points in when every row is finite (no copy); otherwise as above.
+    explicit PointCloud(PointMatrix&& points) {
+        if (all_finite(points)) {
+            points_ = std::move(points);
+        } else {
+            assign(points, nullptr, 0, 0);
+        }
+    }
+
+    /// Moves points and normals in when every point is finite.
+    PointCloud(PointMatrix&& points, PointMatrix&& normals) {
+        if (normals.rows() != points.rows())
+            detail::throw_invalid("normals have " + std::to_string(normals.rows()) + " rows but points have " +
+                                  std::to_string(points.rows()));
+        if (all_finite(points)) {
+            points_ = std::move(points);
+            normals_ = std::move(normals);
+        } else {
+            assign(points, &normals, 0, 0);
+        }
+    }
+
     /// Points with normals of the same row count; a row is dropped when its
     /// point is non-finite. Normals may be NaN where they are unknown.
     PointCloud(const PointMatrix& points, const PointMatrix& normals) {
@@ -137,6 +159,10 @@ public:
         return pixel_to_point_[std::size_t(row) * std::size_t(width_) + std::size_t(col)];
     }
 
+    /// For organized clouds: the point index of every pixel (row-major), -1
+    /// where the sensor saw nothing; empty for unorganized clouds.
+    const std::vector<std::int32_t>& pixel_map() const noexcept { return pixel_to_point_; }
+
     /// The points at `indices`, with their normals and their source indices
     /// (an organized cloud stays organized: unselected pixels become invalid).
     PointCloud select(const std::vector<Index>& indices) const {
@@ -170,6 +196,12 @@ public:
     }
 
 private:
+    static bool all_finite(const PointMatrix& p) {
+        if (p.rows() > Eigen::Index(std::numeric_limits<std::int32_t>::max()))
+            detail::throw_invalid("a cloud holds at most 2^31 - 1 points");
+        return p.allFinite();
+    }
+
     void assign(const PointMatrix& in, const PointMatrix* normals, int width, int height) {
         if (in.rows() > Eigen::Index(std::numeric_limits<std::int32_t>::max()))
             detail::throw_invalid("a cloud holds at most 2^31 - 1 points");

@@ -165,7 +165,7 @@ inline void require_finite_query(const Eigen::Vector3f& q) {
 class KdTree {
 public:
     /// `leaf_size`: points per leaf (nanoflann's default is 10). On a VGA
-    /// frame 24 builds 20 % faster than 10 and answers k = 16 queries no
+    /// frame 24 builds ~13 % faster than 10 and answers k = 16 queries no
     /// slower (bench_spatial.cpp).
     explicit KdTree(const PointCloud& cloud, int leaf_size = 24) : KdTree(cloud.view(), leaf_size) {}
     KdTree(PointCloud&&, int = 24) = delete;  // the tree would dangle
