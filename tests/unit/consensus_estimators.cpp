@@ -105,7 +105,9 @@ TEST_CASE("the result moves with a rigid motion of the cloud") {
         RC_ASSERT(a.found() && b.found());
         const Plane<double> expected = a.model->cast<double>().transformed(motion);
         RC_ASSERT(deg(expected.angle_to(b.model->cast<double>())) < 0.1);
-        RC_ASSERT(expected.offset_difference(b.model->cast<double>()) < 0.005);
+        // Offsets compared where the data is (20 m away a 0.01 degree tilt moves the origin's offset by mm).
+        RC_ASSERT(b.model->cast<double>().distance(motion * scene.center) < 0.003);
+        RC_ASSERT(expected.distance(motion * scene.center) < 0.003);
         const double ratio = double(a.inliers.size()) / double(b.inliers.size());
         RC_ASSERT(ratio > 0.99 && ratio < 1.01);
     });

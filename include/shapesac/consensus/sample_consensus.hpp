@@ -198,7 +198,20 @@ public:
             }
             const std::size_t batch_end = end;
             // 2. Score, 3. reduce in sample order.
-            if (!pool) {
+            if (!pool && kBlockMajor && !options_.time_budget_ms && batch.size() > 1) {
+                // One pass over memory for the whole batch: every block of
+                // points is scored against all live hypotheses while it is in
+                // L1, so a cloud larger than the cache is streamed once per
+                // batch instead of once per hypothesis. Early exits use the best
+                // known at the batch start, as the threaded path does, so the
+                // result is unchanged.
+                score_batch_block_major(batch);
+                for (auto& cand : batch) {
+                    if (cand.iteration >= required_) break;
+                    account(cand.bailed);
+                    if (cand.score.better_than(best_score_)) consider(cand.model, cand.score, cand.iteration);
+                }
+            } else if (!pool) {
                 for (auto& cand : batch) {
                     if (cand.iteration >= required_) break;
                     if (deadline_passed()) {
@@ -247,6 +260,39 @@ public:
     }
 
 private:
+    /// Block-major scoring works for every scorer that streams (not MLESAC or LMedS).
+    static constexpr bool kBlockMajor = !Scorer::kNeedsAllResiduals;
+
+    template <class Batch>
+    void score_batch_block_major(Batch& batch) {
+        const Index n = view_.size();
+        const Score start_best = best_score_;
+        accumulators_.assign(batch.size(), typename Scorer::Accumulator{});
+        for (auto& cand : batch) cand.bailed = false;
+        std::size_t alive = batch.size();
+        for (Index begin = 0; begin < n && alive > 0; begin += block_) {
+            const Index count = std::min(block_, n - begin);
+            const std::size_t remaining = std::size_t(n - begin - count);
+            for (std::size_t k = 0; k < batch.size(); ++k) {
+                if (batch[k].bailed) continue;
+                bool more = true;
+                if constexpr (has_fused_scoring<Scorer, Model, View>::value) {
+                    more = scorer_.accumulate_model(accumulators_[k], batch[k].model, view_, begin, count, remaining, start_best);
+                } else if constexpr (kBlockMajor) {
+                    float* buf = buffers_[0].data();
+                    batch[k].model.residuals(view_, begin, count, buf);
+                    more = scorer_.accumulate(accumulators_[k], buf, count, remaining, start_best);
+                }
+                if (!more) {
+                    batch[k].bailed = true;
+                    --alive;
+                }
+            }
+        }
+        for (std::size_t k = 0; k < batch.size(); ++k)
+            batch[k].score = batch[k].bailed ? Score{} : scorer_.finish(accumulators_[k], nullptr, n);
+    }
+
     void account(bool bailed) {
         ++stats_.scored_hypotheses;
         if (bailed) ++stats_.early_exits;
@@ -407,6 +453,7 @@ private:
     std::size_t required_ = std::numeric_limits<std::size_t>::max();
     std::size_t iterations_ = 0;
     bool inliers_stale_ = false;
+    std::vector<typename Scorer::Accumulator> accumulators_;
     Statistics stats_;
 };
 

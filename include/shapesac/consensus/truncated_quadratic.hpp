@@ -26,20 +26,12 @@ struct TruncatedQuadratic {
     }
 
     /// Costs only grow, so a partial sum at or above the best cost cannot win.
+    /// (Deliberately no fused kernel: Eigen's vectorised reduction over the
+    /// residual block beats a scalar float sum, which compilers may not reorder.)
     bool accumulate(Accumulator& acc, const float* residuals, std::size_t count, std::size_t /*remaining*/, const Score& best) const {
         const Eigen::Map<const Eigen::ArrayXf> r(residuals, Eigen::Index(count));
         acc.cost += double(r.square().min(threshold2_).sum());
         acc.inliers += std::size_t((r < threshold_).count());
-        return acc.cost < best.cost;
-    }
-
-    /// Fused path, used when the model offers truncated_sum (no residual buffer).
-    template <class Model, class View>
-    bool accumulate_model(Accumulator& acc, const Model& h, const View& view, Index begin, Index count, std::size_t,
-                          const Score& best) const {
-        const auto [cost, inside] = h.truncated_sum(view, begin, count, threshold_);
-        acc.cost += cost;
-        acc.inliers += inside;
         return acc.cost < best.cost;
     }
 

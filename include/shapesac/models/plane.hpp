@@ -180,34 +180,6 @@ public:
         }
     }
 
-    /// Fused kernel for MSAC's score: sum of min(r^2, t^2) and the count within t.
-    template <class View>
-    std::pair<double, std::size_t> truncated_sum(const View& view, Index begin, Index count, float threshold) const {
-        const auto& pts = view.points();
-        const float nx = float(normal_.x()), ny = float(normal_.y()), nz = float(normal_.z()), d = float(offset_);
-        const float t2 = threshold * threshold;
-        if constexpr (View::MapType::InnerStrideAtCompileTime == 1) {
-            const Eigen::Index stride = pts.outerStride();
-            const float* x = pts.data() + begin;
-            const float* y = x + stride;
-            const float* z = y + stride;
-            float sum = 0.f;
-            std::uint32_t inside = 0;
-            for (Index i = 0; i < count; ++i) {
-                const float r = x[i] * nx + y[i] * ny + z[i] * nz + d;
-                const float r2 = r * r;
-                sum += r2 < t2 ? r2 : t2;
-                inside += r2 < t2 ? 1u : 0u;
-            }
-            return {double(sum), inside};
-        } else {
-            const Eigen::ArrayXf r2 = (pts.col(0).segment(begin, count).array() * nx + pts.col(1).segment(begin, count).array() * ny +
-                                       pts.col(2).segment(begin, count).array() * nz + d)
-                                          .square();
-            return {double(r2.min(t2).sum()), std::size_t((r2 < t2).count())};
-        }
-    }
-
     // ---- non-minimal refit -----------------------------------------------
 
     /// Least-squares plane (PCA) through the given points, with covariance.
