@@ -443,3 +443,39 @@ TEST_CASE("strided views (PCL PointXYZ layout) fit without a copy") {
     CHECK(a.inliers == b.inliers);
     CHECK(a.model->normal().isApprox(b.model->normal()));
 }
+
+namespace {
+/// A plane model with only the required hooks (no fused count_within kernel).
+struct BarePlane {
+    using Scalar = float;
+    static constexpr std::size_t kSampleSize = 3, kMaxSolutions = 1;
+    static constexpr bool kNeedsNormals = false;
+    Plane<float> plane;
+    template <class V>
+    static std::size_t solve(const V& v, const Index* s, BarePlane* out) { return Plane<float>::solve(v, s, &out->plane); }
+    template <class V>
+    void residuals(const V& v, Index begin, Index count, float* out) const { plane.residuals(v, begin, count, out); }
+    template <class V>
+    static std::optional<BarePlane> refit(const V& v, const std::vector<Index>& inliers, const BarePlane& hint) {
+        const auto r = Plane<float>::refit(v, inliers, hint.plane);
+        if (!r) return std::nullopt;
+        return BarePlane{*r};
+    }
+};
+}  // namespace
+
+TEST_CASE("a model with only the required hooks works with every estimator and gives the fused kernel's answer") {
+    Random rng(41);
+    const auto scene = make_random_plane_scene(rng, PlaneSceneSpec{5000, 0.6, 0.003, 1.0, 1.0});
+    const PointCloud cloud(scene.points);
+    const auto quality = informative_quality(scene, rng);
+    for (const Estimator e : all_estimators()) {
+        const std::string estimator_name = to_string(e);
+        CAPTURE(estimator_name);
+        const auto bare = fit_with<BarePlane>(e, cloud, ConsensusOptions{0.01}, 3, NoConstraint{}, EstimatorInputs{&quality});
+        const auto fused = fit_with<Plane<float>>(e, cloud, ConsensusOptions{0.01}, 3, NoConstraint{}, EstimatorInputs{&quality});
+        REQUIRE(bare.found());
+        REQUIRE(fused.found());
+        CHECK(bare.inliers == fused.inliers);
+    }
+}

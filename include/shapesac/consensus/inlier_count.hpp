@@ -28,10 +28,12 @@ struct InlierCount {
         return -double(acc.inliers + remaining) < best.cost;
     }
 
-    /// Fused path, used when the model offers count_within (no residual buffer).
+    /// Fused path, used when the model offers count_within (no residual
+    /// buffer). The trailing return type keeps the engine's detection honest:
+    /// for a model without count_within this overload does not exist.
     template <class Model, class View>
-    bool accumulate_model(Accumulator& acc, const Model& h, const View& view, Index begin, Index count, std::size_t remaining,
-                          const Score& best) const {
+    auto accumulate_model(Accumulator& acc, const Model& h, const View& view, Index begin, Index count, std::size_t remaining,
+                          const Score& best) const -> decltype(h.count_within(view, begin, count, 0.f), bool()) {
         acc.inliers += h.count_within(view, begin, count, threshold_);
         return -double(acc.inliers + remaining) < best.cost;
     }

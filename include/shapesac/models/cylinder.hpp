@@ -1,0 +1,433 @@
+// shapesac/models/cylinder.hpp — the cylinder |(p - p0) x a| = r, |a| = 1, r > 0,
+// optionally bounded along the axis by extents [t_min, t_max] from its inliers.
+//
+// Paper 003 finds cups as cylinders. PCL's cylinder is the model our users
+// know; its faults, and what this model does instead:
+//  - residual: | dist(p, axis) - r |, never d^2 - r^2 (which weights points
+//    outside the surface more than those inside and biases r upwards);
+//  - refit: Levenberg-Marquardt on (axis tilt in the tangent plane of the
+//    unit sphere, axis shift, log r): the axis stays unit and r > 0 (PCL's
+//    unconstrained refit can return negative radii or leave the radius range);
+//  - normals: an optional angle test with its own threshold (the NormalTerm
+//    parameter) that makes a point an outlier when its normal deviates from
+//    the surface normal by more than the angle, instead of adding radians to
+//    metres as PCL's normal_distance_weight does;
+//  - degeneracy: scale-free tests (the angle between the sample normals, edge
+//    lengths relative to the coordinates' float resolution).
+// The minimal solver takes 2 points with normals. For a cup standing on a
+// table (known axis) see upright_cylinder.hpp.
+#pragma once
+
+#include <shapesac/core/cloud_view.hpp>
+#include <shapesac/core/error.hpp>
+#include <shapesac/core/types.hpp>
+#include <shapesac/models/detail/fused_scoring.hpp>
+#include <shapesac/models/detail/levenberg_marquardt.hpp>
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace shapesac {
+
+/// N x 3 points in double.
+using Points3d = Eigen::Matrix<double, Eigen::Dynamic, 3>;
+
+/// Residuals ignore the normals (the solver still needs them).
+struct IgnoreNormals {
+    static constexpr bool kEnabled = false;
+    static constexpr double kMaxAngleRad = 0.0;
+};
+
+/// A point whose normal is more than MaxAngleDeg from the surface normal
+/// (sign ignored) gets residual +inf: an outlier for every scorer, whatever the
+/// distance threshold. Degrees only here, at the user's edge.
+template <int MaxAngleDeg>
+struct NormalAngleWithinDeg {
+    static_assert(MaxAngleDeg > 0 && MaxAngleDeg < 90, "the normal angle threshold must be in (0, 90) degrees");
+    static constexpr bool kEnabled = true;
+    static constexpr double kMaxAngleRad = MaxAngleDeg * 3.14159265358979323846 / 180.0;
+};
+
+namespace detail {
+/// Two unit vectors completing `a` (unit) to a right-handed orthonormal basis;
+/// a deterministic function of `a`.
+inline std::pair<Eigen::Vector3d, Eigen::Vector3d> complete_basis(const Eigen::Vector3d& a) {
+    const Eigen::Vector3d helper = std::abs(a.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d u = a.cross(helper).normalized();
+    return {u, a.cross(u)};
+}
+inline double float_resolution(double magnitude) { return 4.0 * double(std::numeric_limits<float>::epsilon()) * magnitude; }
+
+/// The range [lo, hi] of the densest run of `t` (sorted in place): runs are
+/// split at gaps wider than 50 times the median gap (or 5 % of the central
+/// span), and the run holding the most values wins. The extents of a cup along its axis, without the stray
+/// points that lie on the infinite surface far above or below it.
+inline std::pair<double, double> dense_range(std::vector<double>& t) {
+    if (t.empty()) return {0.0, 0.0};
+    std::sort(t.begin(), t.end());
+    if (t.size() < 3) return {t.front(), t.back()};
+    std::vector<double> gaps(t.size() - 1);
+    for (std::size_t i = 0; i + 1 < t.size(); ++i) gaps[i] = t[i + 1] - t[i];
+    std::nth_element(gaps.begin(), gaps.begin() + std::ptrdiff_t(gaps.size() / 2), gaps.end());
+    // The gap scale must not collapse when many values coincide (a box face
+    // seen edge-on piles up at one coordinate): at least 5 % of the central
+    // 90 % of the values' span.
+    const double span = t[t.size() * 95 / 100] - t[t.size() * 5 / 100];
+    const double split = std::max(50.0 * gaps[gaps.size() / 2], 0.05 * span);
+    std::size_t best_lo = 0, best_len = 0, lo = 0;
+    for (std::size_t i = 1; i <= t.size(); ++i) {
+        if (i == t.size() || t[i] - t[i - 1] > split) {
+            if (i - lo > best_len) {
+                best_lo = lo;
+                best_len = i - lo;
+            }
+            lo = i;
+        }
+    }
+    return {t[best_lo], t[best_lo + best_len - 1]};
+}
+}  // namespace detail
+
+template <class T, class NormalTerm = IgnoreNormals>
+class Cylinder {
+public:
+    using Scalar = T;
+    using NormalTermType = NormalTerm;
+    static constexpr std::size_t kSampleSize = 2;
+    static constexpr std::size_t kMaxSolutions = 1;
+    static constexpr bool kNeedsNormals = true;
+    /// The sample normals must be at least this far from parallel (radians):
+    /// the axis is their cross product, ill-conditioned below ~2 degrees.
+    static constexpr double kMinNormalAngle = 2.0 * 3.14159265358979323846 / 180.0;
+    /// The two points' distances to the solved axis may differ by at most this
+    /// factor (a cheap consistency test: both must lie on the same circle).
+    static constexpr double kMaxRadiusRatio = 3.0;
+
+    Cylinder() = default;
+
+    /// Throws on a non-finite point, a zero axis or a radius that is not > 0.
+    Cylinder(const Vector3<T>& point, const Vector3<T>& axis, T radius) {
+        const T len = axis.norm();
+        if (!point.allFinite()) detail::throw_invalid("Cylinder: the axis point must be finite");
+        if (!(len > T(0)) || !std::isfinite(double(len))) detail::throw_invalid("Cylinder: the axis must be finite and non-zero");
+        if (!(radius > T(0)) || !std::isfinite(double(radius)))
+            detail::throw_invalid("Cylinder: radius must be finite and > 0 (got " + std::to_string(double(radius)) + ")");
+        point_ = point;
+        axis_ = axis / len;
+        radius_ = radius;
+    }
+
+    static Cylinder from_raw(const Vector3<T>& point, const Vector3<T>& unit_axis, T radius) noexcept {
+        Cylinder c;
+        c.point_ = point;
+        c.axis_ = unit_axis;
+        c.radius_ = radius;
+        return c;
+    }
+
+    const Vector3<T>& point() const noexcept { return point_; }
+    const Vector3<T>& axis() const noexcept { return axis_; }
+    T radius() const noexcept { return radius_; }
+
+    /// Bounded: extents [t_min, t_max] along the axis, measured from point().
+    bool bounded() const noexcept { return bounded_; }
+    T extent_min() const noexcept { return t_min_; }
+    T extent_max() const noexcept { return t_max_; }
+    T length() const noexcept { return bounded_ ? t_max_ - t_min_ : std::numeric_limits<T>::infinity(); }
+    Vector3<T> bottom() const noexcept { return point_ + t_min_ * axis_; }
+    Vector3<T> top() const noexcept { return point_ + t_max_ * axis_; }
+    Cylinder with_extents(T t_min, T t_max) const {
+        if (!(t_min <= t_max) || !std::isfinite(double(t_min)) || !std::isfinite(double(t_max)))
+            detail::throw_invalid("Cylinder::with_extents: need finite t_min <= t_max");
+        Cylinder c = *this;
+        c.bounded_ = true;
+        c.t_min_ = t_min;
+        c.t_max_ = t_max;
+        return c;
+    }
+    Cylinder unbounded() const noexcept {
+        Cylinder c = *this;
+        c.bounded_ = false;
+        c.t_min_ = c.t_max_ = T(0);
+        return c;
+    }
+
+    T distance_to_axis(const Vector3<T>& p) const noexcept { return (p - point_).cross(axis_).norm(); }
+    /// | dist(p, axis) - r | (the residual).
+    T distance(const Vector3<T>& p) const noexcept { return std::abs(distance_to_axis(p) - radius_); }
+    /// Distance to the finite lateral surface (the infinite one when unbounded).
+    T bounded_distance(const Vector3<T>& p) const noexcept {
+        const T radial = distance_to_axis(p) - radius_;
+        if (!bounded_) return std::abs(radial);
+        const T t = (p - point_).dot(axis_);
+        const T beyond = t < t_min_ ? t_min_ - t : (t > t_max_ ? t - t_max_ : T(0));
+        return std::sqrt(radial * radial + beyond * beyond);
+    }
+    /// Unsigned angle between the axes, in [0, pi/2].
+    T angle_to(const Cylinder& other) const noexcept {
+        return T(std::atan2(double(axis_.cross(other.axis_).norm()), std::abs(double(axis_.dot(other.axis_)))));
+    }
+
+    /// The cylinder moved by a rigid motion (q = R p + t).
+    template <class Isometry>
+    Cylinder transformed(const Isometry& motion) const {
+        const Matrix3<T> r = motion.rotation().template cast<T>();
+        const Vector3<T> t = motion.translation().template cast<T>();
+        Cylinder c = *this;
+        c.point_ = r * point_ + t;
+        c.axis_ = r * axis_;
+        return c;
+    }
+
+    template <class U, class N2 = NormalTerm>
+    Cylinder<U, N2> cast() const {
+        auto c = Cylinder<U, N2>::from_raw(point_.template cast<U>(), axis_.template cast<U>(), U(radius_));
+        return bounded_ ? c.with_extents(U(t_min_), U(t_max_)) : c;
+    }
+
+    // ---- minimal solver -------------------------------------------------
+
+    /// The cylinder through two points with their surface normals: the axis is
+    /// n1 x n2; in the plane orthogonal to it, the normal lines through the
+    /// points meet on the axis. Nothing when the normals are (nearly)
+    /// parallel, the points coincide, or the points' radii disagree.
+    static std::optional<Cylinder> from_points_normals(const Vector3<T>& p1_, const Vector3<T>& n1_, const Vector3<T>& p2_,
+                                                       const Vector3<T>& n2_) {
+        const Eigen::Vector3d p1 = p1_.template cast<double>(), p2 = p2_.template cast<double>();
+        Eigen::Vector3d n1 = n1_.template cast<double>(), n2 = n2_.template cast<double>();
+        const double l1 = n1.norm(), l2 = n2.norm();
+        if (!(l1 > 0) || !(l2 > 0) || !p1.allFinite() || !p2.allFinite() || !std::isfinite(l1) || !std::isfinite(l2)) return std::nullopt;
+        n1 /= l1;
+        n2 /= l2;
+        const double magnitude = std::max(p1.cwiseAbs().maxCoeff(), p2.cwiseAbs().maxCoeff());
+        if (!((p2 - p1).norm() > detail::float_resolution(magnitude))) return std::nullopt;
+        const Eigen::Vector3d cross = n1.cross(n2);
+        const double s = cross.norm();
+        if (!(s >= std::sin(kMinNormalAngle))) return std::nullopt;
+        const Eigen::Vector3d a = cross / s;
+        // Make the normals exactly orthogonal to the axis (they are, up to rounding).
+        n1 = (n1 - n1.dot(a) * a).normalized();
+        n2 = (n2 - n2.dot(a) * a).normalized();
+        const Eigen::Vector3d b = (p2 - p2.dot(a) * a) - (p1 - p1.dot(a) * a);
+        const double c = n1.dot(n2), det = 1.0 - c * c;
+        const double s1 = (n1.dot(b) - c * n2.dot(b)) / det, s2 = (c * n1.dot(b) - n2.dot(b)) / det;
+        const double r1 = std::abs(s1), r2 = std::abs(s2);
+        const double r = 0.5 * (r1 + r2);
+        if (!(r > 0.0) || !std::isfinite(r)) return std::nullopt;
+        if (std::max(r1, r2) > kMaxRadiusRatio * std::min(r1, r2)) return std::nullopt;
+        const Eigen::Vector3d on_axis = (p1 - p1.dot(a) * a) + s1 * n1 + (0.5 * (p1 + p2)).dot(a) * a;
+        return from_raw(on_axis.cast<T>(), a.cast<T>(), T(r));
+    }
+
+    template <class View>
+    static std::size_t solve(const View& view, const Index* sample, Cylinder* out) {
+        const auto c = from_points_normals(view.point(sample[0]).template cast<T>(), view.normal(sample[0]).template cast<T>(),
+                                           view.point(sample[1]).template cast<T>(), view.normal(sample[1]).template cast<T>());
+        if (!c) return 0;
+        out[0] = *c;
+        return 1;
+    }
+
+    // ---- residuals --------------------------------------------------------
+
+    /// | |(p - p0) x a| - r | for points [begin, begin + count) (unbounded;
+    /// a bounded cylinder measures to its finite lateral surface, as
+    /// bounded_distance); with the normal term, +inf where the point's normal
+    /// is further than the angle from the radial direction (or not finite).
+    template <class View>
+    void residuals(const View& view, Index begin, Index count, float* out) const {
+        const auto& pts = view.points();
+        const float px = float(point_.x()), py = float(point_.y()), pz = float(point_.z());
+        const float ax = float(axis_.x()), ay = float(axis_.y()), az = float(axis_.z()), r = float(radius_);
+        const auto qx = pts.col(0).segment(begin, count).array() - px;
+        const auto qy = pts.col(1).segment(begin, count).array() - py;
+        const auto qz = pts.col(2).segment(begin, count).array() - pz;
+        Eigen::Map<Eigen::ArrayXf> o(out, Eigen::Index(count));
+        // |q x a| from the cross product's components: no cancellation of |q|^2 - t^2.
+        o = ((qy * az - qz * ay).square() + (qz * ax - qx * az).square() + (qx * ay - qy * ax).square()).sqrt();
+        const auto t = qx * ax + qy * ay + qz * az;
+        if constexpr (NormalTerm::kEnabled) {
+            const auto& nrm = view.normals();
+            const auto nx = nrm.col(0).segment(begin, count).array(), ny = nrm.col(1).segment(begin, count).array(),
+                       nz = nrm.col(2).segment(begin, count).array();
+            // cos(normal, radial) = |n·q - (q·a)(n·a)| / d, compared without the division.
+            const float cos_max = float(std::cos(NormalTerm::kMaxAngleRad));
+            const auto na = nx * ax + ny * ay + nz * az;
+            const auto along = (nx * qx + ny * qy + nz * qz - t * na).abs();
+            constexpr float inf = std::numeric_limits<float>::infinity();
+            if (bounded_) {
+                const float lo = float(t_min_), hi = float(t_max_);
+                const auto beyond = (lo - t).max(t - hi).max(0.f);
+                o = (along >= cos_max * o).select(((o - r).square() + beyond.square()).sqrt(), inf);
+            } else {
+                o = (along >= cos_max * o).select((o - r).abs(), inf);
+            }
+        } else if (bounded_) {
+            // Distance to the finite lateral surface: past the ends, the distance to its rim.
+            const float lo = float(t_min_), hi = float(t_max_);
+            const auto beyond = (lo - t).max(t - hi).max(0.f);
+            o = ((o - r).square() + beyond.square()).sqrt();
+        } else {
+            o = (o - r).abs();
+        }
+    }
+
+    SHAPESAC_FUSED_SCORING_FROM_RESIDUALS
+
+    // ---- non-minimal refit -----------------------------------------------
+
+    struct Fit {
+        Cylinder cylinder;  ///< bounded by the densest run of the points' positions along the axis
+        /// Covariance of (tilt along u, tilt along v [rad], axis shift along u,
+        /// shift along v [m], radius [m]) at point() = the foot of the points'
+        /// centroid: sigma^2 (J^T J)^-1 at the solution.
+        Eigen::Matrix<double, 5, 5> covariance = Eigen::Matrix<double, 5, 5>::Zero();
+        Eigen::Vector3d u = Eigen::Vector3d::UnitX(), v = Eigen::Vector3d::UnitY();  ///< the tangent basis of `covariance`
+        double rms = 0.0;
+        double sigma = 0.0;  ///< sqrt(SSR / (N - 5))
+        std::size_t points = 0;
+        int iterations = 0;
+        bool converged = false;
+        /// Standard deviation of the radius and of the axis direction (radians).
+        double radius_stddev() const { return std::sqrt(covariance(4, 4)); }
+        double axis_stddev() const { return std::sqrt(covariance(0, 0) + covariance(1, 1)); }
+    };
+
+    /// Geometric least squares of | |(p - p0) x a| - r | from `initial`.
+    static std::optional<Fit> fit(const Points3d& points, const Cylinder& initial, int max_iterations = 30) {
+        const Eigen::Index n = points.rows();
+        if (n < 5 || !points.allFinite()) return std::nullopt;
+        const Eigen::Vector3d centroid = points.colwise().mean().transpose();
+        struct State {
+            Eigen::Vector3d p0, a;
+            double log_r;
+        };
+        const auto recentre = [&](State s) {
+            s.p0 += (centroid - s.p0).dot(s.a) * s.a;
+            return s;
+        };
+        const auto evaluate = [&](const State& s) {
+            detail::NormalEquations<5> ne;
+            const auto [u, v] = detail::complete_basis(s.a);
+            const double r = std::exp(s.log_r);
+            for (Eigen::Index i = 0; i < n; ++i) {
+                const Eigen::Vector3d q = points.row(i).transpose() - s.p0;
+                const double t = q.dot(s.a);
+                const Eigen::Vector3d w = q - t * s.a;
+                const double d = w.norm();
+                if (!(d > 0.0)) continue;  // on the axis: no radial direction
+                const double wu = w.dot(u) / d, wv = w.dot(v) / d;
+                Eigen::Matrix<double, 5, 1> j;
+                j << -t * wu, -t * wv, -wu, -wv, -r;
+                ne.add(j, d - r);
+            }
+            return ne;
+        };
+        const auto retract = [&](const State& s, const Eigen::Matrix<double, 5, 1>& dx) {
+            const auto [u, v] = detail::complete_basis(s.a);
+            State next;
+            next.a = (s.a + dx(0) * u + dx(1) * v).normalized();
+            next.p0 = s.p0 + dx(2) * u + dx(3) * v;
+            next.log_r = s.log_r + dx(4);
+            return recentre(next);
+        };
+        const Eigen::Vector3d a0 = initial.axis().template cast<double>().normalized();
+        if (!a0.allFinite() || !(initial.radius() > T(0))) return std::nullopt;
+        const State start = recentre(State{initial.point().template cast<double>(), a0, std::log(double(initial.radius()))});
+        const auto lm = detail::levenberg_marquardt<5>(start, evaluate, retract, max_iterations);
+        const State& s = lm.state;
+        const double r = std::exp(s.log_r);
+        if (!s.p0.allFinite() || !s.a.allFinite() || !(r > 0.0) || !std::isfinite(r)) return std::nullopt;
+
+        Fit f;
+        std::vector<double> along(static_cast<std::size_t>(n));
+        for (Eigen::Index i = 0; i < n; ++i) along[std::size_t(i)] = (points.row(i).transpose() - s.p0).dot(s.a);
+        const auto [t_min, t_max] = detail::dense_range(along);
+        f.cylinder = from_raw(s.p0.template cast<T>(), s.a.template cast<T>(), T(r)).with_extents(T(t_min), T(t_max));
+        f.points = std::size_t(lm.at_solution.count);
+        const double ssr = lm.at_solution.cost;
+        f.rms = std::sqrt(ssr / double(std::max<std::size_t>(f.points, 1)));
+        const double sigma2 = f.points > 5 ? ssr / double(f.points - 5) : 0.0;
+        f.sigma = std::sqrt(sigma2);
+        std::tie(f.u, f.v) = detail::complete_basis(s.a);
+        const Eigen::LDLT<Eigen::Matrix<double, 5, 5>> ldlt(lm.at_solution.jtj);
+        if (ldlt.info() == Eigen::Success && ldlt.isPositive()) {
+            Eigen::Matrix<double, 5, 5> cov = sigma2 * ldlt.solve(Eigen::Matrix<double, 5, 5>::Identity());
+            // From log r to r: d r = r d(log r).
+            cov.row(4) *= r;
+            cov.col(4) *= r;
+            f.covariance = cov;
+        } else {
+            f.covariance.setConstant(std::numeric_limits<double>::infinity());
+        }
+        f.iterations = lm.iterations;
+        f.converged = lm.converged;
+        return f;
+    }
+
+    template <class View>
+    static std::optional<Fit> fit(const View& view, const std::vector<Index>& indices, const Cylinder& initial) {
+        return fit(gather(view, indices), initial);
+    }
+
+    /// Engine hook: the geometric refit on the inliers, started at the hint;
+    /// then twice more on the points of the view within the inliers' largest
+    /// residual of the refitted (unbounded) cylinder. A minimal-sample
+    /// hypothesis with a tilted axis selects a tilted subset of the surface
+    /// (on a short, wide cylinder the tilt stays inside the band), and a least
+    /// squares fit on that subset alone reproduces the tilt.
+    template <class View>
+    static std::optional<Cylinder> refit(const View& view, const std::vector<Index>& inliers, const Cylinder& hint) {
+        auto f = fit(view, inliers, hint);
+        if (!f || inliers.empty()) return f ? std::optional<Cylinder>(f->cylinder) : std::nullopt;
+        std::vector<float> r(std::min<std::size_t>(inliers.size(), 4096));
+        float band = 0.f;
+        const Cylinder loose = hint.unbounded();
+        for (std::size_t k = 0; k < inliers.size(); ++k) band = std::max(band, float(loose.distance(view.point(inliers[k]).template cast<T>())));
+        const Index n = view.size();
+        r.resize(std::min<Index>(n, 4096));
+        std::vector<Index> grown;
+        for (int pass = 0; pass < 2; ++pass) {
+            const Cylinder current = f->cylinder.unbounded();
+            grown.clear();
+            for (Index begin = 0; begin < n; begin += Index(r.size())) {
+                const Index count = std::min<Index>(Index(r.size()), n - begin);
+                current.residuals(view, begin, count, r.data());
+                for (Index k = 0; k < count; ++k)
+                    if (r[k] <= band) grown.push_back(begin + k);
+            }
+            if (grown.size() < inliers.size() / 2) break;
+            auto again = fit(view, grown, current);
+            if (!again) break;
+            f = again;
+        }
+        return f->cylinder;
+    }
+
+    template <class View>
+    static Points3d gather(const View& view, const std::vector<Index>& indices) {
+        Points3d p(Eigen::Index(indices.size()), 3);
+        const auto& pts = view.points();
+        for (std::size_t k = 0; k < indices.size(); ++k)
+            for (int c = 0; c < 3; ++c) p(Eigen::Index(k), c) = double(pts(indices[k], c));
+        return p;
+    }
+
+private:
+    Vector3<T> point_ = Vector3<T>::Zero();
+    Vector3<T> axis_ = Vector3<T>::UnitZ();
+    T radius_ = T(1);
+    bool bounded_ = false;
+    T t_min_ = T(0), t_max_ = T(0);
+};
+
+}  // namespace shapesac

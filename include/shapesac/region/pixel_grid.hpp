@@ -1,0 +1,72 @@
+// shapesac/region/pixel_grid.hpp — the pixel <-> point maps of an organized frame.
+//
+// Paper 001 works in image coordinates (w, h): the PSO particles, the SPD
+// stencils and the region growing all walk the pixel grid. PointCloud keeps
+// its own map but answers one pixel per call with checks; the engines here
+// need the map in a tight loop, so they build it once per frame (one int per
+// pixel).
+#pragma once
+
+#include <shapesac/core/error.hpp>
+#include <shapesac/core/point_cloud.hpp>
+#include <shapesac/core/types.hpp>
+
+#include <cstdint>
+#include <vector>
+
+namespace shapesac::region {
+
+class PixelGrid {
+public:
+    /// Throws InvalidArgument unless `cloud` is organized. `who` names the caller in the message.
+    explicit PixelGrid(const PointCloud& cloud, const char* who = "PixelGrid") {
+        if (!cloud.is_organized())
+            shapesac::detail::throw_invalid(std::string(who) + ": the cloud must be organized (an image-shaped frame); "
+                                                               "use the kd-tree neighbourhood for unorganized clouds");
+        width_ = cloud.width();
+        height_ = cloud.height();
+        pixel_to_point_.assign(std::size_t(width_) * std::size_t(height_), -1);
+        point_to_pixel_.resize(cloud.size());
+        row_.resize(cloud.size());
+        col_.resize(cloud.size());
+        for (Index i = 0; i < cloud.size(); ++i) {
+            const auto pixel = std::uint32_t(cloud.source_index(i));
+            pixel_to_point_[pixel] = std::int32_t(i);
+            point_to_pixel_[i] = pixel;
+            row_[i] = std::int32_t(pixel / std::uint32_t(width_));  // kept: a division per lookup costs more than the memory
+            col_[i] = std::int32_t(pixel % std::uint32_t(width_));
+        }
+    }
+
+    int width() const noexcept { return width_; }
+    int height() const noexcept { return height_; }
+    std::size_t pixels() const noexcept { return pixel_to_point_.size(); }
+    Index points() const noexcept { return Index(point_to_pixel_.size()); }
+
+    /// Point at (row, col), or -1 outside the image or where the pixel is invalid.
+    std::int32_t at(int row, int col) const noexcept {
+        if (row < 0 || col < 0 || row >= height_ || col >= width_) return -1;
+        return pixel_to_point_[std::size_t(row) * std::size_t(width_) + std::size_t(col)];
+    }
+    /// Point at a pixel index known to be inside the image (no check).
+    std::int32_t at_unchecked(std::size_t pixel) const noexcept { return pixel_to_point_[pixel]; }
+    /// True when (row, col) is at least `margin` pixels from every border.
+    bool interior(int row, int col, int margin) const noexcept {
+        return row >= margin && col >= margin && row < height_ - margin && col < width_ - margin;
+    }
+    std::int32_t at_pixel(std::uint32_t pixel) const noexcept {
+        return pixel < pixel_to_point_.size() ? pixel_to_point_[pixel] : -1;
+    }
+    std::uint32_t pixel_of(Index i) const noexcept { return point_to_pixel_[i]; }
+    int row_of(Index i) const noexcept { return row_[i]; }
+    int col_of(Index i) const noexcept { return col_[i]; }
+
+private:
+    int width_ = 0;
+    int height_ = 0;
+    std::vector<std::int32_t> pixel_to_point_;
+    std::vector<std::uint32_t> point_to_pixel_;
+    std::vector<std::int32_t> row_, col_;
+};
+
+}  // namespace shapesac::region
