@@ -112,7 +112,13 @@ int main(int argc, char** argv) {
             rest = rest.select(keep);
             rest_quality.swap(keep_quality);
         }
-        std::printf("%-7s total %.2f ms\n\n", to_string(e), total_ms);
+        std::printf("%-7s total %.2f ms\n", to_string(e), total_ms);
+        const double largest_share = truth.front().share * (1.0 - outliers);
+        if (e == Estimator::Lmeds && largest_share < 0.5)
+            std::printf("note: LMedS breaks down when the largest plane holds under half of the points (the floor holds %.0f %% "
+                        "here); try --outliers 0.1 with fewer planes, or use MSAC\n",
+                        largest_share * 100);
+        std::printf("\n");
     }
     return 0;
 }
