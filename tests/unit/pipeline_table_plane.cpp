@@ -55,8 +55,9 @@ TEST_CASE("paper 000 pipeline: the table of simulated tabletop scenes, without p
 }
 
 TEST_CASE("paper 000 pipeline: a known gravity replaces the pitch range") {
-    const Frame f = render_tabletop(4);
+    const Frame f = render_tabletop(3);  // a table well above paper 000's 10 % rule, whatever the compiler's rounding
     REQUIRE(f.truth.table_plane);
+    REQUIRE(double(f.truth.table_plane->visible_points) > 0.3 * double(f.frame.cloud.size()));
     pipelines::TablePlaneOptions o;
     o.gravity = f.truth.gravity;
     o.pitch_min_deg = 0;   // the pitch range no longer matters
