@@ -40,6 +40,7 @@
 #include <shapesac/hough/ball_accumulator.hpp>
 #include <shapesac/hough/detail/refine.hpp>
 #include <shapesac/hough/hough_result.hpp>
+#include <shapesac/hough/plane_detector_interface.hpp>
 #include <shapesac/hough/plane_parameters.hpp>
 #include <shapesac/models/plane.hpp>
 
@@ -114,36 +115,16 @@ struct VoteSum {
 
 }  // namespace detail
 
-class RandomizedHough {
+class RandomizedHough : public PlaneDetectorInterface<RandomizedHough> {
 public:
     explicit RandomizedHough(RhtOptions options = {}) : options_(std::move(options)) { options_.validate(); }
 
     RhtOptions& options() noexcept { return options_; }
     const RhtOptions& options() const noexcept { return options_; }
 
-    /// Up to options().max_planes planes. `seed` fixes every random choice.
-    template <class Map, class C = NoConstraint>
-    HoughResult detect(const BasicCloudView<Map>& view, std::uint64_t seed = 0, const C& constraint = C{}) const {
-        return run(view, seed, constraint, options_.max_planes);
-    }
-    template <class C = NoConstraint>
-    HoughResult detect(const PointCloud& cloud, std::uint64_t seed = 0, const C& constraint = C{}) const {
-        return detect(cloud.view(), seed, constraint);
-    }
-
-    /// The first plane only, as the sample-consensus engine returns it: swap
-    /// `Ransac<Plane<float>>(o).fit(cloud, seed, c)` for
-    /// `RandomizedHough(r).fit(cloud, seed, c)`.
-    template <class Map, class C = NoConstraint>
-    Result<Plane<float>> fit(const BasicCloudView<Map>& view, std::uint64_t seed = 0, const C& constraint = C{}) const {
-        return run(view, seed, constraint, 1).first();
-    }
-    template <class C = NoConstraint>
-    Result<Plane<float>> fit(const PointCloud& cloud, std::uint64_t seed = 0, const C& constraint = C{}) const {
-        return fit(cloud.view(), seed, constraint);
-    }
-
 private:
+    friend class PlaneDetectorInterface<RandomizedHough>;
+
     template <class Map, class C>
     HoughResult run(const BasicCloudView<Map>& view, std::uint64_t seed, const C& constraint, std::size_t wanted) const;
 

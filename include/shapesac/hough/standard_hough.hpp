@@ -28,6 +28,7 @@
 #include <shapesac/hough/ball_accumulator.hpp>
 #include <shapesac/hough/detail/refine.hpp>
 #include <shapesac/hough/hough_result.hpp>
+#include <shapesac/hough/plane_detector_interface.hpp>
 #include <shapesac/hough/plane_parameters.hpp>
 #include <shapesac/models/plane.hpp>
 
@@ -73,7 +74,7 @@ struct StandardHoughOptions {
     }
 };
 
-class StandardHough {
+class StandardHough : public PlaneDetectorInterface<StandardHough> {
 public:
     explicit StandardHough(StandardHoughOptions options = {}) : options_(std::move(options)), layout_(init(options_)) {
         const std::size_t d = layout_.directions();
@@ -83,24 +84,6 @@ public:
 
     const StandardHoughOptions& options() const noexcept { return options_; }
     const BallLayout& layout() const noexcept { return layout_; }
-
-    template <class Map, class C = NoConstraint>
-    HoughResult detect(const BasicCloudView<Map>& view, std::uint64_t seed = 0, const C& constraint = C{}) const {
-        return run(view, seed, constraint, options_.max_planes);
-    }
-    template <class C = NoConstraint>
-    HoughResult detect(const PointCloud& cloud, std::uint64_t seed = 0, const C& constraint = C{}) const {
-        return detect(cloud.view(), seed, constraint);
-    }
-    /// The strongest plane as a single Result (engine-swappable).
-    template <class Map, class C = NoConstraint>
-    Result<Plane<float>> fit(const BasicCloudView<Map>& view, std::uint64_t seed = 0, const C& constraint = C{}) const {
-        return run(view, seed, constraint, 1).first();
-    }
-    template <class C = NoConstraint>
-    Result<Plane<float>> fit(const PointCloud& cloud, std::uint64_t seed = 0, const C& constraint = C{}) const {
-        return fit(cloud.view(), seed, constraint);
-    }
 
     /// The vote counts (directions() x rho_cells(), cell order of the layout)
     /// of the given points; what detect() peaks on.
@@ -165,6 +148,8 @@ private:
         o.validate();
         return BallLayout(o.ball);
     }
+
+    friend class PlaneDetectorInterface<StandardHough>;
 
     template <class Map, class C>
     HoughResult run(const BasicCloudView<Map>& view, std::uint64_t seed, const C& constraint, std::size_t wanted) const;

@@ -238,6 +238,24 @@ inline std::vector<int> vertex_slots(const PlyVertexMap& m, std::size_t nprops) 
     return slot;
 }
 
+/// What reading one element needs: for the vertex element its property map,
+/// the column slot of each property, and columns sized for its records.
+struct PlyElementColumns {
+    std::optional<PlyVertexMap> vertex;
+    std::vector<int> slots;
+    PlyColumns cols;
+};
+
+inline PlyElementColumns prepare_element(const PlyElement& e, bool is_vertex, const std::string& name) {
+    PlyElementColumns out;
+    if (!is_vertex) return out;
+    out.vertex = map_vertex(e, name);
+    out.slots = vertex_slots(*out.vertex, e.properties.size());
+    for (std::size_t k = 0; k < out.slots.size(); ++k)
+        if (out.slots[k] >= 0) out.cols.values[out.slots[k]].resize(std::size_t(e.count));
+    return out;
+}
+
 inline CloudData read_ply_binary(std::string_view bytes, const PlyHeader& h, const std::string& name) {
     const bool file_little = h.encoding == PlyEncoding::BinaryLittleEndian;
     const bool swap = file_little != host_is_little_endian;
@@ -271,15 +289,7 @@ inline CloudData read_ply_binary(std::string_view bytes, const PlyHeader& h, con
         // Elements with list properties: walk record by record, checking each
         // list count against the bytes left (a record is at least one byte).
         if (e.count > left) parse_error_at_byte(name, pos, "element " + quote(e.name) + ": " + std::to_string(e.count) + " records cannot fit in the " + std::to_string(left) + " bytes left (truncated?)");
-        std::optional<PlyVertexMap> m;
-        std::vector<int> slots;
-        PlyColumns cols;
-        if (is_vertex) {
-            m = map_vertex(e, name);
-            slots = vertex_slots(*m, e.properties.size());
-            for (std::size_t k = 0; k < slots.size(); ++k)
-                if (slots[k] >= 0) cols.values[slots[k]].resize(std::size_t(e.count));
-        }
+        auto [m, slots, cols] = prepare_element(e, is_vertex, name);
         for (std::uint64_t r = 0; r < e.count; ++r) {
             for (std::size_t k = 0; k < e.properties.size(); ++k) {
                 const auto& p = e.properties[k];
@@ -337,15 +347,7 @@ inline CloudData read_ply_ascii(std::string_view bytes, const PlyHeader& h, cons
         if (!e.properties.empty() && e.count > (left + 1) / 2 / e.properties.size())
             parse_error_at_line(name, line_no, "element " + quote(e.name) + ": " + std::to_string(e.count) + " records of " + std::to_string(e.properties.size()) +
                                                    " values cannot fit in the " + std::to_string(left) + " bytes left (truncated?)");
-        std::optional<PlyVertexMap> m;
-        std::vector<int> slots;
-        PlyColumns cols;
-        if (is_vertex) {
-            m = map_vertex(e, name);
-            slots = vertex_slots(*m, e.properties.size());
-            for (std::size_t k = 0; k < slots.size(); ++k)
-                if (slots[k] >= 0) cols.values[slots[k]].resize(std::size_t(e.count));
-        }
+        auto [m, slots, cols] = prepare_element(e, is_vertex, name);
         for (std::uint64_t r = 0; r < e.count && !e.properties.empty(); ++r)
             for (std::size_t k = 0; k < e.properties.size(); ++k) {
                 const auto& p = e.properties[k];

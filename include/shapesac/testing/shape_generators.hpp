@@ -27,17 +27,24 @@ inline rc::Gen<CylinderScene> cylinder_scene(std::size_t points = 2000, double m
     });
 }
 
+namespace detail {
+/// The spec both box generators draw: inlier share and noise from their ranges.
+inline BoxSceneSpec random_box_spec(Random& rng, int faces, std::size_t points, double min_share, double max_share, double max_noise) {
+    BoxSceneSpec spec;
+    spec.points = points;
+    spec.faces = faces;
+    spec.inlier_share = rng.uniform(min_share, max_share);
+    spec.noise_sigma = rng.uniform(0.0, max_noise);
+    return spec;
+}
+}  // namespace detail
+
 /// A random box scene showing `faces` faces (1, 2, 3 or 6).
 inline rc::Gen<BoxScene> box_scene(int faces = 3, std::size_t points = 2000, double min_share = 0.5, double max_share = 0.9,
                                    double max_noise = 0.002) {
     return rc::gen::map(seed(), [=](std::uint64_t s) {
         Random rng(s);
-        BoxSceneSpec spec;
-        spec.points = points;
-        spec.faces = faces;
-        spec.inlier_share = rng.uniform(min_share, max_share);
-        spec.noise_sigma = rng.uniform(0.0, max_noise);
-        return make_random_box_scene(rng, spec);
+        return make_random_box_scene(rng, detail::random_box_spec(rng, faces, points, min_share, max_share, max_noise));
     });
 }
 
@@ -46,12 +53,7 @@ inline rc::Gen<BoxScene> resting_box_scene(int faces = 3, std::size_t points = 2
                                            double max_noise = 0.002) {
     return rc::gen::map(seed(), [=](std::uint64_t s) {
         Random rng(s);
-        BoxSceneSpec spec;
-        spec.points = points;
-        spec.faces = faces;
-        spec.inlier_share = rng.uniform(min_share, max_share);
-        spec.noise_sigma = rng.uniform(0.0, max_noise);
-        return make_resting_box_scene(rng, spec);
+        return make_resting_box_scene(rng, detail::random_box_spec(rng, faces, points, min_share, max_share, max_noise));
     });
 }
 
