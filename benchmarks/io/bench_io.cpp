@@ -93,6 +93,24 @@ void BM_depth_to_cloud_vga(benchmark::State& state) {
 }
 BENCHMARK(BM_depth_to_cloud_vga)->Unit(benchmark::kMicrosecond);
 
+// Holes as a Kinect makes them: in clusters (shadow bands behind edges,
+// blocks of unreturned light), about 1 in 6 pixels, rather than scattered.
+void BM_depth_to_cloud_vga_clustered_holes(benchmark::State& state) {
+    DepthImage d = synthetic_frame();
+    for (int v = 0; v < d.height; ++v)
+        for (int u = 0; u < d.width; ++u) {
+            std::uint16_t& px = d.pixels[std::size_t(v) * std::size_t(d.width) + std::size_t(u)];
+            const bool shadow = (u % 97) < 3, block = (u / 40 + v / 30) % 7 == 0;
+            px = (shadow || block) ? 0 : std::uint16_t(px ? px : 1500);
+        }
+    for (auto _ : state) {
+        PointCloud c = depth_to_cloud(d, PinholeIntrinsics{});
+        benchmark::DoNotOptimize(c.points().data());
+    }
+    state.SetItemsProcessed(state.iterations() * 640 * 480);
+}
+BENCHMARK(BM_depth_to_cloud_vga_clustered_holes)->Unit(benchmark::kMicrosecond);
+
 void BM_read_pcd_real_mug_scene(benchmark::State& state) {
     const auto f = std::filesystem::path(SHAPESAC_DATA_DIR) / "pcl/table_scene_mug_stereo_textured.pcd";
     if (!std::filesystem::exists(f)) {

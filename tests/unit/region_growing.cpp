@@ -8,10 +8,13 @@
 #include <shapesac/region/plane_region.hpp>
 #include <shapesac/region/region_growing.hpp>
 #include <shapesac/region/simplified_plane_detector.hpp>
+#include <shapesac/region/span_growing.hpp>
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 using namespace shapesac;
@@ -278,4 +281,89 @@ TEST_CASE("region growing: hostile input") {
     IndexOrder all(rough.size());
     const PlaneRegions none = grow_planes(GridNeighbours(rough_grid), rough, rough_field, all);
     CHECK(none.regions.size() == 0);
+}
+
+namespace {
+
+/// The rendered two-box frame with sensor-like damage: depth noise, and holes
+/// both scattered and in blocks, so that stencils fail and spans break.
+PointCloud damaged_frame(std::uint64_t seed, double noise_sigma, double hole_rate) {
+    const auto fr = region_test::render(region_test::two_boxes());
+    const auto clean = fr.cloud();
+    const PixelGrid grid(clean);
+    Random rng(seed);
+    PointMatrix pixels = PointMatrix::Constant(Eigen::Index(grid.pixels()), 3, std::numeric_limits<float>::quiet_NaN());
+    for (Index i = 0; i < clean.size(); ++i) {
+        const int row = grid.row_of(i), col = grid.col_of(i);
+        const bool block = ((row / 7 + col / 11) % 13) == 0;
+        if (block || rng.uniform01() < hole_rate) continue;
+        const Eigen::Vector3f p = clean.point(i);
+        pixels.row(Eigen::Index(grid.pixel_of(i))) = (p * float(1.0 + rng.normal(0.0, noise_sigma))).transpose();
+    }
+    return PointCloud::organized(fr.width, fr.height, pixels);
+}
+
+}  // namespace
+
+TEST_CASE("SPD field: the vectorised interior equals the per-pixel detector at every point") {
+    for (const std::uint64_t seed : {1u, 2u, 3u}) {
+        const PointCloud cloud = damaged_frame(seed, seed == 1 ? 0.0 : 0.0005 * double(seed), 0.05 * double(seed));
+        const PixelGrid grid(cloud);
+        for (const int step : {1, 2, 4}) {
+            SpdOptions o;
+            o.step_px = step;
+            const SpdField field = spd_field(cloud, grid, o);
+            std::size_t valid = 0, mismatched = 0;
+            float worst = 0.f;
+            for (Index i = 0; i < cloud.size(); ++i) {
+                const auto s = spd_at_pixel(cloud, grid, grid.row_of(i), grid.col_of(i), o);
+                if (bool(s) != bool(field.valid[i])) {
+                    ++mismatched;
+                    continue;
+                }
+                if (!s) continue;
+                ++valid;
+                worst = std::max({worst, (s->normal - field.normal(i)).cwiseAbs().maxCoeff(), std::abs(s->rho - field.rho(i))});
+            }
+            CAPTURE(seed);
+            CAPTURE(step);
+            CHECK(mismatched == 0);
+            CHECK(valid > std::size_t(cloud.size()) / 8);  // the comparison covered real planes
+            CHECK(worst <= 1e-5f);
+        }
+    }
+}
+
+TEST_CASE("region growing: filling by spans gives the depth-first regions exactly") {
+    for (const std::uint64_t seed : {1u, 2u, 3u}) {
+        const PointCloud cloud = damaged_frame(seed, 0.0002 * double(seed - 1), 0.03 * double(seed));
+        const PixelGrid grid(cloud);
+        const SpdField field = spd_field(cloud, grid);
+        for (const auto connectivity : {Connectivity::Four, Connectivity::Eight})
+            for (const bool rho_from_reference : {false, true}) {
+                const GridNeighbours query(grid, connectivity);
+                SpdPlanePredicate by_walk(field, 5.0 * 3.14159265358979 / 180.0, 0.02, &cloud.points(), rho_from_reference);
+                SpdPlanePredicate by_span = by_walk;
+                REQUIRE(by_span.compares_with_seed_only());
+                GrowingOptions options;
+                options.min_region_size = 40;
+                ScoreOrder walk_order(std::vector<float>(std::size_t(cloud.size()), 0.f)), span_order = walk_order;
+                const Regions walk = grow_regions(query, by_walk, walk_order, options);
+                const Regions span = grow_regions_by_spans(query, by_span, span_order, options);
+                CAPTURE(seed);
+                CHECK(walk.size() >= 4);
+                CHECK(span.labels == walk.labels);
+                CHECK(span.seeds == walk.seeds);
+                CHECK(span.regions_released == walk.regions_released);
+                CHECK(span.seeds_refused == walk.seeds_refused);
+                REQUIRE(span.size() == walk.size());
+                for (std::size_t r = 0; r < walk.size(); ++r) {
+                    auto a = walk.members[r], b = span.members[r];
+                    std::sort(a.begin(), a.end());
+                    std::sort(b.begin(), b.end());
+                    CHECK(a == b);
+                    CHECK(span.members[r].front() == span.seeds[r]);
+                }
+            }
+    }
 }

@@ -20,6 +20,10 @@
 
 namespace shapesac {
 
+namespace detail {
+struct OrganizedCloudAssembly;
+}
+
 class PointCloud {
 public:
     PointCloud() = default;
@@ -196,6 +200,10 @@ public:
     }
 
 private:
+    // Converters that construct the organized maps themselves (depth_to_cloud)
+    // hand them over without the O(N) re-validation of organized_valid().
+    friend struct detail::OrganizedCloudAssembly;
+
     static bool all_finite(const PointMatrix& p) {
         if (p.rows() > Eigen::Index(std::numeric_limits<std::int32_t>::max()))
             detail::throw_invalid("a cloud holds at most 2^31 - 1 points");
@@ -247,5 +255,26 @@ private:
     int width_ = 0;
     int height_ = 0;
 };
+
+namespace detail {
+
+/// Library-internal: adopts organized maps a converter has built and proven
+/// consistent (finite points, strictly increasing pixels, pixel_to_point its
+/// inverse). Public callers use PointCloud::organized_valid, which checks.
+struct OrganizedCloudAssembly {
+    static PointCloud adopt(int width, int height, PointMatrix points, std::vector<std::uint32_t> pixels,
+                            std::vector<std::int32_t> pixel_to_point) {
+        PointCloud cloud;
+        cloud.width_ = width;
+        cloud.height_ = height;
+        cloud.dropped_ = pixel_to_point.size() - pixels.size();
+        cloud.points_ = std::move(points);
+        cloud.source_ = std::move(pixels);
+        cloud.pixel_to_point_ = std::move(pixel_to_point);
+        return cloud;
+    }
+};
+
+}  // namespace detail
 
 }  // namespace shapesac

@@ -6,12 +6,12 @@
 #include <shapesac/core/error.hpp>
 #include <shapesac/core/point_cloud.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <optional>
 #include <string>
-#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -57,67 +57,68 @@ inline void check_depth_image(const DepthImage& img, const char* who) {
 
 namespace detail {
 
-// Detects PointCloud::organized_valid(width, height, points, pixels) — an
-// organized cloud built from its valid points and their pixel indices, which
-// skips the NaN grid and the compaction pass (requested from core; used as
-// soon as it exists).
-template <class C, class = void>
-struct has_organized_valid : std::false_type {};
-template <class C>
-struct has_organized_valid<C, std::void_t<decltype(C::organized_valid(1, 1, std::declval<PointMatrix>(), std::declval<std::vector<std::uint32_t>>()))>>
-    : std::true_type {};
-
-template <class Cloud>
-Cloud depth_to_cloud_impl(const DepthImage& depth, const PinholeIntrinsics& k, double metres_per_unit) {
+// Paper 000, Eq. 2 for every pixel, in two passes over the depth image: a
+// count (vectorised) sizes the structure-of-arrays columns exactly, then one
+// pass writes the points, their pixels and the pixel -> point map. Valid
+// depth comes in runs along a row (a Kinect loses pixels in clusters: shadows
+// behind edges, dark or shiny patches), and within a run the points land
+// contiguously, so the inner loop has no branch and vectorises; only run
+// ends cost a branch. On a VGA frame with clustered holes this is about
+// 1.7x faster than a compaction with a branch-free cursor, and no slower
+// when the holes are scattered at random (benchmarks/io/bench_io.cpp).
+inline PointCloud depth_to_cloud_impl(const DepthImage& depth, const PinholeIntrinsics& k, double metres_per_unit) {
     const int w = depth.width, h = depth.height;
-    const std::size_t n = std::size_t(w) * std::size_t(h);
+    const std::size_t width = std::size_t(w);
+    const std::size_t n = width * std::size_t(h);
+    const std::uint16_t* d = depth.pixels.data();
+    std::size_t valid = 0;
+    for (std::size_t i = 0; i < n; ++i) valid += d[i] != 0;
     // Per-column factors once: the inner loop is two multiplies.
-    std::vector<float> ax(static_cast<std::size_t>(w));
+    std::vector<float> ax(width);
     for (int u = 0; u < w; ++u) ax[std::size_t(u)] = float((u - k.cx) / k.fx);
     const float scale = float(metres_per_unit);
-    const std::uint16_t* d = depth.pixels.data();
-    if constexpr (has_organized_valid<Cloud>::value) {
-        std::size_t valid = 0;
-        for (std::size_t i = 0; i < n; ++i) valid += d[i] != 0;
-        PointMatrix points(Eigen::Index(valid), 3);
-        std::vector<std::uint32_t> pixels(valid);
-        float* X = points.col(0).data();
-        float* Y = points.col(1).data();
-        float* Z = points.col(2).data();
-        std::size_t j = 0;
-        for (int v = 0; v < h; ++v) {
-            const float ay = float((v - k.cy) / k.fy);
-            const std::size_t row = std::size_t(v) * std::size_t(w);
-            for (int u = 0; u < w; ++u) {
-                const std::uint16_t raw = d[row + std::size_t(u)];
-                if (!raw) continue;
-                const float z = float(raw) * scale;
-                X[j] = z * ax[std::size_t(u)];
-                Y[j] = z * ay;
-                Z[j] = z;
-                pixels[j++] = std::uint32_t(row + std::size_t(u));
+
+    PointMatrix points(Eigen::Index(valid), 3);
+    std::vector<std::uint32_t> pixels(valid);
+    std::vector<std::int32_t> pixel_to_point(n);
+    // Distinct allocations: promising the compiler they don't alias lets it
+    // vectorise the run loop without runtime overlap checks.
+    float* __restrict X = points.col(0).data();
+    float* __restrict Y = points.col(1).data();
+    float* __restrict Z = points.col(2).data();
+    std::uint32_t* __restrict P = pixels.data();
+    std::int32_t* __restrict M = pixel_to_point.data();
+    const float* __restrict A = ax.data();
+    std::size_t j = 0;
+    for (int v = 0; v < h; ++v) {
+        const float ay = float((v - k.cy) / k.fy);
+        const std::size_t row = std::size_t(v) * width;
+        const std::uint16_t* D = d + row;
+        std::size_t u = 0;
+        while (u < width) {
+            if (!D[u]) {
+                M[row + u] = -1;
+                ++u;
+                continue;
             }
-        }
-        return Cloud::organized_valid(w, h, std::move(points), std::move(pixels));
-    } else {
-        const float nan = std::numeric_limits<float>::quiet_NaN();
-        PointMatrix grid(Eigen::Index(n), 3);
-        float* X = grid.col(0).data();
-        float* Y = grid.col(1).data();
-        float* Z = grid.col(2).data();
-        for (int v = 0; v < h; ++v) {
-            const float ay = float((v - k.cy) / k.fy);
-            const std::size_t row = std::size_t(v) * std::size_t(w);
-            for (int u = 0; u < w; ++u) {
-                const std::size_t i = row + std::size_t(u);
-                const float z = d[i] ? float(d[i]) * scale : nan;
-                X[i] = z * ax[std::size_t(u)];
-                Y[i] = z * ay;
-                Z[i] = z;
+            std::size_t end = u + 1;
+            while (end < width && D[end]) ++end;
+            const std::size_t run = end - u;
+            for (std::size_t t = 0; t < run; ++t) {
+                const float z = float(D[u + t]) * scale;
+                X[j + t] = z * A[u + t];
+                Y[j + t] = z * ay;
+                Z[j + t] = z;
+                P[j + t] = std::uint32_t(row + u + t);
+                M[row + u + t] = std::int32_t(j + t);
             }
+            j += run;
+            u = end;
         }
-        return Cloud::organized(w, h, grid);
     }
+    // Every value is finite (checked intrinsics, 16-bit depth), pixels rise
+    // strictly and pixel_to_point is their inverse: no re-validation needed.
+    return shapesac::detail::OrganizedCloudAssembly::adopt(w, h, std::move(points), std::move(pixels), std::move(pixel_to_point));
 }
 
 }  // namespace detail
@@ -130,7 +131,7 @@ inline PointCloud depth_to_cloud(const DepthImage& depth, const PinholeIntrinsic
     detail::check_depth_image(depth, "depth_to_cloud");
     detail::check_intrinsics(k, "depth_to_cloud");
     shapesac::detail::require(std::isfinite(metres_per_unit) && metres_per_unit > 0, "metres_per_unit", "finite and > 0", metres_per_unit);
-    return detail::depth_to_cloud_impl<PointCloud>(depth, k, metres_per_unit);
+    return detail::depth_to_cloud_impl(depth, k, metres_per_unit);
 }
 
 /// Continuous pixel coordinates (u = column, v = row) of a camera-frame

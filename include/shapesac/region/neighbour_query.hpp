@@ -26,6 +26,8 @@ public:
         : grid_(&grid), eight_(connectivity == Connectivity::Eight) {}
 
     Index size() const noexcept { return grid_->points(); }
+    const PixelGrid& grid() const noexcept { return *grid_; }
+    Connectivity connectivity() const noexcept { return eight_ ? Connectivity::Eight : Connectivity::Four; }
 
     template <class F>
     void for_each_neighbour(Index i, F&& f) const {

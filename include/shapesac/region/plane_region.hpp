@@ -21,6 +21,7 @@
 #include <shapesac/models/plane.hpp>
 #include <shapesac/region/region_growing.hpp>
 #include <shapesac/region/simplified_plane_detector.hpp>
+#include <shapesac/region/span_growing.hpp>
 
 #include <Eigen/Eigenvalues>
 
@@ -28,6 +29,7 @@
 #include <array>
 #include <cmath>
 #include <optional>
+#include <type_traits>
 #include <vector>
 
 namespace shapesac::region {
@@ -53,6 +55,10 @@ struct PlaneGrowingOptions {
     int boundary_rings = 3;
     /// Boundary completion: the largest point-to-plane distance, metres.
     double boundary_distance = 0.005;
+    /// Wall-clock budget for the growing (GrowingOptions::time_budget_ms):
+    /// when it runs out, the regions grown so far are returned with
+    /// regions.deadline_reached set, and boundary completion is skipped.
+    std::optional<double> time_budget_ms;
 
     void validate() const {
         if (!(max_normal_angle_deg > 0.0 && max_normal_angle_deg < 90.0))
@@ -63,6 +69,7 @@ struct PlaneGrowingOptions {
         if (boundary_rings < 0 || boundary_rings > 64) shapesac::detail::require(false, "boundary_rings", "in [0, 64]", boundary_rings);
         if (!(boundary_distance > 0.0) || !std::isfinite(boundary_distance))
             shapesac::detail::require(false, "boundary_distance", "a finite distance > 0", boundary_distance);
+        if (time_budget_ms && !(*time_budget_ms >= 0.0)) shapesac::detail::require(false, "time_budget_ms", ">= 0", *time_budget_ms);
     }
 };
 
@@ -73,6 +80,10 @@ public:
                       const PointMatrix* points = nullptr, bool rho_from_reference_normal = false, bool refit_reference = false)
         : field_(&field), points_(points), min_cos_(float(std::cos(max_normal_angle_rad))), max_rho_(float(max_rho_difference)),
           rho_from_reference_(rho_from_reference_normal && points), refit_(refit_reference && points) {}
+
+    /// True when accept() compares a candidate with the seed's plane only (no
+    /// refit): then a region does not depend on the visiting order.
+    bool compares_with_seed_only() const noexcept { return !refit_; }
 
     bool begin(Index seed) {
         if (!field_->valid[seed]) return false;  // no SPD plane at the seed (Eq. 1 failed)
@@ -257,8 +268,15 @@ PlaneRegions grow_planes(const Query& query, const PointCloud& cloud, const SpdF
     GrowingOptions growing;
     growing.min_region_size = options.min_region_size;
     growing.breadth_first = options.refit_reference;  // refits want compact regions
+    growing.time_budget_ms = options.time_budget_ms;
     PlaneRegions out;
-    out.regions = grow_regions(query, predicate, order, growing);
+    if constexpr (std::is_same_v<Query, GridNeighbours>) {
+        // Eq. 4 against the seed only: the same regions, filled a row span at a time.
+        out.regions = predicate.compares_with_seed_only() ? grow_regions_by_spans(query, predicate, order, growing)
+                                                          : grow_regions(query, predicate, order, growing);
+    } else {
+        out.regions = grow_regions(query, predicate, order, growing);
+    }
     const auto view = cloud.view();
     for (std::size_t r = 0; r < out.regions.size(); ++r) {
         const Index seed = out.regions.seeds[r];
@@ -272,7 +290,7 @@ PlaneRegions grow_planes(const Query& query, const PointCloud& cloud, const SpdF
         out.fits.push_back(plane.offset() > 0.f ? plane.flipped() : plane);  // n . p = rho >= 0, as SPD
         out.centroids.push_back(fit ? fit->centroid : view.point(seed).cast<double>());
     }
-    if (options.boundary_rings > 0 && !out.regions.members.empty())
+    if (options.boundary_rings > 0 && !out.regions.members.empty() && !out.regions.deadline_reached)
         out.boundary_points = complete_boundaries(query, cloud, out.fits, options.boundary_rings, options.boundary_distance, out.regions);
     // Members ascending, rebuilt from the labels (a sort per region costs more).
     for (auto& m : out.regions.members) m.clear();

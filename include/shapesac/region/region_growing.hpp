@@ -20,6 +20,7 @@
 #pragma once
 
 #include <shapesac/core/error.hpp>
+#include <shapesac/core/result.hpp>
 #include <shapesac/core/types.hpp>
 
 #include <algorithm>
@@ -28,6 +29,7 @@
 #include <limits>
 #include <numeric>
 #include <optional>
+#include <string>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -47,10 +49,16 @@ struct GrowingOptions {
     /// depth-first snake is a poorly conditioned sample). A predicate that
     /// compares with the seed only gives the same regions either way.
     bool breadth_first = false;
+    /// Wall-clock budget: checked before every seed that follows a grown
+    /// region (and every 64 seeds), so growing returns within it plus one
+    /// region, with Regions::deadline_reached set. Unset: no deadline.
+    std::optional<double> time_budget_ms;
 
     void validate() const {
         if (min_region_size == 0) shapesac::detail::throw_invalid("GrowingOptions::min_region_size must be >= 1 (got 0)");
         if (max_regions == 0) shapesac::detail::throw_invalid("GrowingOptions::max_regions must be >= 1 (got 0)");
+        if (time_budget_ms && !(*time_budget_ms >= 0.0))
+            shapesac::detail::throw_invalid("GrowingOptions::time_budget_ms must be >= 0 (got " + std::to_string(*time_budget_ms) + ")");
     }
 };
 
@@ -64,6 +72,7 @@ struct Regions {
     std::size_t seeds_refused = 0;     ///< refused by the predicate's begin()
     std::size_t seeds_taken = 0;       ///< already inside a region (or barred)
     std::size_t regions_released = 0;  ///< grown but refused (too small or keep())
+    bool deadline_reached = false;     ///< GrowingOptions::time_budget_ms ran out before the seeds did
 
     std::size_t size() const noexcept { return members.size(); }
 };
@@ -126,18 +135,29 @@ template <class P>
 struct has_keep<P, std::void_t<decltype(std::declval<P&>().keep(std::declval<const std::vector<Index>&>()))>> : std::true_type {};
 }  // namespace detail
 
-/// Grows regions from the seeds in `order` (paper 001, Eq. 4 with the
-/// predicate of plane_region.hpp; any predicate works). Deterministic: the
-/// result depends only on the query, the predicate and the seed order.
-template <class Query, class Predicate, class Order>
-Regions grow_regions(const Query& query, Predicate& predicate, Order& order, const GrowingOptions& options = {}) {
+namespace detail {
+
+/// The seed loop shared by every flood strategy: seeds, refusals, the size
+/// limit and keep(), releases and the deadline. `flood(seed, label, labels,
+/// region)` adds the seed's region to `region` (the seed is already in it and
+/// labelled), labelling each point it accepts.
+template <class Predicate, class Order, class Flood>
+Regions grow_regions_with(Index n, Predicate& predicate, Order& order, const GrowingOptions& options, Flood&& flood) {
     options.validate();
-    const Index n = query.size();
     Regions out;
     out.labels.assign(n, kUnassigned);
     std::vector<std::uint8_t> barred(n, 0);  // released points never seed again
-    std::vector<Index> region, stack;
+    std::vector<Index> region;
+    const Stopwatch clock;
+    bool grew_since_check = false;
     while (out.members.size() < options.max_regions) {
+        if (options.time_budget_ms && (grew_since_check || out.seeds_offered % 64 == 0)) {
+            grew_since_check = false;
+            if (clock.elapsed_ms() >= *options.time_budget_ms) {
+                out.deadline_reached = true;
+                break;
+            }
+        }
         const std::optional<Index> seed = order.next();
         if (!seed) break;
         ++out.seeds_offered;
@@ -152,32 +172,14 @@ Regions grow_regions(const Query& query, Predicate& predicate, Order& order, con
             continue;
         }
         const auto label = std::int32_t(out.members.size());
+        grew_since_check = true;
         region.clear();
         region.push_back(*seed);
         out.labels[*seed] = label;
-        if constexpr (detail::has_added<Predicate>::value) predicate.added(*seed);
-        const auto visit = [&](Index from, bool push) {
-            query.for_each_neighbour(from, [&](Index j) {
-                if (out.labels[j] != kUnassigned || !predicate.accept(from, j)) return;
-                out.labels[j] = label;
-                region.push_back(j);
-                if (push) stack.push_back(j);
-                if constexpr (detail::has_added<Predicate>::value) predicate.added(j);
-            });
-        };
-        if (options.breadth_first) {
-            // `region` doubles as the queue: points before `head` are expanded.
-            for (std::size_t head = 0; head < region.size(); ++head) visit(region[head], false);
-        } else {
-            stack.assign(1, *seed);
-            while (!stack.empty()) {
-                const Index from = stack.back();
-                stack.pop_back();
-                visit(from, true);
-            }
-        }
+        if constexpr (has_added<Predicate>::value) predicate.added(*seed);
+        flood(*seed, label, out.labels, region);
         bool keep = region.size() >= options.min_region_size;
-        if constexpr (detail::has_keep<Predicate>::value)
+        if constexpr (has_keep<Predicate>::value)
             if (keep) keep = predicate.keep(region);
         if (!keep) {
             for (const Index i : region) {
@@ -191,6 +193,39 @@ Regions grow_regions(const Query& query, Predicate& predicate, Order& order, con
         out.seeds.push_back(*seed);
     }
     return out;
+}
+
+}  // namespace detail
+
+/// Grows regions from the seeds in `order` (paper 001, Eq. 4 with the
+/// predicate of plane_region.hpp; any predicate works). Deterministic: the
+/// result depends only on the query, the predicate and the seed order.
+template <class Query, class Predicate, class Order>
+Regions grow_regions(const Query& query, Predicate& predicate, Order& order, const GrowingOptions& options = {}) {
+    std::vector<Index> stack;
+    const auto flood = [&](Index seed, std::int32_t label, std::vector<std::int32_t>& labels, std::vector<Index>& region) {
+        const auto visit = [&](Index from, bool push) {
+            query.for_each_neighbour(from, [&](Index j) {
+                if (labels[j] != kUnassigned || !predicate.accept(from, j)) return;
+                labels[j] = label;
+                region.push_back(j);
+                if (push) stack.push_back(j);
+                if constexpr (detail::has_added<Predicate>::value) predicate.added(j);
+            });
+        };
+        if (options.breadth_first) {
+            // `region` doubles as the queue: points before `head` are expanded.
+            for (std::size_t head = 0; head < region.size(); ++head) visit(region[head], false);
+        } else {
+            stack.assign(1, seed);
+            while (!stack.empty()) {
+                const Index from = stack.back();
+                stack.pop_back();
+                visit(from, true);
+            }
+        }
+    };
+    return detail::grow_regions_with(query.size(), predicate, order, options, flood);
 }
 
 }  // namespace shapesac::region

@@ -27,9 +27,11 @@
 #include <shapesac/core/types.hpp>
 #include <shapesac/hough/plane_parameters.hpp>
 #include <shapesac/models/plane.hpp>
+#include <shapesac/region/detail/spd_row_kernel.hpp>
 #include <shapesac/region/pixel_grid.hpp>
 #include <shapesac/spatial/kd_tree.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -194,7 +196,7 @@ inline Eigen::Vector3f point_f(const PointMatrix& p, Index i) { return {p(i, 0),
 namespace detail {
 using SpdStencils = std::array<std::array<std::array<int, 2>, 3>, 4>;
 inline std::optional<SpdPlane> spd_at_pixel(const PointCloud& cloud, const PixelGrid& grid, int row, int col, const SpdOptions& options,
-                                            const SpdStencils& stencils) {
+                                            const SpdStencils& stencils, std::size_t first_stencil = 0) {
     const std::int32_t c = grid.at(row, col);
     if (c < 0) return std::nullopt;
     const auto& pts = cloud.points();
@@ -202,7 +204,8 @@ inline std::optional<SpdPlane> spd_at_pixel(const PointCloud& cloud, const Pixel
     const bool inside = grid.interior(row, col, options.step_px);
     const auto w = std::ptrdiff_t(grid.width());
     const auto pixel = std::ptrdiff_t(row) * w + col;
-    for (const auto& stencil : stencils) {
+    for (std::size_t r = first_stencil; r < stencils.size(); ++r) {
+        const auto& stencil = stencils[r];
         std::array<std::int32_t, 3> q{};
         bool ok = true;
         for (std::size_t k = 0; k < 3 && ok; ++k) {
@@ -248,6 +251,79 @@ inline PointMatrix smoothed_points(const PointCloud& cloud, const PixelGrid& gri
     return out;
 }
 
+namespace detail {
+
+/// SPD at every point of an organized frame: interior pixels a chunk at a
+/// time through the vectorised first stencil (detail/spd_row_kernel.hpp),
+/// the rest — border pixels and pixels whose first stencil fails — through
+/// spd_at_pixel, which tries every stencil in turn. Same field as calling
+/// spd_at_pixel at every point.
+inline void spd_field_on_grid(const PointCloud& cloud, const PixelGrid& grid, const SpdOptions& options, const SpdStencils& stencils,
+                              SpdField& field) {
+    const int w = grid.width(), h = grid.height(), m = options.step_px;
+    const auto& pts = cloud.points();
+    const auto scalar = [&](Index i, int row, int col, std::size_t first_stencil = 0) {
+        if (auto s = spd_at_pixel(cloud, grid, row, col, options, stencils, first_stencil)) field.set(i, *s);
+    };
+    if (w <= 2 * m || h <= 2 * m) {  // no interior: every pixel is a border pixel
+        for (Index i = 0; i < cloud.size(); ++i) scalar(i, grid.row_of(i), grid.col_of(i));
+        return;
+    }
+    // Dense coordinate images, padded so that a chunk's reads past the last
+    // interior pixel stay inside the buffer (they read NaN, and are ignored).
+    const std::size_t pad = std::size_t(kSpdChunk) + std::size_t(m) * std::size_t(w) + std::size_t(m) + 1;
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    DenseXyz img;
+    img.x.assign(grid.pixels() + pad, nan);
+    img.y.assign(grid.pixels() + pad, nan);
+    img.z.assign(grid.pixels() + pad, nan);
+    for (Index i = 0; i < cloud.size(); ++i) {
+        const std::uint32_t px = grid.pixel_of(i);
+        img.x[px] = pts(i, 0);
+        img.y[px] = pts(i, 1);
+        img.z[px] = pts(i, 2);
+    }
+    std::ptrdiff_t offsets[3];
+    for (std::size_t k = 0; k < 3; ++k) offsets[k] = std::ptrdiff_t(stencils[0][k][0]) * w + stencils[0][k][1];
+    const float max_volume = float(options.max_volume), min_barycentric = float(options.min_barycentric);
+    SpdChunkOut chunk;
+    for (int row = 0; row < h; ++row) {
+        const bool interior_row = row >= m && row < h - m;
+        const std::ptrdiff_t row_start = std::ptrdiff_t(row) * w;
+        if (!interior_row) {
+            for (int col = 0; col < w; ++col) {
+                const std::int32_t i = grid.at_unchecked(std::size_t(row_start + col));
+                if (i >= 0) scalar(Index(i), row, col);
+            }
+            continue;
+        }
+        for (int col = 0; col < m; ++col) {
+            const std::int32_t i = grid.at_unchecked(std::size_t(row_start + col));
+            if (i >= 0) scalar(Index(i), row, col);
+        }
+        for (int col0 = m; col0 < w - m; col0 += kSpdChunk) {
+            const int count = std::min(kSpdChunk, w - m - col0);
+            spd_chunk(img, row_start + col0, count, offsets, max_volume, min_barycentric, chunk);
+            for (int t = 0; t < count; ++t) {
+                const std::int32_t i = grid.at_unchecked(std::size_t(row_start + col0 + t));
+                if (i < 0) continue;
+                if (chunk.ok(t)) {
+                    field.planes[std::size_t(i)] = {chunk.nx(t), chunk.ny(t), chunk.nz(t), chunk.rho(t)};
+                    field.valid[std::size_t(i)] = 1;
+                } else {
+                    scalar(Index(i), row, col0 + t, 1);  // the first stencil just failed: the rotated ones
+                }
+            }
+        }
+        for (int col = w - m; col < w; ++col) {
+            const std::int32_t i = grid.at_unchecked(std::size_t(row_start + col));
+            if (i >= 0) scalar(Index(i), row, col);
+        }
+    }
+}
+
+}  // namespace detail
+
 /// SPD at every point of an organized frame over the pixel grid.
 inline SpdField spd_field(const PointCloud& cloud, const PixelGrid& grid, const SpdOptions& options = {}) {
     options.validate();
@@ -262,12 +338,10 @@ inline SpdField spd_field(const PointCloud& cloud, const PixelGrid& grid, const 
         const PointMatrix smooth = smoothed_points(cloud, grid, options.smoothing_px, options.smoothing_depth_jump);
         for (Index i = 0; i < cloud.size(); ++i) pixels.row(Eigen::Index(grid.pixel_of(i))) = smooth.row(i);
         const PointCloud smoothed = PointCloud::organized(grid.width(), grid.height(), pixels);
-        for (Index i = 0; i < cloud.size(); ++i)
-            if (auto s = detail::spd_at_pixel(smoothed, grid, grid.row_of(i), grid.col_of(i), options, stencils)) field.set(i, *s);
+        detail::spd_field_on_grid(smoothed, grid, options, stencils, field);
         return field;
     }
-    for (Index i = 0; i < cloud.size(); ++i)
-        if (auto s = detail::spd_at_pixel(cloud, grid, grid.row_of(i), grid.col_of(i), options, stencils)) field.set(i, *s);
+    detail::spd_field_on_grid(cloud, grid, options, stencils, field);
     return field;
 }
 
