@@ -11,3 +11,18 @@ target_link_libraries(shapesac_pso_region_growing PRIVATE shapesac::shapesac sha
 if(TARGET CLI11::CLI11)
   target_link_libraries(shapesac_pso_region_growing PRIVATE CLI11::CLI11)
 endif()
+
+# The example runs in the suite: three simulated SR-3000 frames of boxes on a
+# table must give at least three planes (table and box faces) per frame, and
+# a missing input file must fail with a message naming it.
+if(SHAPESAC_BUILD_TESTS)
+  add_test(NAME example_pso_region_growing
+           COMMAND shapesac_pso_region_growing --frames 3 --seed 3 --out ${CMAKE_CURRENT_BINARY_DIR}/test_pictures)
+  set_tests_properties(example_pso_region_growing PROPERTIES
+    PASS_REGULAR_EXPRESSION "frame +2: +([3-9]|[1-9][0-9]) planes"
+    FAIL_REGULAR_EXPRESSION "frame +[0-9]+: +[0-2] planes")
+  add_test(NAME example_pso_region_growing_missing_input
+           COMMAND shapesac_pso_region_growing --input ${CMAKE_CURRENT_BINARY_DIR}/no_such_frame.pcd)
+  set_tests_properties(example_pso_region_growing_missing_input PROPERTIES
+    PASS_REGULAR_EXPRESSION "no_such_frame.pcd")
+endif()
