@@ -18,7 +18,9 @@ cmake -S . -B build/asan "${common[@]}" -DSHAPESAC_SANITIZE=address,undefined
 cmake --build build/asan -j "$jobs"
 ctest --test-dir build/asan --output-on-failure -j "$jobs"
 
-echo "== libFuzzer: the file readers, ${SHAPESAC_FUZZ_SECONDS:-15} s each =="
+# Readers (pcd, ply, depth) and engines (consensus, hough_region, spatial);
+# each target's seeds are tests/fuzz/corpus/<name>/ (docs/reliability.md).
+echo "== libFuzzer: the file readers and the engines, ${SHAPESAC_FUZZ_SECONDS:-15} s each =="
 cmake -S . -B build/fuzz "${common[@]}" -DSHAPESAC_BUILD_TESTS=ON -DSHAPESAC_BUILD_FUZZERS=ON
 fuzzers=$(cd build/fuzz && ninja -t targets all 2>/dev/null | sed -n 's/^\(fuzz_[a-z0-9_]*\): .*/\1/p' | sort -u)
 for f in $fuzzers; do

@@ -13,7 +13,8 @@ target_link_libraries(shapesac_test_support INTERFACE shapesac doctest::doctest 
 file(GLOB SHAPESAC_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 if(SHAPESAC_SANITIZE MATCHES "thread")
   # ThreadSanitizer: only the multi-threaded tests (one sanitizer build each, not one per test).
-  set(SHAPESAC_UNIT_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/unit/threads.cpp ${CMAKE_CURRENT_SOURCE_DIR}/unit/consensus_estimators.cpp)
+  set(SHAPESAC_UNIT_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/unit/threads.cpp ${CMAKE_CURRENT_SOURCE_DIR}/unit/consensus_estimators.cpp
+      ${CMAKE_CURRENT_SOURCE_DIR}/unit/deadlines.cpp)
 endif()
 add_executable(shapesac_tests main.cpp ${SHAPESAC_UNIT_TESTS})
 target_link_libraries(shapesac_tests PRIVATE shapesac_test_support)
@@ -47,15 +48,35 @@ add_test(NAME consumer_find_package
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
 endif()
 
-# libFuzzer targets for the readers (clang only): SHAPESAC_BUILD_FUZZERS=ON,
-# run by scripts/sanitize.sh for a short while each; see docs/reliability.md.
-if(SHAPESAC_BUILD_FUZZERS AND SHAPESAC_HAVE_IO)
+# libFuzzer targets for the readers and the engines (clang only):
+# SHAPESAC_BUILD_FUZZERS=ON, run by scripts/sanitize.sh for a short while
+# each; see docs/reliability.md. The engines' fuzzers need only the core.
+if(SHAPESAC_BUILD_FUZZERS)
   file(GLOB SHAPESAC_FUZZERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_*.cpp)
+  set(SHAPESAC_ENGINE_FUZZERS fuzz_consensus fuzz_hough_region fuzz_spatial)
   foreach(_fuzz IN LISTS SHAPESAC_FUZZERS)
     get_filename_component(_name ${_fuzz} NAME_WE)
+    if(_name IN_LIST SHAPESAC_ENGINE_FUZZERS)
+      set(_fuzz_lib shapesac)
+    elseif(SHAPESAC_HAVE_IO)
+      set(_fuzz_lib shapesac::io)
+    else()
+      continue()
+    endif()
     add_executable(${_name} ${_fuzz})
-    target_link_libraries(${_name} PRIVATE shapesac::io)
+    target_link_libraries(${_name} PRIVATE ${_fuzz_lib})
     target_compile_options(${_name} PRIVATE -g -O1 -fsanitize=fuzzer,address,undefined)
     target_link_options(${_name} PRIVATE -fsanitize=fuzzer,address,undefined)
   endforeach()
+endif()
+
+# Soak test (issue 12): the tabletop pipeline over 10,000 simulated frames,
+# memory must stay flat. Minutes long, so not in the default suite: configure
+# with -DSHAPESAC_SOAK=ON and run `ctest -L soak`.
+option(SHAPESAC_SOAK "Build the soak test (CTest label soak)" OFF)
+if(SHAPESAC_SOAK)
+  add_executable(shapesac_soak soak/soak_tabletop.cpp)
+  target_link_libraries(shapesac_soak PRIVATE shapesac_test_support)
+  add_test(NAME soak_tabletop COMMAND shapesac_soak 10000)
+  set_tests_properties(soak_tabletop PROPERTIES LABELS soak TIMEOUT 5400)
 endif()

@@ -7,6 +7,7 @@
 #include <shapesac/io/depth_image.hpp>
 #include <shapesac/io/pgm.hpp>
 #include <shapesac/io/png.hpp>
+#include <shapesac/io/read_input.hpp>
 
 using namespace shapesac;
 using namespace shapesac::io;
@@ -185,4 +186,32 @@ TEST_CASE("pgm malformed: wrong magic, bad header, truncated samples") {
     expect_error(err("P2 2 1 100\n5 101\n"), {"exceeds maxval"});
     expect_error(err("P2 2 1 100\n5 five\n"), {"a sample", "'five'"});
     expect_error(err("P2 1000 1000 100\n5\n"), {"cannot fit", "truncated"});
+}
+
+TEST_CASE("read_input: every format by its extension, depth images back-projected, bad names refused") {
+    DepthImage d;
+    d.width = 8;
+    d.height = 6;
+    d.pixels.assign(48, 1000);
+    d.pixels[5] = 0;  // one missing pixel
+    const PinholeIntrinsics k{500.0, 500.0, 3.5, 2.5};
+    const PointCloud reference = depth_to_cloud(d, k);
+    const auto dir = iotest::scratch_dir();
+    write_png16(dir / "frame.PNG", d);  // extensions are case-blind
+    write_pgm16(dir / "frame.pgm", d);
+    write_pcd(dir / "frame.pcd", reference);
+    write_ply(dir / "frame.ply", reference);
+    write_kitti_bin(dir / "frame.bin", reference);
+    for (const char* name : {"frame.PNG", "frame.pgm", "frame.pcd", "frame.ply", "frame.bin"}) {
+        CAPTURE(name);
+        const InputFrame in = read_input(dir / name, k);
+        REQUIRE(in.cloud().size() == reference.size());
+        CHECK(in.cloud().size() == 47);
+        CHECK((in.cloud().points() - reference.points()).cwiseAbs().maxCoeff() <= 1e-6f);
+        CHECK(in.is_depth_image() == (std::string(name) == "frame.PNG" || std::string(name) == "frame.pgm"));
+    }
+    CHECK(read_input(dir / "frame.PNG", k).cloud().is_organized());
+    CHECK_THROWS_WITH_AS(read_input(dir / "frame.xyz"), doctest::Contains("unknown input format '.xyz'"), InvalidArgument);
+    CHECK_THROWS_WITH_AS(read_input(dir / "missing.pcd"), doctest::Contains("missing.pcd: no such file"), InvalidArgument);
+    CHECK_THROWS_AS(read_input(dir), InvalidArgument);  // a folder has no extension we read
 }

@@ -99,3 +99,148 @@ TEST_CASE("paper 000 pipeline: hostile input") {
     CHECK_FALSE(r.found());
     CHECK_FALSE(r.message.empty());
 }
+
+TEST_CASE("paper 000 Table 1: approach names") {
+    for (const auto a : pipelines::all_table_approaches()) {
+        CHECK(pipelines::table_approach_from_string(pipelines::to_string(a)) == a);
+        CHECK(pipelines::paper000_reported(a).true_detection_percent > 0);
+    }
+    CHECK(pipelines::table_approach_from_string("Least-Squares") == pipelines::TableApproach::least_squares);
+    CHECK_THROWS_AS(pipelines::table_approach_from_string("rht"), InvalidArgument);
+    // LMedS is no row of Table 1 but stays reachable through the estimator field (the CLI's --engine).
+    CHECK(pipelines::table_approach_from_string("lmeds") == pipelines::TableApproach::lmeds);
+    // The default (no approach) is the constraints inside the estimator field.
+    pipelines::TablePlaneOptions o;
+    CHECK(o.effective_approach() == pipelines::TableApproach::msac);
+    o.estimator = Estimator::Prosac;
+    CHECK(o.effective_approach() == pipelines::TableApproach::prosac);
+    o.estimator = Estimator::Lmeds;
+    CHECK(o.effective_approach() == pipelines::TableApproach::lmeds);
+    o.approach = pipelines::TableApproach::hough;
+    CHECK(o.effective_approach() == pipelines::TableApproach::hough);
+}
+
+TEST_CASE("paper 000 Table 1: every approach on simulated frames") {
+    using pipelines::TableApproach;
+    std::vector<int> true_count(pipelines::all_table_approaches().size(), 0);
+    int frames = 0;
+    for (std::uint64_t seed = 40; frames < 6 && seed < 60; ++seed) {
+        const Frame f = render_tabletop(seed);
+        if (!f.truth.table_plane || double(f.truth.table_plane->visible_points) < 0.15 * double(f.frame.cloud.size())) continue;
+        ++frames;
+        for (std::size_t k = 0; k < pipelines::all_table_approaches().size(); ++k) {
+            pipelines::TablePlaneOptions o;
+            o.approach = pipelines::all_table_approaches()[k];
+            const auto r = pipelines::detect_table_plane(f.frame.cloud, o);
+            CAPTURE(seed);
+            CAPTURE(pipelines::to_string(*o.approach));
+            CHECK(r.approach == *o.approach);
+            if (!r.found()) {
+                CHECK_FALSE(r.message.empty());
+                continue;
+            }
+            CHECK(r.fits >= 1);
+            CHECK(r.support > 0);
+            true_count[k] += eval::is_true_table_detection(r.plane->normal().cast<double>(), double(r.plane->offset()), f.truth);
+        }
+    }
+    REQUIRE(frames == 6);
+    for (std::size_t k = 0; k < true_count.size(); ++k) {
+        const auto a = pipelines::all_table_approaches()[k];
+        MESSAGE(std::string(pipelines::to_string(a)) << ": " << true_count[k] << " / " << frames);
+        if (a != TableApproach::baseline && a != TableApproach::least_squares) CHECK(true_count[k] >= frames - 1);
+    }
+}
+
+TEST_CASE("paper 000 Algorithm 3: PROSAC repeated until the plane satisfies the constraints") {
+    // One region holding a wall and the table in front of it (paper 000's first
+    // case, "no clustering between table plane and wall plane"): the wall is the
+    // largest plane, so the first PROSAC plane fails the constraints and the loop
+    // must try again without the wall's points. World: z up; the camera 0.6 m
+    // above the table top, pitched 35 degrees down, looking along +x.
+    Random rng(5);
+    const double pitch = 35.0 * 3.14159265358979 / 180.0;
+    const Eigen::Vector3d eye(0.0, 0.0, 1.35);
+    Eigen::Matrix3d cam_to_world;  // columns: camera x (right), y (down), z (forward) in the world
+    const Eigen::Vector3d fwd(std::cos(pitch), 0, -std::sin(pitch));
+    const Eigen::Vector3d right(0, -1, 0);
+    cam_to_world.col(0) = right;
+    cam_to_world.col(1) = fwd.cross(right);
+    cam_to_world.col(2) = fwd;
+    std::vector<Eigen::Vector3f> pts;
+    const auto add = [&](const Eigen::Vector3d& w) {
+        const Eigen::Vector3d noise(rng.normal(0, 0.002), rng.normal(0, 0.002), rng.normal(0, 0.002));
+        pts.push_back((cam_to_world.transpose() * (w + noise - eye)).cast<float>());
+    };
+    for (double x = 0.6; x < 1.3; x += 0.01)  // table top, 0.75 m high
+        for (double y = -0.4; y < 0.4; y += 0.01) add({x, y, 0.75});
+    for (double y = -1.2; y < 1.2; y += 0.01)  // the wall it stands against, from the table up
+        for (double z = 0.75; z < 2.2; z += 0.01) add({1.3, y, z});
+    PointMatrix m(Eigen::Index(pts.size()), 3);
+    for (std::size_t i = 0; i < pts.size(); ++i) m.row(Eigen::Index(i)) = pts[i].transpose();
+    const PointCloud cloud(m);
+    const Eigen::Vector3d up_in_camera = cam_to_world.transpose() * Eigen::Vector3d::UnitZ();
+
+    pipelines::TablePlaneOptions o;
+    o.approach = pipelines::TableApproach::baseline;
+    const auto baseline = pipelines::detect_table_plane(cloud, o);
+    REQUIRE(baseline.found());
+    REQUIRE(baseline.regions == 1);
+    // The baseline's (largest) plane is the wall: its normal is horizontal.
+    CHECK(std::abs(baseline.plane->normal().cast<double>().dot(up_in_camera)) < 0.1);
+
+    o.approach = pipelines::TableApproach::prosac_algorithm3;
+    o.max_repeats = 1;  // the first PROSAC run is the baseline's (same region, same seed): the wall, refused
+    const auto once = pipelines::detect_table_plane(cloud, o);
+    CHECK_FALSE(once.found());
+    CHECK(once.message.find("constraints") != std::string::npos);
+    o.max_repeats = 6;
+    const auto r = pipelines::detect_table_plane(cloud, o);
+    REQUIRE(r.found());
+    CHECK(r.fits >= 2);
+    CHECK(r.plane->normal().cast<double>().dot(up_in_camera) > std::cos(2.0 * 3.14159265358979 / 180.0));
+    CHECK(std::abs(double(r.plane->offset()) - 0.6) < 0.01);
+    // The constraints inside the estimator find it in one run. (Not PROSAC here:
+    // the wall above the camera is nearer in depth than the table, so the
+    // depth-ordered sampling spends its 2000 hypotheses on the wall.)
+    o.approach = pipelines::TableApproach::msac;
+    const auto inside = pipelines::detect_table_plane(cloud, o);
+    CAPTURE(inside.message);
+    REQUIRE(inside.found());
+    CHECK(inside.fits == 1);
+    CHECK(std::abs(double(inside.plane->offset()) - 0.6) < 0.01);
+}
+
+TEST_CASE("paper 000 pipeline: the pixel stride and an unorganized copy find the same table") {
+    const Frame f = render_tabletop(3);
+    REQUIRE(f.frame.cloud.is_organized());
+    std::vector<Eigen::Vector3f> normals;
+    for (const int stride : {1, 2, 3}) {
+        pipelines::TablePlaneOptions o;
+        o.pixel_stride = stride;
+        const auto r = pipelines::detect_table_plane(f.frame.cloud, o);
+        CAPTURE(stride);
+        REQUIRE(r.found());
+        CHECK(eval::is_true_table_detection(r.plane->normal().cast<double>(), double(r.plane->offset()), f.truth));
+        normals.push_back(r.plane->normal());
+    }
+    CHECK(normals[0].dot(normals[2]) > std::cos(0.5f * 3.14159265f / 180.0f));
+    // The same points without the pixel grid: voxel grid first, kd-tree clusters (paper 000's order).
+    const PointCloud flat(f.frame.cloud.points());
+    REQUIRE_FALSE(flat.is_organized());
+    const auto r = pipelines::detect_table_plane(flat);
+    REQUIRE(r.found());
+    CHECK(eval::is_true_table_detection(r.plane->normal().cast<double>(), double(r.plane->offset()), f.truth));
+}
+
+TEST_CASE("paper 000 pipeline: option defects are named") {
+    pipelines::TablePlaneOptions bad;
+    bad.pixel_stride = 0;
+    CHECK_THROWS_AS(pipelines::detect_table_plane(PointCloud(), bad), InvalidArgument);
+    bad = {};
+    bad.gravity = Eigen::Vector3d(std::nan(""), 0, 1);
+    CHECK_THROWS_AS(pipelines::detect_table_plane(PointCloud(), bad), InvalidArgument);
+    bad = {};
+    bad.max_repeats = 0;
+    CHECK_THROWS_AS(pipelines::detect_table_plane(PointCloud(), bad), InvalidArgument);
+}

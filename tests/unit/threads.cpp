@@ -5,10 +5,18 @@
 
 #include <shapesac/consensus/estimators.hpp>
 #include <shapesac/constraints/axis_angle.hpp>
+#include <shapesac/hough/randomized_hough.hpp>
+#include <shapesac/hough/standard_hough.hpp>
+#include <shapesac/models/cylinder.hpp>
 #include <shapesac/models/plane.hpp>
+#include <shapesac/region/neighbour_query.hpp>
+#include <shapesac/region/plane_region.hpp>
 #include <shapesac/testing/plane_scene.hpp>
+#include <shapesac/testing/shape_scenes.hpp>
 
 #include <atomic>
+#include <cstdint>
+#include <functional>
 #include <thread>
 #include <vector>
 
@@ -61,4 +69,120 @@ TEST_CASE("parallel hypothesis scoring equals serial scoring under load") {
         CHECK(b.inliers == serial.inliers);
         CHECK(a.iterations == serial.iterations);
     }
+}
+
+namespace {
+/// What a fit returned, flattened: inliers (or labels) and a count, enough to
+/// tell two runs apart.
+using Signature = std::vector<std::int64_t>;
+template <class M>
+Signature signature(const Result<M>& r) {
+    Signature s{r.found() ? 1 : 0, std::int64_t(r.iterations)};
+    s.insert(s.end(), r.inliers.begin(), r.inliers.end());
+    return s;
+}
+Signature signature(const hough::HoughResult& r) {
+    Signature s{std::int64_t(r.planes.size()), std::int64_t(r.iterations)};
+    for (const auto& p : r.planes) s.insert(s.end(), p.inliers.begin(), p.inliers.end());
+    return s;
+}
+}  // namespace
+
+TEST_CASE("stress: 8 threads x 1,000 fits over every engine, shared objects, match the serial results") {
+    constexpr int kThreads = 8, kFits = 1000, kScenes = 8;
+    // Per scene: an unorganized plane scene, a cylinder scene with normals and an organized frame.
+    std::vector<PointCloud> planes, cylinders, frames;
+    std::vector<region::PixelGrid> grids;
+    std::vector<region::SpdField> fields;
+    for (int s = 0; s < kScenes; ++s) {
+        Random rng(std::uint64_t(s) + 500);
+        planes.emplace_back(testing::make_random_plane_scene(rng, testing::PlaneSceneSpec{200, 0.6, 0.003, 1.0, 1.0}).points);
+        testing::CylinderSceneSpec cs;
+        cs.points = 200;
+        const auto c = testing::make_random_cylinder_scene(rng, cs);
+        cylinders.emplace_back(c.points, c.normals);
+        const int w = 24, h = 16;
+        PointMatrix px(w * h, 3);
+        const float tilt = 0.01f * float(s);
+        for (int r = 0; r < h; ++r)
+            for (int col = 0; col < w; ++col) {
+                const float x = float(col) * 0.01f, y = float(r) * 0.01f;
+                // Two planes meeting at a crease: two regions.
+                px.row(r * w + col) << x, y, (col < w / 2 ? 1.f + tilt * x : 1.f + 0.5f * (x - 0.12f)) + 0.0005f * float(rng.normal());
+            }
+        frames.push_back(PointCloud::organized(w, h, px));
+    }
+    for (int s = 0; s < kScenes; ++s) {
+        grids.emplace_back(frames[std::size_t(s)]);
+        fields.push_back(region::spd_field(frames[std::size_t(s)], grids.back()));
+    }
+    std::vector<float> quality(200);
+    for (std::size_t i = 0; i < quality.size(); ++i) quality[i] = float((i * 37) % 200);
+
+    // One object per engine, shared by every thread.
+    const ConsensusOptions o{0.01, 0.99, 500};
+    const Ransac<Plane<float>> ransac(o);
+    const Msac<Plane<float>> msac(o);
+    const Mlesac<Plane<float>> mlesac(o);
+    const Lmeds<Plane<float>> lmeds(o);
+    Prosac<Plane<float>> prosac_setup(o);
+    prosac_setup.sampler().set_quality(quality);
+    const auto& prosac = prosac_setup;
+    const LoRansac<Plane<float>> lo_ransac(o);
+    const Msac<Cylinder<float>> cylinder(ConsensusOptions{0.005, 0.99, 500});
+    hough::RhtOptions rho;
+    rho.max_planes = 2;
+    rho.max_iterations = 2000;
+    const hough::RandomizedHough rht(rho);
+    hough::StandardHoughOptions sho;
+    sho.ball.rho_num = 40;
+    sho.ball.phi_num = 20;
+    sho.ball.theta_num = 40;
+    sho.max_planes = 2;
+    const hough::StandardHough sht(sho);
+    const auto up = normal_within_deg(Eigen::Vector3d::UnitZ(), 90.0);
+    region::PlaneGrowingOptions grow;
+    grow.min_region_size = 10;
+
+    const std::vector<std::function<Signature(int)>> engines{
+        [&](int s) { return signature(ransac.fit(planes[std::size_t(s)], std::uint64_t(s))); },
+        [&](int s) { return signature(msac.fit(planes[std::size_t(s)], std::uint64_t(s), up)); },
+        [&](int s) { return signature(mlesac.fit(planes[std::size_t(s)], std::uint64_t(s))); },
+        [&](int s) { return signature(lmeds.fit(planes[std::size_t(s)], std::uint64_t(s))); },
+        [&](int s) { return signature(prosac.fit(planes[std::size_t(s)], std::uint64_t(s))); },
+        [&](int s) { return signature(lo_ransac.fit(planes[std::size_t(s)], std::uint64_t(s))); },
+        [&](int s) { return signature(cylinder.fit(cylinders[std::size_t(s)], std::uint64_t(s))); },
+        [&](int s) { return signature(rht.detect(planes[std::size_t(s)], std::uint64_t(s))); },
+        [&](int s) { return signature(sht.detect(planes[std::size_t(s)], std::uint64_t(s))); },
+        [&](int s) {
+            const region::GridNeighbours query(grids[std::size_t(s)]);
+            region::IndexOrder order(frames[std::size_t(s)].size());
+            const auto r = region::grow_planes(query, frames[std::size_t(s)], fields[std::size_t(s)], order, grow);
+            Signature sig{std::int64_t(r.regions.size())};
+            sig.insert(sig.end(), r.regions.labels.begin(), r.regions.labels.end());
+            return sig;
+        },
+    };
+    const int kEngines = int(engines.size());
+    std::vector<Signature> serial;  // [engine * kScenes + scene]
+    for (int e = 0; e < kEngines; ++e)
+        for (int s = 0; s < kScenes; ++s) serial.push_back(engines[std::size_t(e)](s));
+    // The scenes are not trivial: most engines find something.
+    int found = 0;
+    for (const auto& sig : serial) found += sig.front() > 0;
+    CHECK(found >= kEngines * kScenes * 3 / 4);
+
+    std::atomic<int> mismatches{0}, fits{0};
+    std::vector<std::thread> pool;
+    for (int t = 0; t < kThreads; ++t)
+        pool.emplace_back([&, t] {
+            for (int k = 0; k < kFits; ++k) {
+                const int e = (k + t) % kEngines, s = (k * 3 + t) % kScenes;
+                if (engines[std::size_t(e)](s) != serial[std::size_t(e * kScenes + s)]) ++mismatches;
+                ++fits;
+            }
+        });
+    for (auto& th : pool) th.join();
+    CHECK(fits.load() == kThreads * kFits);
+    CHECK(mismatches.load() == 0);
 }

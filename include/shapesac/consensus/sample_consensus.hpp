@@ -150,6 +150,7 @@ public:
             std::size_t iteration;
             Score score;
             bool bailed;
+            bool skipped;  // not scored: the deadline had passed (threaded path)
         };
         std::vector<Candidate> batch;
         batch.reserve(kConsensusBatch * Model::kMaxSolutions);
@@ -193,19 +194,22 @@ public:
                         ++stats_.rejected_hypotheses;
                         continue;
                     }
-                    batch.push_back(Candidate{solutions[s], it, Score{}, false});
+                    batch.push_back(Candidate{solutions[s], it, Score{}, false, false});
                 }
             }
             const std::size_t batch_end = end;
             // 2. Score, 3. reduce in sample order.
-            if (!pool && kBlockMajor && !options_.time_budget_ms && batch.size() > 1) {
+            if (kBlockMajor && !options_.time_budget_ms && batch.size() > 1) {
                 // One pass over memory for the whole batch: every block of
                 // points is scored against all live hypotheses while it is in
                 // L1, so a cloud larger than the cache is streamed once per
                 // batch instead of once per hypothesis. Early exits use the best
                 // known at the batch start, as the threaded path does, so the
-                // result is unchanged.
-                score_batch_block_major(batch);
+                // result is unchanged. With threads, each worker takes a
+                // contiguous share of the batch and streams the cloud for it
+                // (per-hypothesis scores are the same, so is the result).
+                if (pool) score_batch_block_major_parallel(batch, *pool);
+                else score_batch_block_major(batch);
                 for (auto& cand : batch) {
                     if (cand.iteration >= required_) break;
                     account(cand.bailed);
@@ -226,11 +230,24 @@ public:
                 }
             } else {
                 const Score start_best = best_score_;
+                // With a budget every worker reads the clock before each
+                // hypothesis, so a batch ends within one hypothesis of it too.
+                const bool budget = options_.time_budget_ms.has_value();
                 pool->parallel_for(batch.size(), [&](std::size_t i, unsigned worker) {
+                    if (budget && deadline_passed()) {
+                        batch[i].skipped = true;
+                        return;
+                    }
                     batch[i].score = score(batch[i].model, start_best, buffers_[worker].data(), batch[i].bailed);
                 });
                 for (auto& cand : batch) {
                     if (cand.iteration >= required_) break;
+                    if (cand.skipped) {  // the first unscored hypothesis in sample order ends the loop
+                        t = cand.iteration;
+                        reason = StopReason::Deadline;
+                        stop = true;
+                        break;
+                    }
                     account(cand.bailed);
                     if (cand.score.better_than(best_score_)) consider(cand.model, cand.score, cand.iteration);
                 }
@@ -265,21 +282,39 @@ private:
 
     template <class Batch>
     void score_batch_block_major(Batch& batch) {
-        const Index n = view_.size();
-        const Score start_best = best_score_;
         accumulators_.assign(batch.size(), typename Scorer::Accumulator{});
-        for (auto& cand : batch) cand.bailed = false;
-        std::size_t alive = batch.size();
+        score_range_block_major(batch, 0, batch.size(), best_score_, buffers_[0].data());
+    }
+
+    /// The batch split into one contiguous share per worker, each scored
+    /// block-major against the best known at the batch start.
+    template <class Batch>
+    void score_batch_block_major_parallel(Batch& batch, TaskPool& pool) {
+        accumulators_.assign(batch.size(), typename Scorer::Accumulator{});
+        const Score start_best = best_score_;
+        const std::size_t shares = std::min(buffers_.size(), batch.size());
+        pool.parallel_for(shares, [&](std::size_t c, unsigned worker) {
+            score_range_block_major(batch, batch.size() * c / shares, batch.size() * (c + 1) / shares, start_best,
+                                    buffers_[worker].data());
+        });
+    }
+
+    /// Hypotheses [lo, hi) of the batch, every block of points against all of
+    /// them while it is in L1; `buf` is this worker's residual block.
+    template <class Batch>
+    void score_range_block_major(Batch& batch, std::size_t lo, std::size_t hi, const Score& start_best, float* buf) {
+        const Index n = view_.size();
+        for (std::size_t k = lo; k < hi; ++k) batch[k].bailed = false;
+        std::size_t alive = hi - lo;
         for (Index begin = 0; begin < n && alive > 0; begin += block_) {
             const Index count = std::min(block_, n - begin);
             const std::size_t remaining = std::size_t(n - begin - count);
-            for (std::size_t k = 0; k < batch.size(); ++k) {
+            for (std::size_t k = lo; k < hi; ++k) {
                 if (batch[k].bailed) continue;
                 bool more = true;
                 if constexpr (has_fused_scoring<Scorer, Model, View>::value) {
                     more = scorer_.accumulate_model(accumulators_[k], batch[k].model, view_, begin, count, remaining, start_best);
                 } else if constexpr (kBlockMajor) {
-                    float* buf = buffers_[0].data();
                     batch[k].model.residuals(view_, begin, count, buf);
                     more = scorer_.accumulate(accumulators_[k], buf, count, remaining, start_best);
                 }
@@ -289,7 +324,7 @@ private:
                 }
             }
         }
-        for (std::size_t k = 0; k < batch.size(); ++k)
+        for (std::size_t k = lo; k < hi; ++k)
             batch[k].score = batch[k].bailed ? Score{} : scorer_.finish(accumulators_[k], nullptr, n);
     }
 
@@ -327,12 +362,17 @@ private:
     }
 
     /// Indices with residual below `threshold`, ascending. Branch-free
-    /// compaction into a block-sized slack at the end of `out`.
-    void collect(const Model& h, double threshold, std::vector<Index>& out) {
+    /// compaction into a block-sized slack at the end of `out`. `expected`
+    /// (the score's inlier count, when known) sizes `out` once: growing it by
+    /// doubling would hold the old and the new array at once, up to three
+    /// times the list, which on a 10M-point cloud is most of the fit's memory.
+    void collect(const Model& h, double threshold, std::vector<Index>& out, std::size_t expected = 0) {
         const Index n = view_.size();
         float* buf = buffers_[0].data();
         const float t = float(threshold);
         std::size_t k = 0;
+        if (expected > 0 && out.size() < expected + std::size_t(block_))
+            out.resize(std::min<std::size_t>(expected + std::size_t(block_), std::size_t(n)));
         for (Index begin = 0; begin < n; begin += block_) {
             const Index count = std::min(block_, n - begin);
             h.residuals(view_, begin, count, buf);
@@ -363,7 +403,7 @@ private:
             update_required(iteration);
             return;
         }
-        collect(h, s.inlier_threshold, candidate_inliers_);
+        collect(h, s.inlier_threshold, candidate_inliers_, s.inliers);
         if (!accepts(constraint_, h, Consensus<View>{view_, candidate_inliers_})) {
             ++stats_.rejected_consensus;
             return;
@@ -420,18 +460,24 @@ private:
 
     /// The final non-minimal refit; kept only if every constraint still holds.
     void finalize() {
-        if (inliers_stale_) collect(*best_, best_score_.inlier_threshold, best_inliers_);
+        if (inliers_stale_) collect(*best_, best_score_.inlier_threshold, best_inliers_, best_score_.inliers);
         inliers_stale_ = false;
         if constexpr (Refiner::kFinalRefit) {
             auto refined = Model::refit(view_, best_inliers_, *best_);
             ++stats_.refits;
             if (refined && check_hypothesis(constraint_, *refined)) {
                 const Score rs = full_score(*refined);
-                collect(*refined, rs.inlier_threshold, scratch_inliers_);
+                // The refit's list replaces the old one: free the old one first
+                // so that the two never coexist (peak memory of a large fit),
+                // and collect it again in the rare case the refit is refused.
+                std::vector<Index>().swap(best_inliers_);
+                collect(*refined, rs.inlier_threshold, scratch_inliers_, rs.inliers);
                 if (!scratch_inliers_.empty() && accepts(constraint_, *refined, Consensus<View>{view_, scratch_inliers_})) {
                     best_ = *refined;
                     best_score_ = rs;
                     std::swap(best_inliers_, scratch_inliers_);
+                } else {
+                    collect(*best_, best_score_.inlier_threshold, best_inliers_, best_score_.inliers);
                 }
             }
         }

@@ -182,14 +182,20 @@ HoughResult RandomizedHough::run(const BasicCloudView<Map>& view, std::uint64_t 
     };
 
     std::array<Index, 3> sample{};
+    bool candidate_since_check = false;
     for (;;) {
         out.remaining_points = remaining.size();
         if (remaining.size() < floor_points)
             return finish(StopReason::TooFewPoints, summary() + "; " + std::to_string(remaining.size()) + " points left, fewer than " +
                                                         std::to_string(floor_points));
         if (out.iterations >= o.max_iterations) return finish(StopReason::MaxIterations, summary() + "; iteration cap reached");
-        if (o.time_budget_ms && (out.iterations & 63u) == 0 && clock.elapsed_ms() >= *o.time_budget_ms)
-            return finish(StopReason::Deadline, summary() + "; deadline reached");
+        // The clock is read every 64 triples (a triple costs nanoseconds) and
+        // after every candidate (which costs a pass over the remaining points),
+        // so the call returns within the budget plus one candidate.
+        if (o.time_budget_ms && ((out.iterations & 63u) == 0 || candidate_since_check)) {
+            candidate_since_check = false;
+            if (clock.elapsed_ms() >= *o.time_budget_ms) return finish(StopReason::Deadline, summary() + "; deadline reached");
+        }
 
         // Three distinct positions in `remaining`, without rejection loops.
         const auto m = std::uint32_t(remaining.size());
@@ -242,6 +248,7 @@ HoughResult RandomizedHough::run(const BasicCloudView<Map>& view, std::uint64_t 
 
         // A full cell: its plane is a candidate.
         ++out.candidates;
+        candidate_since_check = true;
         account(&Statistics::scored_hypotheses);
         Plane<float> candidate;
         if (o.candidate == CandidatePlane::VoteMean) {

@@ -57,6 +57,10 @@ struct StandardHoughOptions {
     double threshold = 0.05;      ///< inlier distance for the refit, metres
     std::size_t min_inliers = 3;
     std::size_t refit_rounds = 3; ///< a cell centre can be half a cell off: refit more than the RHT
+    /// Wall-clock budget: checked before every direction's voting pass and
+    /// every peak, so the call returns within it plus one such step, with
+    /// StopReason::Deadline (and the planes found so far). Unset: no deadline.
+    std::optional<double> time_budget_ms;
 
     void validate() const {
         ball.validate();
@@ -71,6 +75,8 @@ struct StandardHoughOptions {
         if (max_rejected == 0) shapesac::detail::throw_invalid("max_rejected must be >= 1 (got 0)");
         if (!(threshold > 0.0) || !std::isfinite(threshold))
             shapesac::detail::throw_invalid("threshold must be a finite distance > 0 (got " + std::to_string(threshold) + ")");
+        if (time_budget_ms && !(*time_budget_ms >= 0.0))
+            shapesac::detail::throw_invalid("time_budget_ms must be >= 0 (got " + std::to_string(*time_budget_ms) + ")");
     }
 };
 
@@ -98,11 +104,13 @@ private:
     /// Adds (or removes) the votes of `voters`. Removal recomputes the same
     /// expression, so it hits the same bins; it never takes a count below 0.
     /// A rho within a float ulp of a bin edge may land in the neighbouring bin.
+    /// With a `deadline` (a clock and its budget) the pass stops before the
+    /// first direction that starts past it and returns false.
     template <class Map>
-    void accumulate(const BasicCloudView<Map>& view, const std::vector<Index>& voters, std::vector<std::uint32_t>& counts,
-                    bool add) const {
+    bool accumulate(const BasicCloudView<Map>& view, const std::vector<Index>& voters, std::vector<std::uint32_t>& counts, bool add,
+                    const Stopwatch* clock = nullptr, double budget_ms = 0.0) const {
         const Eigen::Index m = Eigen::Index(voters.size());
-        if (m == 0) return;
+        if (m == 0) return true;
         Eigen::ArrayXf x(m), y(m), z(m), rho(m);
         Eigen::ArrayXi bin(m);
         for (Eigen::Index k = 0; k < m; ++k) {
@@ -121,6 +129,7 @@ private:
         const std::size_t stride = std::size_t(rho_num) + 1;
         std::vector<std::uint32_t> hist(4 * stride);
         for (Eigen::Index d = 0; d < directions_.rows(); ++d) {
+            if (clock && clock->elapsed_ms() >= budget_ms) return false;
             // Paper 000, Eq. 1, for every voter at once, in bin units shifted by
             // one so that truncation is floor: bin = floor(rho / step), -1 below 0.
             rho = (x * directions_(d, 0) + y * directions_(d, 1) + z * directions_(d, 2)) * inv_step + 1.f;
@@ -142,6 +151,7 @@ private:
                 row[j] = add ? row[j] + v : row[j] - std::min(row[j], v);
             }
         }
+        return true;
     }
 
     static BallLayout init(const StandardHoughOptions& o) {
@@ -195,7 +205,12 @@ HoughResult StandardHough::run(const BasicCloudView<Map>& view, std::uint64_t se
         std::sort(voters.begin(), voters.end());
     }
     out.iterations = voters.size();
-    const std::vector<std::uint32_t> counts = vote(view, voters);
+    const Stopwatch* deadline = o.time_budget_ms ? &clock : nullptr;
+    const double budget_ms = o.time_budget_ms.value_or(0.0);
+    std::vector<std::uint32_t> counts(layout_.cells(), 0);
+    if (!accumulate(view, voters, counts, true, deadline, budget_ms))
+        return finish(StopReason::Deadline, "deadline reached while voting (" + std::to_string(voters.size()) + " voters, " +
+                                                std::to_string(layout_.directions()) + " directions); no plane found");
     std::uint32_t best = 0;
     std::size_t total = 0;
     for (const std::uint32_t c : counts) {
@@ -220,7 +235,12 @@ HoughResult StandardHough::run(const BasicCloudView<Map>& view, std::uint64_t se
     std::vector<std::uint32_t> work = counts;
     std::size_t peak_cells = 0;
     double plane_start_ms = clock.elapsed_ms();
+    bool deadline_reached = false;
     while (out.planes.size() < wanted && out.rejected_candidates < o.max_rejected && remaining.size() >= 3) {
+        if (deadline && clock.elapsed_ms() >= budget_ms) {
+            deadline_reached = true;
+            break;
+        }
         peaks.clear();
         for (std::size_t c = 0; c < work.size(); ++c)
             if (work[c] >= floor_votes) peaks.emplace_back(work[c], Index(c));
@@ -271,17 +291,20 @@ HoughResult StandardHough::run(const BasicCloudView<Map>& view, std::uint64_t se
         unvote.clear();
         for (const Index i : accepted_inliers)
             if (is_voter[i]) unvote.push_back(i);
-        if (out.planes.size() + 1 < wanted) accumulate(view, unvote, work, false);
+        // A removal cut short by the deadline leaves `work` stale; the loop stops at its next check.
+        if (out.planes.size() + 1 < wanted) deadline_reached = !accumulate(view, unvote, work, false, deadline, budget_ms);
         const double now = clock.elapsed_ms();
         r.elapsed_ms = now - plane_start_ms;
         plane_start_ms = now;
         out.planes.push_back(std::move(r));
+        if (deadline_reached) break;
     }
     out.remaining_points = remaining.size();
     const std::string summary = std::to_string(out.planes.size()) + " of " + std::to_string(wanted) + " planes from " +
                                 std::to_string(out.candidates) + " peaks (" + std::to_string(peak_cells) + " cells >= " +
                                 std::to_string(floor_votes) + " votes, highest " + std::to_string(best) + ")";
     if (out.planes.size() >= wanted) return finish(StopReason::Converged, summary);
+    if (deadline_reached) return finish(StopReason::Deadline, summary + "; deadline reached");
     if (out.rejected_candidates >= o.max_rejected)
         return finish(StopReason::NoValidModel, summary + "; stopped after max_rejected = " + std::to_string(o.max_rejected) + " rejected peaks");
     if (remaining.size() < 3) return finish(StopReason::TooFewPoints, summary + "; fewer than 3 points left");

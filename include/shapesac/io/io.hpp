@@ -9,3 +9,4 @@
 #include <shapesac/io/pgm.hpp>
 #include <shapesac/io/ply.hpp>
 #include <shapesac/io/png.hpp>
+#include <shapesac/io/read_input.hpp>

@@ -13,13 +13,22 @@
 //    ordering of paper 000 Eq. 3 (see the erratum in DESIGN.md);
 //  * its distance is the camera's height above the table (0.4–0.9 m),
 //    which separates it from the floor (the table's height further down);
-//  * it holds at least 10 % of the scene's points (paper 000: minpoint).
+//  * it holds at least 10 % of the scene's points (paper 000: minpoint; our
+//    default is 5 %, see min_scene_share).
 // With the gravity direction known (the Kinect's accelerometer), the normal
 // must instead lie within a tolerance of -gravity.
 //
-// Unlike paper 000, which repeats PROSAC until a plane passes, the
-// constraints sit inside the estimator: a hypothesis that cannot be the table
-// is rejected before it is scored, so one run per region suffices.
+// Paper 000 repeats PROSAC until a plane passes; our default instead puts the
+// constraints inside the estimator: a hypothesis that cannot be the table is
+// rejected before it is scored, so one run per region suffices. Every row of
+// paper 000's Table 1 is an option (TablePlaneOptions::approach, see
+// table_plane/approach.hpp), the paper's own loop included.
+//
+// Speed (a depth frame, i.e. an organized cloud): only every pixel_stride-th
+// row and column is kept (a 1.5 cm voxel at the Kinect's 0.5-2 m spans 4-15
+// pixels, so the voxels barely change); Algorithm 1 runs on that image by
+// union-find over neighbouring pixels (O(n), no kd-tree), and only the regions
+// large enough to be the table go through the voxel grid.
 #pragma once
 
 #include <shapesac/consensus/estimators.hpp>
@@ -27,11 +36,15 @@
 #include <shapesac/constraints/constraint.hpp>
 #include <shapesac/constraints/inlier_support.hpp>
 #include <shapesac/core/point_cloud.hpp>
+#include <shapesac/hough/standard_hough.hpp>
 #include <shapesac/models/plane.hpp>
+#include <shapesac/pipelines/table_plane/approach.hpp>
 #include <shapesac/spatial/euclidean_clustering.hpp>
 #include <shapesac/spatial/voxel_grid.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -41,7 +54,11 @@ namespace shapesac::pipelines {
 struct TablePlaneOptions {
     float voxel_leaf = 0.015f;         ///< voxel grid leaf, metres (paper 000 step 1)
     float cluster_tolerance = 0.04f;   ///< Algorithm 1's threshD, metres
-    double min_scene_share = 0.10;     ///< paper 000: the table holds >= 10 % of the scene
+    /// The table holds at least this share of the scene's points. Paper 000 uses 10 %
+    /// ("minpoint"); 5 % also keeps the frames where the camera sees only the table's
+    /// near edge (5 % of the simulated frames), and on 200 simulated scenes no chair seat
+    /// or box top passed in its place (docs/table_plane.md).
+    double min_scene_share = 0.05;
     double threshold = 0.02;           ///< inlier distance, metres
     double confidence = 0.99;
     std::size_t max_iterations = 2000;
@@ -62,15 +79,46 @@ struct TablePlaneOptions {
     std::optional<Eigen::Vector3d> gravity;
     double gravity_tolerance_deg = 10.0;
 
+    /// Which row of paper 000's Table 1; unset: the constraints inside `estimator` (MSAC),
+    /// the same as TableApproach::msac for the default estimator.
+    std::optional<TableApproach> approach;
+    /// Organized clouds: rows and columns kept before the voxel grid (1 = every pixel).
+    int pixel_stride = 3;
+    /// Algorithm 3: a region with at least this share of the scene ("pc" = 50 %) may hold table
+    /// and wall together, so PROSAC is repeated on it, without the previous plane's inliers,
+    /// until a plane satisfies the constraints ...
+    double repeat_region_share = 0.5;
+    /// ... at most this many times (paper 000 loops without a bound).
+    std::size_t max_repeats = 6;
+    /// Voters of the 3-D Hough approach per region (a seeded subset; 0 = all).
+    std::size_t hough_voters = 4000;
+
+    /// The approach that runs: `approach`, or the constraints inside `estimator`.
+    TableApproach effective_approach() const noexcept {
+        if (approach) return *approach;
+        switch (estimator) {
+            case Estimator::Ransac: return TableApproach::ransac;
+            case Estimator::Mlesac: return TableApproach::mlesac;
+            case Estimator::Prosac: return TableApproach::prosac;
+            case Estimator::Lmeds: return TableApproach::lmeds;
+            case Estimator::Msac: return TableApproach::msac;
+        }
+        return TableApproach::msac;
+    }
+
     void validate() const {
-        detail::require(voxel_leaf > 0 && std::isfinite(voxel_leaf), "voxel_leaf", "> 0", voxel_leaf);
-        detail::require(cluster_tolerance > 0 && std::isfinite(cluster_tolerance), "cluster_tolerance", "> 0", cluster_tolerance);
-        detail::require(min_scene_share >= 0 && min_scene_share <= 1, "min_scene_share", "in [0, 1]", min_scene_share);
-        detail::require(pitch_min_deg <= pitch_max_deg && pitch_min_deg >= -90 && pitch_max_deg <= 90, "pitch range",
+        shapesac::detail::require(voxel_leaf > 0 && std::isfinite(voxel_leaf), "voxel_leaf", "> 0", voxel_leaf);
+        shapesac::detail::require(cluster_tolerance > 0 && std::isfinite(cluster_tolerance), "cluster_tolerance", "> 0", cluster_tolerance);
+        shapesac::detail::require(min_scene_share >= 0 && min_scene_share <= 1, "min_scene_share", "in [0, 1]", min_scene_share);
+        shapesac::detail::require(pitch_min_deg <= pitch_max_deg && pitch_min_deg >= -90 && pitch_max_deg <= 90, "pitch range",
                         "-90 <= min <= max <= 90 degrees", pitch_max_deg);
-        detail::require(angle_tolerance_deg >= 0 && angle_tolerance_deg < 90, "angle_tolerance_deg", "in [0, 90)", angle_tolerance_deg);
-        detail::require(height_min >= 0 && height_min <= height_max, "height range", "0 <= min <= max", height_max);
-        if (gravity && !(gravity->norm() > 0)) detail::throw_invalid("gravity must be a non-zero vector");
+        shapesac::detail::require(angle_tolerance_deg >= 0 && angle_tolerance_deg < 90, "angle_tolerance_deg", "in [0, 90)", angle_tolerance_deg);
+        shapesac::detail::require(height_min >= 0 && height_min <= height_max, "height range", "0 <= min <= max", height_max);
+        if (gravity && !(gravity->norm() > 0 && gravity->allFinite())) shapesac::detail::throw_invalid("gravity must be a finite non-zero vector");
+        shapesac::detail::require(pixel_stride >= 1 && pixel_stride <= 16, "pixel_stride", "in [1, 16]", pixel_stride);
+        shapesac::detail::require(repeat_region_share >= 0 && repeat_region_share <= 1, "repeat_region_share", "in [0, 1]", repeat_region_share);
+        shapesac::detail::require(max_repeats >= 1, "max_repeats", ">= 1", max_repeats);
+        shapesac::detail::require(threshold > 0 && std::isfinite(threshold), "threshold", "> 0", threshold);
     }
 };
 
@@ -111,99 +159,339 @@ struct TableGeometry : Constraint<TableGeometry> {
 struct TablePlaneResult {
     std::optional<Plane<float>> plane;  ///< normal toward the camera (up), n·p + d = 0
     std::vector<Index> inliers;         ///< indices into the input cloud (full resolution)
-    Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
+    Eigen::Vector3f centroid = Eigen::Vector3f::Zero();  ///< of the inliers (depth frames: of those on the kept pixels)
     std::size_t regions = 0;            ///< clusters examined
-    std::size_t scene_points = 0;       ///< after the voxel grid
+    std::size_t scene_points = 0;       ///< voxels after the voxel grid (depth frames: of the examined regions)
     std::string message;                ///< why nothing was found
     double elapsed_ms = 0.0;
+    TableApproach approach = TableApproach::msac;  ///< the approach that ran
+    std::size_t fits = 0;               ///< plane fits (estimator runs) over all regions
+    double support = 0.0;               ///< points (after the pixel stride) the winning voxels stand for
     bool found() const noexcept { return plane.has_value(); }
 };
 
-/// Paper 000, Algorithm 3 with the constraints inside the estimator.
+namespace detail {
+
+/// The frame the pipeline works on: an organized cloud keeps every
+/// pixel_stride-th row and column as a smaller organized image; any other
+/// cloud is taken whole.
+struct TableSceneSample {
+    PointCloud cloud;
+    std::vector<Index> input_of;  ///< kept point -> input index (empty: the identity)
+    int stride = 1;
+    bool organized = false;
+};
+
+inline TableSceneSample sample_table_scene(const PointCloud& cloud, int stride) {
+    TableSceneSample s;
+    if (!cloud.is_organized()) {
+        s.cloud = cloud;
+        return s;
+    }
+    s.stride = std::max(1, stride);
+    s.organized = true;
+    const int w = cloud.width(), h = cloud.height();
+    const int w2 = (w + s.stride - 1) / s.stride, h2 = (h + s.stride - 1) / s.stride;
+    const auto& map = cloud.pixel_map();
+    std::vector<std::uint32_t> pixels;
+    pixels.reserve(std::size_t(cloud.size()) / std::size_t(s.stride * s.stride) + 1);
+    s.input_of.reserve(pixels.capacity());
+    for (int r2 = 0; r2 < h2; ++r2)
+        for (int c2 = 0; c2 < w2; ++c2) {
+            const std::size_t p = std::size_t(r2) * std::size_t(s.stride) * std::size_t(w) + std::size_t(c2) * std::size_t(s.stride);
+            const std::int32_t j = map.empty() ? std::int32_t(p) : map[p];
+            if (j < 0) continue;
+            pixels.push_back(std::uint32_t(r2) * std::uint32_t(w2) + std::uint32_t(c2));
+            s.input_of.push_back(Index(j));
+        }
+    PointMatrix points(Eigen::Index(s.input_of.size()), 3);
+    for (std::size_t k = 0; k < s.input_of.size(); ++k) points.row(Eigen::Index(k)) = cloud.points().row(s.input_of[k]);
+    s.cloud = PointCloud::organized_valid(w2, h2, std::move(points), std::move(pixels));
+    return s;
+}
+
+/// A region's plane candidate: the plane and its inliers (indices into the region).
+struct TableCandidate {
+    Plane<float> plane;
+    double support = 0;  ///< the points the inlier voxels stand for
+};
+
+}  // namespace detail
+
+/// Paper 000: cloud -> voxel grid -> Algorithm 1 -> the chosen approach of
+/// Table 1 on every region holding >= min_scene_share of the scene -> the
+/// best-supported plane that satisfies the constraints, with its inliers at
+/// full resolution.
 inline TablePlaneResult detect_table_plane(const PointCloud& cloud, const TablePlaneOptions& options = {}) {
     options.validate();
     Stopwatch clock;
     TablePlaneResult out;
+    const TableApproach approach = options.effective_approach();
+    out.approach = approach;
     if (cloud.size() < 3) {
         out.message = "the cloud has " + std::to_string(cloud.size()) + " points";
         out.elapsed_ms = clock.elapsed_ms();
         return out;
     }
-    // Step 1: the voxel grid (the cloud itself came from Eq. 2).
+    // Step 1 and Algorithm 1. The cloud itself came from Eq. 2.
+    //  * A depth frame (organized): Euclidean clusters over the strided image
+    //    (union-find over neighbouring pixels within cluster_tolerance, the
+    //    organized path of spatial/euclidean_clustering.hpp), then the voxel
+    //    grid of each region large enough to be the table.
+    //  * Any other cloud: the voxel grid of the whole cloud, then kd-tree
+    //    clusters of the voxels, as paper 000 orders the steps.
+    // Either way a region is a set of voxel centroids, each weighing the
+    // points it stands for: the voxel grid evens out density, and the 10 %
+    // rule counts points, so the near table keeps its share of the frame.
+    const detail::TableSceneSample sample = detail::sample_table_scene(cloud, options.pixel_stride);
+    const double scene_weight = double(sample.cloud.size());
+    const double min_points = std::max(3.0, options.min_scene_share * scene_weight);
     spatial::VoxelGridOptions vg;
     vg.leaf_size = Eigen::Vector3f::Constant(options.voxel_leaf);
-    const auto grid = spatial::voxel_grid(cloud, vg);
-    const PointCloud& scene = grid.cloud;
-    out.scene_points = scene.size();
-    // The voxel grid evens out density, so the 10 % rule counts the points
-    // each voxel stands for: the near table keeps its share of the frame.
-    const double min_points = std::max(3.0, options.min_scene_share * double(cloud.size()));
-    const auto weight_of = [&](const std::vector<Index>& voxels) {
-        double w = 0;
-        for (const Index v : voxels) w += double(grid.counts[v]);
-        return w;
-    };
-
-    // Algorithm 1: Euclidean clusters, largest first.
     spatial::ClusteringOptions co;
     co.tolerance = options.cluster_tolerance;
     co.min_size = 3;
-    const auto clusters = spatial::euclidean_clusters(scene, co);
+    struct Region {
+        PointCloud cloud;           // voxel centroids
+        std::vector<Index> weight;  // points per centroid
+        double total = 0;
+        int row0 = 0, row1 = -1, col0 = 0, col1 = -1;  // organized path: pixel bounding box in the strided image
+    };
+    std::vector<Region> regions;
+    std::vector<std::int32_t> region_of_sample;  // sampled point -> region, -1 when in none (organized path)
+    spatial::VoxelGridResult whole;              // the unorganized path's grid
+    spatial::Clusters clusters;                  // the unorganized path's voxel clusters
+    if (sample.organized) {
+        co.search = spatial::ClusterSearch::organized;
+        const auto pixel_clusters = spatial::euclidean_clusters(sample.cloud, co);
+        region_of_sample.assign(std::size_t(sample.cloud.size()), -1);
+        spatial::VoxelGrid grid(vg);
+        for (const auto& members : pixel_clusters) {
+            if (double(members.size()) < min_points) break;  // largest first
+            auto g = grid.apply(sample.cloud.select(members));
+            Region r{std::move(g.cloud), std::move(g.counts), double(members.size())};
+            const int w2 = sample.cloud.width();
+            r.row0 = r.col0 = std::numeric_limits<int>::max();
+            for (const Index m : members) {
+                region_of_sample[m] = std::int32_t(regions.size());
+                const auto p = sample.cloud.source_index(m);
+                const int row = int(p / w2), col = int(p % w2);
+                r.row0 = std::min(r.row0, row);
+                r.row1 = std::max(r.row1, row);
+                r.col0 = std::min(r.col0, col);
+                r.col1 = std::max(r.col1, col);
+            }
+            out.scene_points += std::size_t(r.cloud.size());
+            regions.push_back(std::move(r));
+        }
+    } else {
+        whole = spatial::voxel_grid(sample.cloud, vg);
+        out.scene_points = whole.cloud.size();
+        clusters = spatial::euclidean_clusters(whole.cloud, co);
+        for (const auto& members : clusters) {
+            Region r{PointCloud(), {}, 0.0};
+            for (const Index v : members) r.total += double(whole.counts[v]);
+            if (r.total >= min_points) {  // a smaller region is never examined: leave its cloud empty
+                r.cloud = whole.cloud.select(members);
+                r.weight.reserve(members.size());
+                for (const Index v : members) r.weight.push_back(whole.counts[v]);
+            }
+            regions.push_back(std::move(r));
+        }
+    }
 
     const TableGeometry geometry(options);
-    ConsensusOptions consensus{options.threshold, options.confidence, options.max_iterations};
-    std::optional<Plane<float>> best;
-    double best_support = 0;
+    const ConsensusOptions consensus{options.threshold, options.confidence, options.max_iterations};
+    const bool constrained = approach != TableApproach::baseline;
+    std::optional<detail::TableCandidate> best;
     std::size_t best_cluster = 0;
-    for (std::size_t c = 0; c < clusters.size(); ++c) {
-        if (weight_of(clusters[c]) < min_points) continue;
+    for (std::size_t c = 0; c < regions.size(); ++c) {
+        const double region_weight = regions[c].total;
+        if (region_weight < min_points) continue;
         ++out.regions;
-        const PointCloud region = scene.select(clusters[c]);
+        const PointCloud& region = regions[c].cloud;
+        const std::vector<Index>& weight = regions[c].weight;
+        // PROSAC's quality: the Kinect's depth noise grows as z^2 (Khoshelham
+        // & Elberink 2012), so the nearest points are sampled first. Only the
+        // order matters to PROSAC; 1/z^2 names the reason.
         std::vector<float> quality(region.size());
         for (Index i = 0; i < region.size(); ++i) {
             const float z = region.point(i).z();
-            quality[i] = z > 0 ? 1.0f / (z * z) : 0.0f;  // Kinect sigma ~ z^2
+            quality[i] = z > 0 ? 1.0f / (z * z) : 0.0f;
         }
-        const auto& members = clusters[c];
-        const auto support_of = [&](const auto& inliers) {
+        const auto support_of = [&](const std::vector<Index>& inliers) {
             double w = 0;
-            for (const Index k : inliers) w += double(grid.counts[members[k]]);
+            for (const Index k : inliers) w += double(weight[k]);
             return w;
         };
         const auto enough = consensus_constraint([&](const Plane<float>&, const Consensus<CloudView>& cons) {
             return support_of(cons.inliers) >= min_points;
         });
-        const auto r = fit_with<Plane<float>, LocalOptimization>(options.estimator, region, consensus, options.seed + c,
-                                                                 geometry && enough, EstimatorInputs{&quality});
-        if (!r.found()) continue;
-        const double support = support_of(r.inliers);
-        if (support > best_support) {
-            best = *r.model;
-            best_support = support;
+        const auto passes = [&](const Plane<float>& plane, double support) {
+            return support >= min_points && geometry.accept_hypothesis(plane);
+        };
+        std::optional<detail::TableCandidate> candidate;
+        const std::uint64_t seed = options.seed + c;
+        switch (approach) {
+            case TableApproach::baseline: {
+                // The largest plane by PROSAC, whatever it is (paper 000's baseline).
+                ++out.fits;
+                const auto r = fit_with<Plane<float>, LocalOptimization>(Estimator::Prosac, region, consensus, seed, NoConstraint{},
+                                                                         EstimatorInputs{&quality});
+                if (r.found()) candidate = detail::TableCandidate{*r.model, support_of(r.inliers)};
+                break;
+            }
+            case TableApproach::least_squares: {
+                // One plane through every point of the region, then the constraints.
+                ++out.fits;
+                if (const auto fit = Plane<float>::fit_all(region.view())) {
+                    std::vector<Index> inliers;
+                    for (Index i = 0; i < region.size(); ++i)
+                        if (fit->plane.distance(region.point(i)) < float(options.threshold)) inliers.push_back(i);
+                    const double support = support_of(inliers);
+                    if (passes(fit->plane, support)) candidate = detail::TableCandidate{fit->plane, support};
+                }
+                break;
+            }
+            case TableApproach::hough: {
+                // Paper 000 Eq. 1 over a 4-degree direction ball and 2 cm rho bins
+                // reaching past the highest camera; peaks refused by the
+                // constraints are skipped (StandardHough::max_rejected).
+                ++out.fits;
+                hough::StandardHoughOptions ho;
+                ho.ball.phi_num = 45;
+                ho.ball.theta_num = 90;
+                ho.ball.rho_max = std::max(1.0, options.height_max + 0.5);
+                ho.ball.rho_num = std::size_t(std::ceil(ho.ball.rho_max / 0.02));
+                ho.threshold = options.threshold;
+                ho.max_planes = 1;
+                ho.max_points = options.hough_voters;
+                const auto r = hough::StandardHough(ho).fit(region.view(), seed, geometry && enough);
+                if (r.found()) candidate = detail::TableCandidate{*r.model, support_of(r.inliers)};
+                break;
+            }
+            case TableApproach::prosac_algorithm3: {
+                // Paper 000 Algorithm 3, lines 5-19. A region of >= pc of the scene
+                // may hold table and wall together: PROSAC is repeated until its
+                // plane satisfies the constraints. Running it again on the same
+                // points would return the same plane, so each repetition drops
+                // the inliers of the refused plane (sequential extraction).
+                const bool repeat = region_weight >= options.repeat_region_share * scene_weight;
+                std::vector<Index> remaining(region.size());
+                for (Index i = 0; i < region.size(); ++i) remaining[i] = i;
+                const std::size_t tries = repeat ? options.max_repeats : 1;
+                for (std::size_t t = 0; t < tries; ++t) {
+                    const PointCloud part = region.select(remaining);
+                    std::vector<float> part_quality(remaining.size());
+                    for (std::size_t k = 0; k < remaining.size(); ++k) part_quality[k] = quality[remaining[k]];
+                    ++out.fits;
+                    const auto r = fit_with<Plane<float>, LocalOptimization>(Estimator::Prosac, part, consensus, seed + 977 * t,
+                                                                             NoConstraint{}, EstimatorInputs{&part_quality});
+                    if (!r.found()) break;
+                    std::vector<Index> inliers(r.inliers.size());
+                    for (std::size_t k = 0; k < inliers.size(); ++k) inliers[k] = remaining[r.inliers[k]];
+                    const double support = support_of(inliers);
+                    if (passes(*r.model, support)) {
+                        candidate = detail::TableCandidate{*r.model, support};
+                        break;
+                    }
+                    std::vector<char> taken(region.size(), 0);
+                    for (const Index k : inliers) taken[k] = 1;
+                    std::vector<Index> rest;
+                    double rest_weight = 0;
+                    for (const Index k : remaining)
+                        if (!taken[k]) {
+                            rest.push_back(k);
+                            rest_weight += double(weight[k]);
+                        }
+                    if (rest_weight < min_points || rest.size() < 3) break;
+                    remaining.swap(rest);
+                }
+                break;
+            }
+            default: {
+                // RANSAC, MLESAC, MSAC, PROSAC (LMedS) with the constraints inside the estimator.
+                const Estimator e = approach == TableApproach::ransac   ? Estimator::Ransac
+                                    : approach == TableApproach::mlesac ? Estimator::Mlesac
+                                    : approach == TableApproach::prosac ? Estimator::Prosac
+                                    : approach == TableApproach::lmeds  ? Estimator::Lmeds
+                                                                        : Estimator::Msac;
+                ++out.fits;
+                const auto r = fit_with<Plane<float>, LocalOptimization>(e, region, consensus, seed, geometry && enough,
+                                                                         EstimatorInputs{&quality});
+                if (r.found()) candidate = detail::TableCandidate{*r.model, support_of(r.inliers)};
+                break;
+            }
+        }
+        if (candidate && (!best || candidate->support > best->support)) {
+            best = candidate;
             best_cluster = c;
         }
     }
     if (!best) {
-        out.message = "no plane satisfied the table constraints in " + std::to_string(out.regions) + " regions of >= " +
-                      std::to_string(std::size_t(min_points)) + " points";
+        out.message = std::string(constrained ? "no plane satisfied the table constraints" : "no plane was found") + " in " +
+                      std::to_string(out.regions) + " regions of >= " + std::to_string(std::size_t(min_points)) + " points";
         out.elapsed_ms = clock.elapsed_ms();
         return out;
     }
-    // Back to full resolution: points within the threshold whose voxel lies in the winning region.
-    std::vector<char> in_cluster(scene.size(), 0);
-    for (const Index i : clusters[best_cluster]) in_cluster[i] = 1;
+    out.support = best->support;
+    // Back to full resolution: points within the threshold that belong to the
+    // winning region (on a depth frame: whose block's kept pixel does).
+    const Plane<float> hypothesis = best->plane;
     std::vector<Index> inliers;
-    for (Index i = 0; i < cloud.size(); ++i) {
-        const Index v = grid.voxel_of[i];
-        if (v == spatial::VoxelGridResult::kDropped || !in_cluster[v]) continue;
-        if (best->distance(cloud.point(i)) < float(options.threshold)) inliers.push_back(i);
+    // The refit's points: the inliers on the kept pixels (on a depth frame a
+    // 1/stride^2 sample, thousands of points; the PCA of all would cost as much
+    // as the rest of the pipeline and move the plane by far less than the noise).
+    std::vector<Index> fit_points;
+    std::vector<char> in_best;
+    if (!sample.organized) {
+        in_best.assign(std::size_t(whole.cloud.size()), 0);
+        for (const Index v : clusters[best_cluster]) in_best[v] = 1;
     }
-    if (auto fit = Plane<float>::fit(cloud.view(), inliers)) {
+    const float threshold = float(options.threshold);
+    const auto near_plane = [&](Index i) { return hypothesis.distance(cloud.point(i)) < threshold; };
+    if (sample.organized) {
+        // Pixel order, the block's kept pixel found by row and column (no division per point).
+        const int w = cloud.width(), h = cloud.height(), w2 = sample.cloud.width(), st = sample.stride;
+        const auto& map = cloud.pixel_map();
+        const auto& kept = sample.cloud.pixel_map();
+        inliers.reserve(std::size_t(best->support) * std::size_t(st * st));
+        fit_points.reserve(std::size_t(best->support));
+        // Only the rows and columns of the region's bounding box can hold its points.
+        const Region& won = regions[best_cluster];
+        const int r_end = std::min(h, (won.row1 + 1) * st), c_begin = won.col0 * st, c_end = std::min(w, (won.col1 + 1) * st);
+        for (int r = won.row0 * st; r < r_end; ++r) {
+            const std::size_t row = std::size_t(r) * std::size_t(w), row2 = std::size_t(r / st) * std::size_t(w2);
+            const bool kept_row = r % st == 0;
+            for (int c = c_begin, c2 = won.col0, k = 0; c < c_end; ++c) {
+                const std::int32_t j = map.empty() ? std::int32_t(row + std::size_t(c)) : map[row + std::size_t(c)];
+                const std::int32_t s = kept[row2 + std::size_t(c2)];
+                const bool kept_pixel = kept_row && k == 0;
+                if (++k == st) {
+                    k = 0;
+                    ++c2;
+                }
+                if (j < 0 || s < 0 || region_of_sample[std::size_t(s)] != std::int32_t(best_cluster) || !near_plane(Index(j))) continue;
+                inliers.push_back(Index(j));
+                if (kept_pixel) fit_points.push_back(Index(j));
+            }
+        }
+        if (!std::is_sorted(inliers.begin(), inliers.end())) std::sort(inliers.begin(), inliers.end());
+    } else {
+        for (Index i = 0; i < cloud.size(); ++i) {
+            const Index v = whole.voxel_of[i];
+            if (v == spatial::VoxelGridResult::kDropped || !in_best[v] || !near_plane(i)) continue;
+            inliers.push_back(i);
+        }
+    }
+    Plane<float> chosen = hypothesis.offset() < 0 ? hypothesis.flipped() : hypothesis;
+    if (auto fit = Plane<float>::fit(cloud.view(), sample.organized ? fit_points : inliers)) {
         const Plane<float> refined = fit->plane.offset() < 0 ? fit->plane.flipped() : fit->plane;
-        if (geometry.accept_hypothesis(refined)) best = refined;  // a refit never breaks the constraints
+        // A refit never breaks the constraints (the baseline has none).
+        if (!constrained || geometry.accept_hypothesis(refined)) chosen = refined;
         out.centroid = fit->centroid.cast<float>();
     }
-    out.plane = best->offset() < 0 ? best->flipped() : *best;
+    out.plane = chosen;
     out.inliers = std::move(inliers);
     out.elapsed_ms = clock.elapsed_ms();
     return out;

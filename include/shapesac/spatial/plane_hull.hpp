@@ -114,14 +114,20 @@ inline PlaneHull plane_hull(const CloudView& cloud, const std::vector<Index>& su
     }
     const std::size_t h = chain.size();
     if (h >= 2) {
+        // Shoelace relative to the first vertex (a fan of triangles): the
+        // absolute form cancels catastrophically when the plane lies far from
+        // the origin (its coordinates share a large offset) and could return a
+        // negative area (found by fuzz_spatial). A convex polygon's area is >= 0;
+        // what rounding leaves below that is 0.
         double area2 = 0.0, perim = 0.0;
+        const Eigen::Vector2d& first = hull.polygon_2d[0];
         for (std::size_t a = 0; a < h; ++a) {
             const Eigen::Vector2d& p0 = hull.polygon_2d[a];
             const Eigen::Vector2d& p1 = hull.polygon_2d[(a + 1) % h];
-            area2 += p0.x() * p1.y() - p1.x() * p0.y();
+            area2 += detail::cross2(first, p0, p1);
             perim += (p1 - p0).norm();
         }
-        hull.area = h >= 3 ? 0.5 * area2 : 0.0;
+        hull.area = h >= 3 ? std::max(0.0, 0.5 * area2) : 0.0;
         hull.perimeter = perim;  // h == 2: there and back, twice the length
     }
     return hull;

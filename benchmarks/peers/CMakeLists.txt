@@ -1,0 +1,62 @@
+# Peer benchmarks: PCL and Open3D side by side with shapesac on the same
+# clouds (docs/performance.md; run everything with scripts/bench-peers.sh).
+# Off by default (CI builds without the peers): configure with
+#   -DSHAPESAC_BUILD_PEER_BENCHMARKS=ON
+# after `apt-get install libpcl-dev libopen3d-dev`. Each missing peer is
+# skipped with a message; nothing is built when neither is found.
+option(SHAPESAC_BUILD_PEER_BENCHMARKS "Build the PCL / Open3D peer benchmarks (benchmarks/peers)" OFF)
+if(NOT SHAPESAC_BUILD_PEER_BENCHMARKS)
+  return()
+endif()
+if(NOT SHAPESAC_HAVE_IO)
+  message(STATUS "peer benchmarks skipped: they read the real frames through shapesac::io (needs libpng-dev, liblzf-dev)")
+  return()
+endif()
+
+set(_peer_sources ${CMAKE_CURRENT_SOURCE_DIR}/plane_ours.cpp ${CMAKE_CURRENT_SOURCE_DIR}/spatial_ours.cpp)
+set(_peer_libs)
+
+# Debian's PCL config loads VTK, whose targets name MPI::MPI_C (we use no VTK
+# or MPI code): find MPI's C target first, or stand in an empty one.
+include(CheckLanguage)
+check_language(C)
+if(CMAKE_C_COMPILER)
+  enable_language(C)
+  find_package(MPI QUIET COMPONENTS C)
+endif()
+if(NOT TARGET MPI::MPI_C)
+  add_library(MPI::MPI_C INTERFACE IMPORTED)
+endif()
+find_package(PCL 1.10 QUIET COMPONENTS common search kdtree sample_consensus segmentation features filters)
+if(PCL_FOUND)
+  message(STATUS "peer benchmarks: PCL ${PCL_VERSION} found")
+  list(APPEND _peer_sources ${CMAKE_CURRENT_SOURCE_DIR}/plane_pcl.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cylinder_pcl.cpp
+       ${CMAKE_CURRENT_SOURCE_DIR}/spatial_pcl.cpp)
+  list(APPEND _peer_libs ${PCL_LIBRARIES})
+else()
+  message(STATUS "peer benchmarks: PCL not found, its rows are skipped (apt-get install libpcl-dev)")
+endif()
+
+find_package(Open3D QUIET)
+if(Open3D_FOUND)
+  message(STATUS "peer benchmarks: Open3D ${Open3D_VERSION} found")
+  list(APPEND _peer_sources ${CMAKE_CURRENT_SOURCE_DIR}/plane_open3d.cpp)
+  list(APPEND _peer_libs Open3D::Open3D)
+else()
+  message(STATUS "peer benchmarks: Open3D not found, its rows are skipped (apt-get install libopen3d-dev)")
+endif()
+
+if(NOT PCL_FOUND AND NOT Open3D_FOUND)
+  message(STATUS "peer benchmarks skipped: neither PCL nor Open3D found")
+  return()
+endif()
+
+add_executable(shapesac_peer_bench ${_peer_sources})
+target_include_directories(shapesac_peer_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+if(PCL_FOUND)
+  # The peers' own headers are system headers: their warnings are not ours.
+  target_include_directories(shapesac_peer_bench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_compile_definitions(shapesac_peer_bench PRIVATE ${PCL_DEFINITIONS} SHAPESAC_PEER_PCL=1)
+endif()
+target_compile_definitions(shapesac_peer_bench PRIVATE SHAPESAC_DATA_DIR="${SHAPESAC_DATA_DIR}")
+target_link_libraries(shapesac_peer_bench PRIVATE shapesac::io shapesac_dev_flags benchmark::benchmark_main Threads::Threads ${_peer_libs})

@@ -1,0 +1,363 @@
+// shapesac_ground_normal — paper 002's ground-plane normal, frame by frame.
+//
+//   shapesac_ground_normal INPUT [--filter none|geo|kdtree] [--subcloud geo|knn]
+//                          [--method lsf|pca|ransac|rht] [--sphere-radius R] ...
+//   shapesac_ground_normal --evaluate DIR [--plot FILE] [--max-frames N]
+//
+// INPUT is a simulator LiDAR dataset (shapesac_simulate --kind lidar: PCD
+// frames with ground truth), a folder of PCD / KITTI .bin frames (sorted by
+// name, one sequence), or one such file. The previous frame's normal seeds the
+// next frame's sub-cloud; for simulated frames the truth pose stands in for
+// the IMU (world-frame tracking and gravity), unless --no-imu.
+//
+// --evaluate runs all 6 pre-processing combinations x 4 methods over a
+// simulated dataset and prints paper 002's Table II (pre-processing runtime)
+// and Table III (runtime, MAE, MedAE, fail rate), the per-experiment errors of
+// geo-geo + RANSAC, and plots their angle error over time like Fig. 6 (PNG
+// through gnuplot; skipped with a message when gnuplot is absent).
+#include <shapesac/eval/ground_normal_metrics.hpp>
+#include <shapesac/io/read_input.hpp>
+#include <shapesac/pipelines/ground_normal.hpp>
+#include <shapesac/sim/ground_truth_json.hpp>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace shapesac;
+using namespace shapesac::pipelines;
+namespace fs = std::filesystem;
+
+struct Frame {
+    fs::path cloud_file;
+    std::optional<sim::GroundTruth> truth;
+};
+
+/// The frames of INPUT in sequence order (see the file comment).
+std::vector<Frame> list_frames(const fs::path& input) {
+    std::vector<Frame> frames;
+    if (!fs::exists(input)) throw InvalidArgument("input " + input.string() + " does not exist");
+    if (fs::is_regular_file(input)) {
+        frames.push_back({input, std::nullopt});
+        return frames;
+    }
+    const fs::path index = input / "dataset.json";
+    if (fs::exists(index)) {
+        std::ifstream in(index);
+        const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+        if (j.is_discarded() || !j.contains("scenes") || !j["scenes"].is_array())
+            throw ParseError(index.string() + ": expected a shapesac dataset index with a \"scenes\" array");
+        for (const auto& s : j["scenes"]) {
+            const std::string stem = s.get<std::string>();
+            Frame f{input / (stem + ".pcd"), std::nullopt};
+            if (fs::exists(input / (stem + ".json"))) f.truth = sim::read_ground_truth((input / (stem + ".json")).string());
+            frames.push_back(std::move(f));
+        }
+        return frames;
+    }
+    for (const auto& e : fs::directory_iterator(input)) {
+        const std::string ext = io::lower_extension(e.path());
+        if (e.is_regular_file() && (ext == ".pcd" || ext == ".bin")) frames.push_back({e.path(), std::nullopt});
+    }
+    std::sort(frames.begin(), frames.end(), [](const Frame& a, const Frame& b) { return a.cloud_file < b.cloud_file; });
+    if (frames.empty()) throw InvalidArgument("no .pcd or .bin frames in " + input.string());
+    return frames;
+}
+
+PointCloud load_cloud(const fs::path& file) {
+    return io::read_input(file).data.cloud;
+}
+
+/// A new run starts where the simulator's frame counter restarts or the experiment changes.
+bool starts_run(const std::vector<Frame>& frames, std::size_t i) {
+    if (i == 0) return true;
+    const auto& a = frames[i - 1].truth;
+    const auto& b = frames[i].truth;
+    if (!a || !b) return false;
+    return b->frame == 0 || a->environment != b->environment;
+}
+
+void progress(std::size_t done, std::size_t total) {
+    const int width = 40;
+    const int filled = total ? int(double(width) * double(done) / double(total)) : width;
+    std::fprintf(stderr, "\r[%-*s] %zu/%zu frames", width, std::string(std::size_t(filled), '#').c_str(), done, total);
+    if (done == total) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+}
+
+double deg(double rad) { return rad * 180.0 / 3.14159265358979323846; }
+
+double full_angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return deg(std::atan2(a.cross(b).norm(), a.dot(b))); }
+
+/// Paper 002's per-frame error: |alpha(est) - alpha(truth)| in the world frame (Eq. 6).
+double inclination_error_deg(const Eigen::Vector3d& n, const sim::GroundTruth& t) {
+    const Eigen::Matrix3d r = t.world_from_sensor.linear();
+    return deg(eval::inclination_error(r * n, r * *t.ground_normal));
+}
+
+struct Combination {
+    GroundFilter filter;
+    GroundSubCloud subcloud;
+    std::string name() const {
+        const char* f = filter == GroundFilter::None ? "none" : filter == GroundFilter::Geometric ? "geo" : "kdt";
+        const char* s = subcloud == GroundSubCloud::Geometric ? "geo" : "kdt";
+        return std::string(f) + "-" + s;
+    }
+    const char* complexity() const { return filter == GroundFilter::KdTree || subcloud == GroundSubCloud::Knn ? "O(n log n)" : "O(n)"; }
+};
+
+// Table II's row order.
+const std::vector<Combination> kCombinations = {
+    {GroundFilter::None, GroundSubCloud::Geometric},   {GroundFilter::None, GroundSubCloud::Knn},
+    {GroundFilter::KdTree, GroundSubCloud::Geometric}, {GroundFilter::Geometric, GroundSubCloud::Geometric},
+    {GroundFilter::Geometric, GroundSubCloud::Knn},    {GroundFilter::KdTree, GroundSubCloud::Knn}};
+const std::vector<GroundMethod> kMethods = {GroundMethod::Lsf, GroundMethod::Pca, GroundMethod::Ransac, GroundMethod::Rht};
+
+struct Cell {
+    eval::AngleErrorAccumulator inclination;  // paper 002's metric (radians inside)
+    eval::AngleErrorAccumulator full;         // 3-D angle between the normals
+    double total_ms = 0, pre_ms = 0;
+    std::size_t frames = 0;
+};
+
+/// Fig. 6: the angle error of geo-geo + RANSAC over time, one panel per experiment.
+void plot_errors(const fs::path& png, const std::vector<std::pair<std::string, std::vector<double>>>& runs, double rate_hz) {
+    if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) {
+        std::printf("plot skipped: gnuplot not found (Debian package gnuplot-nox)\n");
+        return;
+    }
+    const fs::path dat = fs::path(png).replace_extension(".dat"), gp = fs::path(png).replace_extension(".gp");
+    std::ofstream d(dat);
+    d << "# time_s angle_error_deg (NaN: failed frame), one block per experiment\n";
+    for (const auto& [name, errs] : runs) {
+        d << "# " << name << "\n";
+        for (std::size_t k = 0; k < errs.size(); ++k) d << double(k) / rate_hz << " " << (std::isnan(errs[k]) ? std::string("NaN") : std::to_string(errs[k])) << "\n";
+        d << "\n\n";
+    }
+    d.close();
+    std::ofstream g(gp);
+    g << "set terminal pngcairo size 900," << 160 * runs.size() + 60 << " font 'sans,9'\n";
+    g << "set output '" << png.string() << "'\n";
+    g << "set multiplot layout " << runs.size() << ",1 title 'geo-geo + RANSAC: absolute inclination error per frame (paper 002 Fig. 6)'\n";
+    g << "set termoption noenhanced\nset datafile missing 'NaN'\nset ylabel 'error [deg]'\nset grid\nunset key\n";
+    for (std::size_t r = 0; r < runs.size(); ++r) {
+        if (r + 1 == runs.size()) g << "set xlabel 'time [s]'\n";
+        g << "set title '" << runs[r].first << "' offset 0,-0.8\n";
+        g << "plot '" << dat.string() << "' index " << r << " using 1:2 with linespoints pt 7 ps 0.3 lc rgb '#1f77b4'\n";
+    }
+    g << "unset multiplot\n";
+    g.close();
+    const std::string cmd = "gnuplot '" + gp.string() + "'";
+    if (std::system(cmd.c_str()) != 0) {
+        std::printf("plot failed: gnuplot returned an error on %s\n", gp.string().c_str());
+        return;
+    }
+    std::printf("plot: %s (data %s)\n", png.string().c_str(), dat.string().c_str());
+}
+
+int evaluate(const fs::path& dir, const GroundNormalOptions& base, bool use_imu, std::size_t max_frames, const fs::path& plot_file) {
+    std::vector<Frame> frames = list_frames(dir);
+    if (max_frames && frames.size() > max_frames) frames.resize(max_frames);
+    for (const auto& f : frames)
+        if (!f.truth || !f.truth->ground_normal)
+            throw InvalidArgument("--evaluate needs a simulator LiDAR dataset with ground truth (" + f.cloud_file.string() + " has none)");
+    const std::size_t nc = kCombinations.size(), nm = kMethods.size();
+    std::vector<GroundNormalTracker> trackers;
+    for (const auto& c : kCombinations)
+        for (const auto m : kMethods) {
+            GroundNormalOptions o = base;
+            o.filter = c.filter;
+            o.subcloud = c.subcloud;
+            o.method = m;
+            trackers.emplace_back(o);
+        }
+    std::vector<Cell> cells(nc * nm);
+    std::vector<std::pair<std::string, std::vector<double>>> fig6;  // geo-geo + RANSAC per run
+    std::map<std::string, Cell> per_experiment;
+    const std::size_t fig6_cell = 3 * nm + 2;  // geo-geo, RANSAC
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+        const sim::GroundTruth& t = *frames[i].truth;
+        if (starts_run(frames, i)) {
+            for (auto& tr : trackers) tr.reset();
+            fig6.emplace_back(t.environment, std::vector<double>{});
+        }
+        const PointCloud cloud = load_cloud(frames[i].cloud_file);
+        const Eigen::Matrix3d rot = t.world_from_sensor.linear();
+        for (std::size_t k = 0; k < trackers.size(); ++k) {
+            const GroundNormalResult r = use_imu ? trackers[k].update(cloud, rot) : trackers[k].update(cloud);
+            Cell& c = cells[k];
+            ++c.frames;
+            c.total_ms += r.elapsed_ms;
+            c.pre_ms += r.preprocess_ms;
+            Cell* e = k == fig6_cell ? &per_experiment[t.environment] : nullptr;
+            if (e) {
+                ++e->frames;
+                e->total_ms += r.elapsed_ms;
+            }
+            if (r.failed) {
+                c.inclination.add_failure();
+                c.full.add_failure();
+                if (e) {
+                    e->inclination.add_failure();
+                    e->full.add_failure();
+                    fig6.back().second.push_back(std::nan(""));
+                }
+                continue;
+            }
+            const double err = inclination_error_deg(r.normal, t), full = full_angle_deg(r.normal, *t.ground_normal);
+            c.inclination.add(err * 3.14159265358979323846 / 180.0);
+            c.full.add(full * 3.14159265358979323846 / 180.0);
+            if (e) {
+                e->inclination.add(err * 3.14159265358979323846 / 180.0);
+                e->full.add(full * 3.14159265358979323846 / 180.0);
+                fig6.back().second.push_back(err);
+            }
+        }
+        progress(i + 1, frames.size());
+    }
+
+    std::printf("\n%zu frames of %s, %s; runtimes are wall time per frame on this machine, one thread\n\n", frames.size(),
+                dir.string().c_str(), use_imu ? "normal carried in the world frame (truth pose as IMU)" : "normal carried in the sensor frame");
+    // Table II.
+    std::printf("TABLE II: pre-processing runtime and total time, averaged over all experiments and methods\n");
+    std::printf("%-10s %14s %12s %11s\n", "", "Pre-Proc. [ms]", "Complexity", "Total [ms]");
+    for (std::size_t c = 0; c < nc; ++c) {
+        double pre = 0, total = 0, n = 0;
+        for (std::size_t m = 0; m < nm; ++m) {
+            pre += cells[c * nm + m].pre_ms;
+            total += cells[c * nm + m].total_ms;
+            n += double(cells[c * nm + m].frames);
+        }
+        std::printf("%-10s %14.3f %12s %11.3f\n", kCombinations[c].name().c_str(), pre / n, kCombinations[c].complexity(), total / n);
+    }
+    // Table III.
+    std::printf("\nTABLE III: total runtime [ms], MAE [deg], MedAE [deg] (inclination error, Eq. 6) and fail rate [%%]\n");
+    std::printf("%-10s %-14s %9s %9s %9s %9s\n", "", "Avg. Results", "LSF", "PCA", "RAN", "RHT");
+    for (std::size_t c = 0; c < nc; ++c) {
+        const auto row = [&](const char* label, auto value) {
+            std::printf("%-10s %-14s", label == std::string("Runtime [ms]") ? kCombinations[c].name().c_str() : "", label);
+            for (std::size_t m = 0; m < nm; ++m) std::printf(" %9.3f", value(cells[c * nm + m]));
+            std::printf("\n");
+        };
+        row("Runtime [ms]", [](const Cell& x) { return x.total_ms / double(x.frames); });
+        row("MAE [deg]", [](const Cell& x) { return x.inclination.summary().mae_deg(); });
+        row("MedAE [deg]", [](const Cell& x) { return x.inclination.summary().medae_deg(); });
+        row("Fail rate [%]", [](const Cell& x) { return 100.0 * x.inclination.summary().fail_rate(); });
+        row("3-D MedAE", [](const Cell& x) { return x.full.summary().medae_deg(); });
+    }
+    std::printf("(3-D MedAE: median angle between estimated and true normal, which Eq. 6 does not see)\n");
+    // Per experiment, geo-geo + RANSAC.
+    std::printf("\ngeo-geo + RANSAC per experiment\n%-14s %7s %9s %9s %9s %9s %11s\n", "experiment", "frames", "MAE", "MedAE", "fail [%]",
+                "3-D MedAE", "time [ms]");
+    for (const auto& [name, e] : per_experiment) {
+        const auto s = e.inclination.summary();
+        std::printf("%-14s %7zu %9.3f %9.3f %9.2f %9.3f %11.3f\n", name.c_str(), e.frames, s.mae_deg(), s.medae_deg(), 100.0 * s.fail_rate(),
+                    e.full.summary().medae_deg(), e.total_ms / double(e.frames));
+    }
+    plot_errors(plot_file.empty() ? dir / "ground_normal_errors.png" : plot_file, fig6, 20.0);
+    return 0;
+}
+
+int run_sequence(const fs::path& input, const GroundNormalOptions& o, bool use_imu) {
+    const std::vector<Frame> frames = list_frames(input);
+    GroundNormalTracker tracker(o);
+    eval::AngleErrorAccumulator acc;
+    std::printf("# frame nx ny nz inclination_deg failed inliers time_ms [error_deg] [message]\n");
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+        if (starts_run(frames, i)) tracker.reset();
+        const PointCloud cloud = load_cloud(frames[i].cloud_file);
+        const auto& t = frames[i].truth;
+        const bool imu = use_imu && t.has_value();
+        const GroundNormalResult r = imu ? tracker.update(cloud, t->world_from_sensor.linear()) : tracker.update(cloud);
+        std::printf("%s %.6f %.6f %.6f %.3f %d %zu %.3f", frames[i].cloud_file.filename().string().c_str(), r.normal.x(), r.normal.y(),
+                    r.normal.z(), r.inclination_deg, int(r.failed), r.inliers, r.elapsed_ms);
+        if (t && t->ground_normal && !r.failed) {
+            const double e = inclination_error_deg(r.normal, *t);
+            acc.add(e * 3.14159265358979323846 / 180.0);
+            std::printf(" %.3f", e);
+        } else if (t && t->ground_normal) {
+            acc.add_failure();
+        }
+        if (r.failed) std::printf(" %s", r.message.c_str());
+        std::printf("\n");
+    }
+    const auto s = acc.summary();
+    if (s.frames) std::printf("# MAE %.3f deg, MedAE %.3f deg, fail rate %.2f %% over %zu frames\n", s.mae_deg(), s.medae_deg(), 100 * s.fail_rate(), s.frames);
+    return 0;
+}
+
+Eigen::Vector3d parse_vector(const std::string& s) {
+    std::stringstream in(s);
+    Eigen::Vector3d v;
+    char c1 = 0, c2 = 0;
+    if (!(in >> v.x() >> c1 >> v.y() >> c2 >> v.z()) || c1 != ',' || c2 != ',')
+        throw InvalidArgument("expected a vector X,Y,Z (got '" + s + "')");
+    return v;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"Paper 002: the ground plane's normal from LiDAR on a rolling spherical robot"};
+    std::string input, evaluate_dir, plot, filter = "geo", subcloud = "geo", method = "ransac", prev, gravity;
+    GroundNormalOptions o;
+    double contact = 0.0;
+    bool no_imu = false;
+    std::size_t max_frames = 0;
+    app.add_option("input", input, "simulator LiDAR dataset, folder of .pcd/.bin frames, or one file");
+    app.add_option("--evaluate", evaluate_dir, "print Tables II and III over a simulated dataset and plot Fig. 6");
+    app.add_option("--plot", plot, "PNG for --evaluate's error plot (default DIR/ground_normal_errors.png)");
+    app.add_option("--max-frames", max_frames, "--evaluate: use only the first N frames");
+    app.add_option("--filter", filter, "none, geo or kdtree")->check(CLI::IsMember({"none", "geo", "kdtree", "kdt"}));
+    app.add_option("--subcloud", subcloud, "geo or knn")->check(CLI::IsMember({"geo", "knn", "kdt"}));
+    app.add_option("--method", method, "lsf, pca, ransac or rht")->check(CLI::IsMember({"lsf", "pca", "ransac", "rht"}));
+    app.add_option("--filter-radius", o.filter_radius, "r_fil [m]");
+    app.add_option("--leaf", o.leaf_size, "d_ds, voxel leaf [m]");
+    app.add_option("--sphere-radius", o.sphere_radius, "r_s [m] (sensor height above the ground)");
+    app.add_option("--subcloud-radius", o.subcloud_radius, "r [m] of the height-limited sphere");
+    app.add_option("--subcloud-height", o.subcloud_height, "h [m] of the height-limited sphere");
+    app.add_option("--knn", o.knn, "k of the k-NN sub-cloud");
+    app.add_option("--attempts", o.max_attempts, "detection attempts per frame (Table I max_iterations)");
+    app.add_option("--alpha-max", o.max_inclination_deg, "largest ground inclination [deg]");
+    app.add_option("--ransac-threshold", o.ransac_threshold, "RANSAC dist_thresh [m]");
+    app.add_option("--contact-tolerance", contact, "accept only planes r_s +- this from the sensor [m] (not in the paper; 0 = off)");
+    app.add_option("--prev-normal", prev, "initial normal X,Y,Z in the sensor frame (default 0,0,1)");
+    app.add_option("--gravity", gravity, "gravity X,Y,Z in the sensor frame without an IMU (default 0,0,-1)");
+    app.add_flag("--no-imu", no_imu, "ignore the simulated orientation: carry the normal in the sensor frame");
+    app.add_flag("--paper-order", [&o](std::int64_t) { o.crop_before_downsampling = false; },
+                 "down-sample the whole filtered frame before the geometric sub-cloud");
+    app.add_option("--seed", o.seed, "random seed");
+    CLI11_PARSE(app, argc, argv);
+    try {
+        o.filter = ground_filter_from_string(filter);
+        o.subcloud = ground_subcloud_from_string(subcloud);
+        o.method = ground_method_from_string(method);
+        if (!prev.empty()) o.prev_normal = parse_vector(prev);
+        if (!gravity.empty()) o.gravity = parse_vector(gravity);
+        if (contact > 0) o.contact_tolerance = contact;
+        o.validate();
+        if (!evaluate_dir.empty()) return evaluate(evaluate_dir, o, !no_imu, max_frames, plot);
+        if (input.empty()) {
+            std::fprintf(stderr, "shapesac_ground_normal: give INPUT or --evaluate DIR (--help)\n");
+            return 2;
+        }
+        return run_sequence(input, o, !no_imu);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "shapesac_ground_normal: %s\n", e.what());
+        return 1;
+    }
+}

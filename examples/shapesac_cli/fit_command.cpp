@@ -1,0 +1,330 @@
+#include "fit_command.hpp"
+
+#include "cli_arguments.hpp"
+#include "json_writing.hpp"
+
+#include <shapesac/consensus/estimators.hpp>
+#include <shapesac/consensus/refiners.hpp>
+#include <shapesac/constraints/axis_angle.hpp>
+#include <shapesac/constraints/radius_range.hpp>
+#include <shapesac/hough/randomized_hough.hpp>
+#include <shapesac/models/cuboid.hpp>
+#include <shapesac/models/cylinder.hpp>
+#include <shapesac/models/plane.hpp>
+#include <shapesac/spatial/normal_estimation.hpp>
+
+#include <Eigen/Eigenvalues>
+
+#include <cmath>
+#include <cstdio>
+#include <type_traits>
+
+namespace shapesac::cli {
+
+namespace {
+
+/// Cups are cylinders whose points' normals agree with the surface: a point
+/// whose normal is more than 20 degrees off the radial direction is an
+/// outlier (the project's mug test and PCL's tutorial use the same bound).
+using CylinderModel = Cylinder<float, NormalAngleWithinDeg<20>>;
+using BoxModel = Cuboid<float>;
+
+/// A box with one of its three axes within `max_angle` of `axis` ("resting
+/// on the floor": an axis near gravity). DirectionNearAxis needs a single
+/// direction; a box has three.
+struct BoxAxisNear : Constraint<BoxAxisNear> {
+    Eigen::Vector3d axis;
+    double max_angle;
+    BoxAxisNear(const Eigen::Vector3d& a, double max_angle_rad) : axis(a.normalized()), max_angle(max_angle_rad) {}
+    template <class M>
+    bool accept_hypothesis(const M& box) const {
+        for (int k = 0; k < 3; ++k)
+            if (shapesac::detail::line_angle(box.rotation().col(k).template cast<double>(), axis) <= max_angle) return true;
+        return false;
+    }
+};
+
+/// PROSAC samples the best points first; without a sensor confidence in the
+/// file the quality is 1/range^2: depth noise grows with the square of the
+/// distance for the Kinect (Khoshelham & Elberink 2012) and stereo, so near
+/// points are the trustworthy ones (paper 000 uses the same for its table).
+std::vector<float> range_quality(const PointCloud& cloud) {
+    std::vector<float> q(std::size_t(cloud.size()));
+    for (Index i = 0; i < cloud.size(); ++i) {
+        const float r2 = cloud.point(i).squaredNorm();
+        q[i] = r2 > 0 ? 1.0f / r2 : 0.0f;
+    }
+    return q;
+}
+
+template <class Model>
+std::vector<Index> within(const PointCloud& cloud, double threshold, const Model& model) {
+    std::vector<Index> out;
+    for (Index i = 0; i < cloud.size(); ++i)
+        if (double(model.distance(cloud.point(i))) < threshold) out.push_back(i);
+    return out;
+}
+
+nlohmann::json model_json(const Plane<float>& p) {
+    nlohmann::json j = plane_json(p);
+    j["type"] = "plane";
+    return j;
+}
+
+nlohmann::json model_json(const CylinderModel& c) {
+    nlohmann::json j{{"type", "cylinder"}, {"axis_point", vec_json(c.point())}, {"axis", vec_json(c.axis())}, {"radius", number_json(c.radius())}};
+    if (c.bounded()) {
+        j["extent"] = {number_json(c.extent_min()), number_json(c.extent_max())};
+        j["length"] = number_json(c.length());
+    } else {
+        j["extent"] = nullptr;
+    }
+    return j;
+}
+
+nlohmann::json model_json(const BoxModel& b) {
+    return {{"type", "cuboid"},
+            {"center", vec_json(b.center())},
+            {"rotation", matrix_json(b.rotation())},
+            {"size", b.bounded() ? vec_json(b.extents()) : nlohmann::json(nullptr)},
+            {"bounded", b.bounded()},
+            {"faces_seen", b.faces_seen()}};
+}
+
+template <class Model>
+nlohmann::json result_json(const Result<Model>& r) {
+    nlohmann::json j;
+    j["model"] = r.found() ? model_json(*r.model) : nlohmann::json(nullptr);
+    j["inliers"] = r.inlier_count();
+    j["iterations"] = r.iterations;
+    j["stop_reason"] = to_string(r.stop_reason);
+    if (!r.found()) j["message"] = r.message;
+    return j;
+}
+
+PointClass class_of(const std::string& model) {
+    return model == "plane" ? PointClass::Plane : model == "cylinder" ? PointClass::Cylinder : PointClass::Box;
+}
+
+/// Least-squares cylinder with no sample: the axis is the direction the
+/// normals are most perpendicular to (smallest eigenvector of sum n n^T);
+/// in the plane across it, the centre is the least-squares meeting point of
+/// the normal lines and the radius the mean distance to it; then the
+/// geometric Levenberg-Marquardt fit over every point.
+std::optional<Cylinder<double>> least_squares_cylinder(const PointCloud& cloud) {
+    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+    std::size_t with_normal = 0;
+    for (Index i = 0; i < cloud.size(); ++i) {
+        const Eigen::Vector3d n = cloud.normal(i).cast<double>();
+        if (!n.allFinite()) continue;
+        scatter.noalias() += n * n.transpose();
+        ++with_normal;
+    }
+    if (with_normal < 5) return std::nullopt;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
+    const Eigen::Vector3d a = eig.eigenvectors().col(0).normalized();
+    const auto [u, v] = shapesac::detail::complete_basis(a);
+    Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d b = Eigen::Vector2d::Zero();
+    for (Index i = 0; i < cloud.size(); ++i) {
+        const Eigen::Vector3d n = cloud.normal(i).cast<double>(), p = cloud.point(i).cast<double>();
+        Eigen::Vector2d m(n.dot(u), n.dot(v));
+        if (!m.allFinite() || !(m.norm() > 1e-6)) continue;
+        m.normalize();
+        const Eigen::Matrix2d across = Eigen::Matrix2d::Identity() - m * m.transpose();
+        A += across;
+        b += across * Eigen::Vector2d(p.dot(u), p.dot(v));
+    }
+    if (!(std::abs(A.determinant()) > 1e-12)) return std::nullopt;
+    const Eigen::Vector2d c = A.ldlt().solve(b);
+    double radius = 0;
+    for (Index i = 0; i < cloud.size(); ++i) {
+        const Eigen::Vector3d p = cloud.point(i).cast<double>();
+        radius += (Eigen::Vector2d(p.dot(u), p.dot(v)) - c).norm();
+    }
+    radius /= double(cloud.size());
+    if (!(radius > 0) || !std::isfinite(radius)) return std::nullopt;
+    const Cylinder<double> initial(c.x() * u + c.y() * v, a, radius);
+    Points3d pts(Eigen::Index(cloud.size()), 3);
+    for (Index i = 0; i < cloud.size(); ++i) pts.row(Eigen::Index(i)) = cloud.point(i).cast<double>().transpose();
+    const auto fit = Cylinder<double>::fit(pts, initial);
+    if (!fit) return std::nullopt;
+    return fit->cylinder;
+}
+
+}  // namespace
+
+CLI::App* FitCommand::attach(CLI::App& parent) {
+    CLI::App* app = parent.add_subcommand("fit", "fit one plane, cylinder or cuboid (JSON: model, inliers, iterations, stop_reason, time_ms)");
+    app->add_option("--model", options.model, "plane, cylinder or cuboid")->required()->check(CLI::IsMember({"plane", "cylinder", "cuboid"}));
+    app->add_option("--engine", options.engine, "ransac, msac, mlesac, lmeds, prosac, rht (planes) or lsq (planes, cylinders); default msac")
+        ->check(CLI::IsMember({"ransac", "msac", "mlesac", "lmeds", "prosac", "rht", "lsq"}, CLI::ignore_case));
+    app->add_option("--threshold", options.threshold, "inlier distance, metres (default 0.02)")->check(CLI::PositiveNumber);
+    app->add_option("--confidence", options.confidence, "stopping confidence in (0, 1) (default 0.99)")->check(CLI::Range(1e-9, 1.0 - 1e-12));
+    app->add_option("--max-iterations", options.max_iterations, "hypotheses at most (default 10000)")
+        ->check(CLI::Range(std::size_t(1), std::size_t(100000000)));
+    app->add_option("--seed", options.seed, "random seed (same input and seed, same result; default 1)");
+    app->add_option("--axis", options.axis_text, "X,Y,Z: the plane's normal / the cylinder's axis / one box axis near this direction");
+    app->add_option("--max-angle-deg", options.max_angle_deg, "with --axis: the largest angle to it, degrees")->check(CLI::Range(0.0, 90.0));
+    app->add_option("--radius-min", options.radius_min, "cylinder: smallest radius, metres")->check(CLI::NonNegativeNumber);
+    app->add_option("--radius-max", options.radius_max, "cylinder: largest radius, metres")->check(CLI::PositiveNumber);
+    app->add_option("--normal-neighbours", options.normal_neighbours, "k of the k-nearest PCA normals when the input has none (default 16)")
+        ->check(CLI::Range(3, 1000));
+    return app;
+}
+
+void FitCommand::validate() const {
+    const FitOptions& o = options;
+    const bool axis = !o.axis_text.empty();
+    if (axis != o.max_angle_deg.has_value()) throw UsageError("--axis and --max-angle-deg go together (give both or neither)");
+    if (axis) (void)parse_direction(o.axis_text, "--axis");
+    const bool radius = o.radius_min || o.radius_max;
+    if (radius && o.model != "cylinder") throw UsageError("--radius-min / --radius-max apply to --model cylinder only");
+    if (o.radius_min && o.radius_max && *o.radius_min > *o.radius_max)
+        throw UsageError("--radius-min (" + std::to_string(*o.radius_min) + ") exceeds --radius-max (" + std::to_string(*o.radius_max) + ")");
+    std::string engine = o.engine;
+    for (auto& ch : engine) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+    if (engine == "rht" && o.model != "plane") throw UsageError("--engine rht fits planes only (paper 002's plane identifier)");
+    if (engine == "lsq" && o.model == "cuboid")
+        throw UsageError("--engine lsq fits planes and cylinders; a cuboid needs a sample-consensus engine to tell its faces apart");
+    if (engine == "lsq" && (axis || radius)) throw UsageError("--engine lsq fits every point and takes no --axis or --radius constraint");
+}
+
+CommandOutput FitCommand::run(const LoadedInput& input) const {
+    const FitOptions& o = options;
+    std::string engine = o.engine;
+    for (auto& ch : engine) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+    const Stopwatch clock;
+    PointCloud cloud = input.cloud();
+    nlohmann::json doc;
+    doc["input"] = input.path.string();
+    if (o.model == "cylinder") {
+        if (cloud.has_normals()) {
+            doc["normals"] = "from the input";
+        } else if (cloud.size() >= 3) {
+            spatial::KnnNormalOptions kn;
+            kn.k = Index(std::min<Index>(Index(o.normal_neighbours), cloud.size()));
+            if (kn.k >= 3) cloud.set_normals(spatial::estimate_normals(cloud, kn).normals);
+            doc["normals"] = "estimated, k-nearest PCA, k = " + std::to_string(kn.k);
+        }
+    }
+    const ConsensusOptions consensus(o.threshold, o.confidence, o.max_iterations);
+    const bool axis = !o.axis_text.empty();
+    const Eigen::Vector3d axis_dir = axis ? parse_direction(o.axis_text, "--axis") : Eigen::Vector3d::UnitZ();
+    const double max_angle = axis ? deg_to_rad(*o.max_angle_deg) : 0.0;
+    const bool radius = o.radius_min || o.radius_max;
+    const double r_min = o.radius_min.value_or(0.0), r_max = o.radius_max.value_or(1e9);
+    const std::vector<float> quality = engine == "prosac" ? range_quality(cloud) : std::vector<float>{};
+    std::vector<Index> inliers;
+
+    // The constraint's type differs per combination of flags: one generic body.
+    const auto consensus_fit = [&](auto model_tag, const auto& constraint) {
+        using Model = typename decltype(model_tag)::type;
+        const Estimator e = estimator_from_string(engine);
+        Result<Model> r;
+        if constexpr (std::is_same_v<Model, Plane<float>>)
+            r = fit_with<Model, LocalOptimization>(e, cloud, consensus, o.seed, constraint, EstimatorInputs{&quality});
+        else
+            r = fit_with<Model>(e, cloud, consensus, o.seed, constraint, EstimatorInputs{&quality});
+        inliers = r.inliers;
+        return result_json(r);
+    };
+    const auto with_constraints = [&](auto model_tag) {
+        using Model = typename decltype(model_tag)::type;
+        if constexpr (std::is_same_v<Model, BoxModel>) {
+            return axis ? consensus_fit(model_tag, BoxAxisNear(axis_dir, max_angle)) : consensus_fit(model_tag, NoConstraint{});
+        } else if constexpr (std::is_same_v<Model, CylinderModel>) {
+            if (axis && radius) return consensus_fit(model_tag, DirectionNearAxis(axis_dir, max_angle) && RadiusRange(r_min, r_max));
+            if (radius) return consensus_fit(model_tag, RadiusRange(r_min, r_max));
+            return axis ? consensus_fit(model_tag, DirectionNearAxis(axis_dir, max_angle)) : consensus_fit(model_tag, NoConstraint{});
+        } else {
+            return axis ? consensus_fit(model_tag, DirectionNearAxis(axis_dir, max_angle)) : consensus_fit(model_tag, NoConstraint{});
+        }
+    };
+    nlohmann::json fit;
+    if (engine == "rht") {
+        hough::RhtOptions rho;
+        rho.threshold = o.threshold;
+        rho.max_iterations = o.max_iterations;
+        // The accumulator counts planes up to rho_max from the origin: cover the whole cloud.
+        double reach = 0;
+        for (Index i = 0; i < cloud.size(); ++i) reach = std::max(reach, double(cloud.point(i).norm()));
+        rho.ball.rho_max = std::max(rho.ball.rho_max, 1.01 * reach);
+        const hough::RandomizedHough rht(rho);
+        const Result<Plane<float>> r =
+            axis ? rht.fit(cloud, o.seed, DirectionNearAxis(axis_dir, max_angle)) : rht.fit(cloud, o.seed, NoConstraint{});
+        inliers = r.inliers;
+        fit = result_json(r);
+    } else if (engine == "lsq") {
+        if (o.model == "plane") {
+            Result<Plane<float>> r;
+            r.iterations = 1;
+            if (const auto f = Plane<float>::fit_all(cloud.view())) {
+                r.model = f->plane;
+                r.inliers = within(cloud, o.threshold, f->plane);
+                r.stop_reason = StopReason::Converged;
+            } else {
+                r.stop_reason = cloud.size() < 3 ? StopReason::TooFewPoints : StopReason::NoValidModel;
+                r.message = "least squares: " + std::to_string(cloud.size()) + " points, fewer than 3 or all on a line";
+            }
+            inliers = r.inliers;
+            fit = result_json(r);
+        } else {
+            Result<CylinderModel> r;
+            r.iterations = 1;
+            const auto c = cloud.has_normals() ? least_squares_cylinder(cloud) : std::nullopt;
+            if (c) {
+                r.model = c->cast<float, NormalAngleWithinDeg<20>>();
+                r.inliers = within(cloud, o.threshold, c->cast<float>());
+                r.stop_reason = StopReason::Converged;
+            } else {
+                r.stop_reason = cloud.size() < 5 ? StopReason::TooFewPoints : StopReason::NoValidModel;
+                r.message = "least squares: no cylinder (fewer than 5 points, or the normals do not define an axis)";
+            }
+            inliers = r.inliers;
+            fit = result_json(r);
+        }
+    } else if (o.model == "plane") {
+        fit = with_constraints(std::common_type<Plane<float>>{});
+    } else if (o.model == "cylinder") {
+        fit = with_constraints(std::common_type<CylinderModel>{});
+    } else {
+        fit = with_constraints(std::common_type<BoxModel>{});
+    }
+    doc.update(fit);
+    doc["engine"] = engine;
+    doc["time_ms"] = clock.elapsed_ms();
+    CommandOutput out{doc, Overlay(input.cloud().size())};
+    out.overlay.mark(inliers, class_of(o.model), 1);
+    return out;
+}
+
+std::string FitCommand::summary(const nlohmann::json& doc) const {
+    char tail[160];
+    std::snprintf(tail, sizeof tail, "%zu inliers, %zu iterations (%s), %.2f ms", doc["inliers"].get<std::size_t>(),
+                  doc["iterations"].get<std::size_t>(), doc["stop_reason"].get<std::string>().c_str(), doc["time_ms"].get<double>());
+    const std::string head = doc["input"].get<std::string>() + ": " + doc["engine"].get<std::string>() + " ";
+    const auto& m = doc["model"];
+    if (m.is_null()) return head + "found no " + options.model + ": " + doc.value("message", std::string()) + "; " + tail;
+    std::string s = head + m["type"].get<std::string>();
+    char buf[160];
+    if (m["type"] == "plane") {
+        std::snprintf(buf, sizeof buf, " offset %+.4f m", m["offset"].is_number() ? m["offset"].get<double>() : NAN);
+        s += " normal " + format_vector(m["normal"]) + buf;
+    } else if (m["type"] == "cylinder") {
+        std::snprintf(buf, sizeof buf, " radius %.4f m", m["radius"].is_number() ? m["radius"].get<double>() : NAN);
+        s += " axis " + format_vector(m["axis"]) + " through " + format_vector(m["axis_point"]) + buf;
+    } else {
+        s += " center " + format_vector(m["center"]) + " size " + (m["size"].is_null() ? std::string("unbounded") : format_vector(m["size"]));
+    }
+    return s + ", " + tail;
+}
+
+std::unique_ptr<Command> add_fit_command(CLI::App& parent) {
+    auto command = std::make_unique<FitCommand>();
+    command->name = "fit";
+    command->app = command->attach(parent);
+    return command;
+}
+
+}  // namespace shapesac::cli

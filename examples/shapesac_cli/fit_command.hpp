@@ -1,0 +1,41 @@
+// fit_command.hpp — `shapesac fit`: one plane, cylinder or cuboid by any
+// engine of the library (the five sample-consensus estimators, the
+// randomized Hough transform, plain least squares), with the direction and
+// radius constraints of the command line.
+#pragma once
+
+#include "command.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace shapesac::cli {
+
+struct FitOptions {
+    std::string model;               ///< plane, cylinder, cuboid
+    std::string engine = "msac";     ///< ransac msac mlesac lmeds prosac rht lsq
+    double threshold = 0.02;         ///< inlier distance, metres
+    double confidence = 0.99;
+    std::size_t max_iterations = 10000;
+    std::uint64_t seed = 1;
+    std::string axis_text;           ///< "X,Y,Z"
+    std::optional<double> max_angle_deg;
+    std::optional<double> radius_min, radius_max;
+    int normal_neighbours = 16;      ///< k of the k-nearest PCA normals (cylinder, when the input has none)
+};
+
+class FitCommand : public Command {
+public:
+    /// Registers the subcommand and its flags on `parent`.
+    CLI::App* attach(CLI::App& parent);
+    void validate() const override;
+    CommandOutput run(const LoadedInput& input) const override;
+    std::string summary(const nlohmann::json& doc) const override;
+
+    FitOptions options;
+};
+
+}  // namespace shapesac::cli

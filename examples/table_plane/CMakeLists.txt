@@ -1,0 +1,12 @@
+# shapesac_table_plane: paper 000's table plane of a depth image or an
+# organized cloud, and --evaluate DIR to reproduce its Table 1 on a simulator
+# dataset. Needs shapesac::io (PCD, PNG), nlohmann-json and CLI11.
+if(NOT TARGET shapesac::io)
+  message(STATUS "shapesac_table_plane skipped: needs shapesac::io")
+  return()
+endif()
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3 CONFIG REQUIRED)
+add_executable(shapesac_table_plane main.cpp)
+target_link_libraries(shapesac_table_plane PRIVATE shapesac::shapesac shapesac::io shapesac_dev_flags CLI11::CLI11
+                      nlohmann_json::nlohmann_json)

@@ -1,0 +1,262 @@
+// shapesac_tabletop_objects — paper 003's cups and boxes on the table of one
+// depth frame, or its Table I reproduced over a simulator dataset.
+//
+//   shapesac_tabletop_objects FRAME.png|FRAME.pgm [--intrinsics FX,FY,CX,CY] [--depth-scale S]
+//   shapesac_tabletop_objects CLOUD.pcd [--gravity X,Y,Z] [--output OBJECTS.png]
+//   shapesac_tabletop_objects --evaluate DIR [--scenes N] [--limit N]
+//
+// DIR is a dataset written by `shapesac_simulate --kind tabletop` (or any
+// folder in its format: scene_NNNNNN.json ground truth beside the depth PNG or
+// the PCD). Matching (eval/object_detection.hpp): a detection is true when it
+// has the class of a true object whose centre lies within 5 cm of it in the
+// table plane, one to one; objects with fewer than --min-visible rendered
+// points (hidden, or outside the image) are "don't care". Table I's rows are
+// the dataset split into --scenes consecutive blocks, as paper 003 groups its
+// 911 frames into 5 scenes.
+#include <shapesac/eval/object_detection.hpp>
+#include <shapesac/io/io.hpp>
+#include <shapesac/pipelines/tabletop_objects.hpp>
+#include <shapesac/sim/ground_truth_json.hpp>
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+using namespace shapesac;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// Any input the tools read (shapesac/io/read_input.hpp): a depth image
+/// back-projected with the given intrinsics (paper 000, Eq. 2), PCD, PLY or KITTI.
+PointCloud load_frame(const fs::path& file, const io::PinholeIntrinsics& k, double depth_scale) {
+    return io::read_input(file, k, depth_scale).data.cloud;
+}
+
+/// The frame in grey by depth, the table red (as in the papers' figures), cups green, boxes blue.
+void write_overlay(const fs::path& file, const PointCloud& cloud, const pipelines::TabletopObjectsResult& r) {
+    if (!cloud.is_organized())
+        detail::throw_invalid("--output needs an organized input (a depth image or an organized PCD); " + file.string() + " not written");
+    const int w = cloud.width(), h = cloud.height();
+    std::vector<std::uint8_t> rgb(std::size_t(w) * std::size_t(h) * 3, 0);
+    const auto px = [&](Index i) { return rgb.data() + 3 * std::size_t(cloud.source_index(i)); };
+    for (Index i = 0; i < cloud.size(); ++i) {
+        const auto g = std::uint8_t(std::clamp(255.0f - (cloud.point(i).z() - 0.3f) * 80.0f, 40.0f, 255.0f));
+        std::uint8_t* p = px(i);
+        p[0] = p[1] = p[2] = g;
+    }
+    for (const Index i : r.table.inliers) {
+        std::uint8_t* p = px(i);
+        p[0] = std::uint8_t(std::min(255, p[0] / 3 + 200));
+        p[1] = p[2] = std::uint8_t(p[1] / 4);
+    }
+    for (const auto& o : r.objects)
+        for (const Index i : o.indices) {
+            std::uint8_t* p = px(i);
+            const bool cup = o.label == pipelines::ObjectLabel::Cup;
+            p[0] = std::uint8_t(p[0] / 5);
+            p[1] = std::uint8_t(cup ? 230 : p[1] / 3);
+            p[2] = std::uint8_t(cup ? p[2] / 5 : 240);
+        }
+    io::write_png_rgb(file, w, h, rgb);
+}
+
+void progress(std::size_t done, std::size_t total) {
+    const int width = 40;
+    const int filled = total ? int(double(done) / double(total) * width) : width;
+    std::fprintf(stderr, "\r[%-*s] %zu/%zu", width, std::string(std::size_t(filled), '#').c_str(), done, total);
+    if (done == total) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+}
+
+/// One row of Table I.
+struct Row {
+    std::size_t frames = 0, cups = 0, boxes = 0;
+    eval::ClassCounts cup, box;
+    Row& operator+=(const Row& o) {
+        frames += o.frames;
+        cups += o.cups;
+        boxes += o.boxes;
+        cup += o.cup;
+        box += o.box;
+        return *this;
+    }
+};
+
+std::string percent(double v) {
+    if (!(v == v)) return "  n/a";
+    char b[16];
+    std::snprintf(b, sizeof b, "%5.1f", 100.0 * v);
+    return b;
+}
+
+int evaluate(const fs::path& dir, std::size_t groups, std::size_t limit, std::size_t min_visible,
+             const pipelines::TabletopObjectsOptions& options, bool use_gravity) {
+    if (!fs::is_directory(dir)) detail::throw_invalid("--evaluate: " + dir.string() + " is not a folder");
+    std::vector<fs::path> scenes;
+    for (const auto& entry : fs::directory_iterator(dir)) {
+        const fs::path p = entry.path();
+        if (p.extension() == ".json" && p.stem().string().rfind("scene_", 0) == 0) scenes.push_back(p);
+    }
+    std::sort(scenes.begin(), scenes.end());
+    if (limit && scenes.size() > limit) scenes.resize(limit);
+    if (scenes.empty()) detail::throw_invalid("--evaluate: no scene_*.json in " + dir.string() + " (write one with shapesac_simulate)");
+    groups = std::max<std::size_t>(1, std::min(groups, scenes.size()));
+
+    std::vector<Row> rows(groups);
+    std::vector<double> ms;
+    std::size_t no_table = 0;
+    for (std::size_t s = 0; s < scenes.size(); ++s) {
+        progress(s, scenes.size());
+        const sim::GroundTruth truth = sim::read_ground_truth(scenes[s].string());
+        fs::path png = scenes[s], pcd = scenes[s];
+        png.replace_extension(".png");
+        pcd.replace_extension(".pcd");
+        PointCloud cloud;
+        if (fs::exists(png) && truth.intrinsics) {
+            const Eigen::Vector4d k = *truth.intrinsics;
+            cloud = io::depth_to_cloud(io::read_png16(png), io::PinholeIntrinsics{k[0], k[1], k[2], k[3]});
+        } else if (fs::exists(pcd)) {
+            cloud = io::read_pcd(pcd).cloud;
+        } else {
+            detail::throw_invalid(scenes[s].string() + ": neither a depth PNG (with intrinsics) nor a PCD beside it");
+        }
+        auto opt = options;
+        if (use_gravity) opt.table.gravity = truth.gravity;
+        const auto r = pipelines::detect_tabletop_objects(cloud, opt);
+        ms.push_back(r.elapsed_ms);
+        if (!r.table.found()) ++no_table;
+        std::vector<eval::DetectedObject> dets;
+        for (const auto& o : r.objects)
+            dets.push_back({o.label == pipelines::ObjectLabel::Cup ? sim::ObjectClass::cup : sim::ObjectClass::box, o.center.cast<double>()});
+        eval::MatchRule rule;
+        rule.min_visible_points = min_visible;
+        if (truth.table_plane) rule.table_normal = truth.table_plane->normal;
+        auto ev = eval::evaluate_detections(truth.objects, dets, rule);
+        Row& row = rows[s * groups / scenes.size()];
+        ++row.frames;
+        for (const auto& t : truth.objects) {
+            if (t.visible_points < min_visible) continue;
+            row.cups += t.object_class == sim::ObjectClass::cup;
+            row.boxes += t.object_class == sim::ObjectClass::box;
+        }
+        row.cup += ev.per_class[sim::ObjectClass::cup];
+        row.box += ev.per_class[sim::ObjectClass::box];
+    }
+    progress(scenes.size(), scenes.size());
+
+    std::printf("Table I (paper 003) on %s: %zu frames in %zu scenes\n", dir.string().c_str(), scenes.size(), groups);
+    std::printf("%-7s %7s | %7s %7s | %13s | %15s | %13s\n", "", "", "Objects", "", "True detection", "False detection", "Missed");
+    std::printf("%-7s %7s | %7s %7s | %6s %6s | %7s %7s | %6s %6s\n", "Scene", "Frames", "Cups", "Boxes", "Cups", "Boxes", "Cups",
+                "Boxes", "Cups", "Boxes");
+    Row total;
+    const auto print = [](const std::string& name, const Row& r) {
+        std::printf("%-7s %7zu | %7zu %7zu | %6zu %6zu | %7zu %7zu | %6zu %6zu\n", name.c_str(), r.frames, r.cups, r.boxes,
+                    r.cup.true_positives, r.box.true_positives, r.cup.false_positives, r.box.false_positives, r.cup.false_negatives,
+                    r.box.false_negatives);
+    };
+    for (std::size_t g = 0; g < groups; ++g) {
+        print(std::to_string(g + 1), rows[g]);
+        total += rows[g];
+    }
+    print("Total", total);
+    std::printf("\nprecision / recall (paper 003 Eq. 8): cups %s %% / %s %%, boxes %s %% / %s %%  (paper 003, MICA: 81.2 %% and 82.4 %% precision)\n",
+                percent(total.cup.precision()).c_str(), percent(total.cup.recall()).c_str(), percent(total.box.precision()).c_str(),
+                percent(total.box.recall()).c_str());
+    std::sort(ms.begin(), ms.end());
+    double mean = 0;
+    for (const double v : ms) mean += v;
+    mean /= double(ms.size());
+    std::printf("frames without a table: %zu; time per frame: mean %.2f ms, median %.2f ms\n", no_table, mean, ms[ms.size() / 2]);
+    return 0;
+}
+
+std::vector<double> parse_list(const std::string& s, std::size_t n, const char* flag) {
+    std::vector<double> v;
+    std::size_t start = 0;
+    while (start <= s.size()) {
+        const std::size_t comma = s.find(',', start);
+        const std::string item = s.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+        try {
+            std::size_t used = 0;
+            v.push_back(std::stod(item, &used));
+            if (used != item.size()) throw std::invalid_argument(item);
+        } catch (const std::exception&) {
+            detail::throw_invalid(std::string(flag) + ": '" + item + "' is not a number");
+        }
+        if (comma == std::string::npos) break;
+        start = comma + 1;
+    }
+    if (v.size() != n) detail::throw_invalid(std::string(flag) + ": expected " + std::to_string(n) + " comma-separated numbers");
+    return v;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"Cups and boxes on the table of a depth frame (paper 003), or its Table I over a simulator dataset"};
+    std::string input, evaluate_dir, output, intrinsics, gravity;
+    double depth_scale = 0.001;
+    std::size_t groups = 5, limit = 0, min_visible = 150;
+    bool use_truth_gravity = false;
+    pipelines::TabletopObjectsOptions options;
+    app.add_option("input", input, "depth image (.png/.pgm, 16 bit) or cloud (.pcd)");
+    app.add_option("--intrinsics", intrinsics, "FX,FY,CX,CY of a depth image (default: Kinect v1)");
+    app.add_option("--depth-scale", depth_scale, "metres per depth unit (default 0.001)");
+    app.add_option("--gravity", gravity, "X,Y,Z gravity in the camera frame (an accelerometer); replaces the pitch range");
+    app.add_option("--output", output, "write the frame with the table (red), cups (green) and boxes (blue) to this PNG");
+    app.add_option("--object-height-max", options.object_height_max, "T: object points lie below it (m)");
+    app.add_option("--table-band", options.table_band, "t: points below it belong to the table (m)");
+    app.add_option("--seed", options.seed, "random seed of the estimators");
+    app.add_option("--evaluate", evaluate_dir, "reproduce Table I over a dataset folder (shapesac_simulate --kind tabletop)");
+    app.add_option("--scenes", groups, "--evaluate: rows of Table I (consecutive blocks of frames)");
+    app.add_option("--limit", limit, "--evaluate: at most this many frames");
+    app.add_option("--min-visible", min_visible, "--evaluate: objects with fewer rendered points are don't care");
+    app.add_flag("--truth-gravity", use_truth_gravity, "--evaluate: give the pipeline the scene's true gravity");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e);
+    }
+    try {
+        if (!gravity.empty()) {
+            const auto g = parse_list(gravity, 3, "--gravity");
+            options.table.gravity = Eigen::Vector3d(g[0], g[1], g[2]);
+        }
+        options.validate();
+        if (!evaluate_dir.empty()) return evaluate(evaluate_dir, groups, limit, min_visible, options, use_truth_gravity);
+        if (input.empty()) detail::throw_invalid("give an input frame or --evaluate DIR (see --help)");
+        io::PinholeIntrinsics k;  // Kinect v1
+        if (!intrinsics.empty()) {
+            const auto v = parse_list(intrinsics, 4, "--intrinsics");
+            k = io::PinholeIntrinsics{v[0], v[1], v[2], v[3]};
+        }
+        const PointCloud cloud = load_frame(input, k, depth_scale);
+        const auto r = pipelines::detect_tabletop_objects(cloud, options);
+        if (r.table.found()) {
+            const auto& n = r.table.plane->normal();
+            std::printf("table: n = (%.4f, %.4f, %.4f), d = %.4f, %zu inliers\n", n.x(), n.y(), n.z(), r.table.plane->offset(),
+                        r.table.inliers.size());
+        }
+        for (const auto& o : r.objects) {
+            if (o.label == pipelines::ObjectLabel::Cup)
+                std::printf("cup: centre (%.3f, %.3f, %.3f) m, radius %.3f m, height %.3f m, %zu points, inlier share %.2f\n",
+                            o.center.x(), o.center.y(), o.center.z(), o.radius, o.height, o.indices.size(), o.inlier_share);
+            else
+                std::printf("box: centre (%.3f, %.3f, %.3f) m, size %.3f x %.3f x %.3f m, %zu points, inlier share %.2f\n", o.center.x(),
+                            o.center.y(), o.center.z(), o.size.x(), o.size.y(), o.size.z(), o.indices.size(), o.inlier_share);
+        }
+        if (!r.message.empty()) std::printf("%s\n", r.message.c_str());
+        std::printf("%zu regions, %.2f ms\n", r.clusters, r.elapsed_ms);
+        if (!output.empty()) write_overlay(output, cloud, r);
+        return 0;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "shapesac_tabletop_objects: %s\n", e.what());
+        return 1;
+    }
+}

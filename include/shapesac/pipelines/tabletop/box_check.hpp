@@ -1,0 +1,236 @@
+// shapesac/pipelines/tabletop/box_check.hpp — paper 003, Algorithm 2 lines
+// 9-20: is a region a box, i.e. one to three perpendicular faces?
+//
+// Boxes are represented by their visible planar faces (Fig. 6: one, two or
+// three sides). ProcedureFitPlane fits the faces one after another (MSAC,
+// each on the points the previous faces left), every face horizontal (the
+// top) or vertical (a side), since a box stands on the table; the faces must
+// be mutually perpendicular (paper 003 writes n1 x n2 = 0, an erratum for
+// n1 . n2 = 0, see DESIGN.md); ProcedureInlierCuboid asks that >= t_inlier of
+// the region lie on its nearest face. The box's yaw comes from its largest
+// side face (or, when only the top is seen, from the minimum-area rectangle
+// of the top), its horizontal extents from the region's spread along the
+// box's axes, its height from the region's top (the box stands on z = 0),
+// and its size must lie within the limits (w_b, size(b_w, b_h)).
+#pragma once
+
+#include <shapesac/consensus/estimators.hpp>
+#include <shapesac/constraints/constraint.hpp>
+#include <shapesac/core/cloud_view.hpp>
+#include <shapesac/models/cuboid.hpp>
+#include <shapesac/models/plane.hpp>
+#include <shapesac/pipelines/tabletop/options.hpp>
+#include <shapesac/pipelines/tabletop/region.hpp>
+#include <shapesac/spatial/plane_hull.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace shapesac::pipelines::tabletop {
+
+struct BoxFit {
+    Eigen::Vector3d center = Eigen::Vector3d::Zero();  ///< table frame
+    Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< table frame, columns = box axes (z up)
+    Eigen::Vector3d size = Eigen::Vector3d::Zero();    ///< extents along the columns of rotation
+    int faces = 0;
+    double inlier_share = 0.0;
+    double cost = 0.0;  ///< mean of min(d, threshold)^2 / threshold^2 over the region (MSAC's cost)
+};
+
+
+/// `q`: the region in the table frame; `height`: its robust top; `threshold`:
+/// the inlier distance at its depth; `camera`: the camera centre in the table
+/// frame (a side face seen alone hides the box behind it).
+inline std::optional<BoxFit> check_box(const PointMatrix& q, double height, double threshold, const Eigen::Vector3d& camera,
+                                       const TabletopObjectsOptions& o, std::uint64_t seed, std::string& why) {
+    const Eigen::Index n = q.rows();
+    const PointMatrix qs = strided_rows(q, o.max_fit_points);  // the faces' hypotheses come from here
+    if (height < o.box_height_min || height > o.object_height_max) {
+        why = "height " + std::to_string(height) + " m outside the box range";
+        return std::nullopt;
+    }
+    const double sin_tol = std::sin(deg_to_rad(o.face_angle_tolerance_deg));
+    const double cos_tol = std::cos(deg_to_rad(o.face_angle_tolerance_deg));
+    const auto upright_face = hypothesis_constraint([&](const Plane<float>& p) {
+        const double nz = std::abs(double(p.normal().z()));
+        return nz >= cos_tol || nz <= sin_tol;
+    });
+    ConsensusOptions co(threshold, o.confidence, o.max_iterations);
+
+    struct Face {
+        Eigen::Vector3d normal;
+        double offset;
+        std::vector<Index> members;  // rows of qs, then (after the share) rows of q
+        bool horizontal;
+    };
+    std::vector<Face> faces;
+    std::vector<Index> remaining(static_cast<std::size_t>(qs.rows()));
+    for (Index i = 0; i < Index(qs.rows()); ++i) remaining[i] = i;
+    // A tall box's top, seen at a grazing angle, holds only a few per cent of its points.
+    const std::size_t min_rest = std::max<std::size_t>(o.min_face_points, std::size_t(0.03 * double(qs.rows())));
+    // ProcedureFitPlane: up to three faces, each on what the others left.
+    for (int k = 0; k < 3 && remaining.size() >= min_rest; ++k) {
+        PointMatrix rest(Eigen::Index(remaining.size()), 3);
+        for (std::size_t j = 0; j < remaining.size(); ++j) rest.row(Eigen::Index(j)) = qs.row(remaining[j]);
+        const auto r = Msac<Plane<float>>(co).fit(view_of(rest), seed + std::uint64_t(k), upright_face);
+        if (!r.found() || r.inliers.size() < o.min_face_points) break;
+        Face f;
+        f.normal = r.model->normal().cast<double>();
+        f.offset = double(r.model->offset());
+        f.horizontal = std::abs(f.normal.z()) >= cos_tol;
+        if (f.normal.dot(camera) + f.offset < 0) {  // toward the camera
+            f.normal = -f.normal;
+            f.offset = -f.offset;
+        }
+        std::vector<char> taken(remaining.size(), 0);
+        for (const Index j : r.inliers) {
+            taken[j] = 1;
+            f.members.push_back(remaining[j]);
+        }
+        std::vector<Index> next;
+        for (std::size_t j = 0; j < remaining.size(); ++j)
+            if (!taken[j]) next.push_back(remaining[j]);
+        remaining.swap(next);
+        faces.push_back(std::move(f));
+    }
+    if (faces.empty()) {
+        why = "no horizontal or vertical face";
+        return std::nullopt;
+    }
+    // ProcedurePerpendicular2Plane: every pair of faces perpendicular, one top at most.
+    int tops = 0;
+    for (std::size_t a = 0; a < faces.size(); ++a) {
+        tops += faces[a].horizontal ? 1 : 0;
+        for (std::size_t b = a + 1; b < faces.size(); ++b)
+            if (std::abs(faces[a].normal.dot(faces[b].normal)) > sin_tol) {
+                why = "faces " + std::to_string(a) + " and " + std::to_string(b) + " are not perpendicular";
+                return std::nullopt;
+            }
+    }
+    if (tops > 1) {
+        why = "two horizontal faces";
+        return std::nullopt;
+    }
+    // A camera above the region sees a box's top (paper 003 Fig. 6): a side
+    // face without it is a wall or a board, not a box.
+    if (tops == 0 && camera.z() > height + threshold) {
+        why = "no top face although the camera looks down on the region";
+        return std::nullopt;
+    }
+    for (const Face& f : faces) {
+        if (!f.horizontal) continue;
+        // The top lies at the region's top: a horizontal face lower down is a shelf, not a box.
+        double z = 0;
+        for (const Index i : f.members) z += double(qs(i, 2));
+        z /= double(f.members.size());
+        if (std::abs(z - height) > std::max(3.0 * threshold, 0.01)) {
+            why = "the horizontal face is not the region's top";
+            return std::nullopt;
+        }
+    }
+    // ProcedureInlierCuboid: the share of the region on its nearest face;
+    // the faces' members are from here on their inliers among all points.
+    std::size_t on_faces = 0;
+    double cost = 0;
+    const double thr2 = threshold * threshold;
+    for (Face& f : faces) f.members.clear();
+    for (Eigen::Index i = 0; i < n; ++i) {
+        const Eigen::Vector3d p = q.row(i).transpose().cast<double>();
+        double best = std::numeric_limits<double>::infinity();
+        std::size_t nearest = 0;
+        for (std::size_t k = 0; k < faces.size(); ++k) {
+            const double d = std::abs(faces[k].normal.dot(p) + faces[k].offset);
+            if (d < best) {
+                best = d;
+                nearest = k;
+            }
+        }
+        if (best <= threshold) {
+            ++on_faces;
+            faces[nearest].members.push_back(Index(i));
+        }
+        cost += std::min(best * best, thr2);
+    }
+    BoxFit box;
+    box.faces = int(faces.size());
+    box.inlier_share = double(on_faces) / double(n);
+    box.cost = cost / (thr2 * double(n));
+    if (box.inlier_share < o.min_inlier_share) {
+        why = "box inlier share " + std::to_string(box.inlier_share) + " below " + std::to_string(o.min_inlier_share);
+        return std::nullopt;
+    }
+    // The top of a box is a rectangle: its convex hull fills its minimum-area
+    // rectangle, where a disc (a bowl or a wide tin, beyond the cup radius)
+    // fills pi / 4 of it.
+    for (const Face& f : faces) {
+        if (!f.horizontal || f.members.size() < 3) continue;
+        PointMatrix flat(Eigen::Index(f.members.size()), 3);
+        for (std::size_t j = 0; j < f.members.size(); ++j) flat.row(Eigen::Index(j)) << q(f.members[j], 0), q(f.members[j], 1), 0.f;
+        const auto hull = spatial::plane_hull(PointCloud(std::move(flat)), Eigen::Vector3f::UnitZ(), 0.f);
+        if (hull.polygon_2d.size() < 3 || !(hull.area > 0)) continue;
+        Eigen::Matrix<double, Eigen::Dynamic, 2> corners(Eigen::Index(hull.polygon_2d.size()), 2);
+        for (std::size_t j = 0; j < hull.polygon_2d.size(); ++j) corners.row(Eigen::Index(j)) = hull.polygon_2d[j].transpose();
+        const double th = shapesac::detail::min_area_rectangle_angle(corners);
+        const Eigen::Vector2d a(std::cos(th), std::sin(th)), b(-std::sin(th), std::cos(th));
+        const Eigen::VectorXd pa = corners * a, pb = corners * b;
+        const double rect = (pa.maxCoeff() - pa.minCoeff()) * (pb.maxCoeff() - pb.minCoeff());
+        const double fill = rect > 0 ? hull.area / rect : 0.0;
+        if (fill < o.box_min_top_fill) {
+            why = "the top fills " + std::to_string(fill) + " of its rectangle (not rectangular)";
+            return std::nullopt;
+        }
+    }
+    // Yaw: the largest side face's normal, or the top's minimum-area rectangle.
+    const Face* side = nullptr;
+    for (const Face& f : faces)
+        if (!f.horizontal && (!side || f.members.size() > side->members.size())) side = &f;
+    double yaw;
+    if (side) {
+        yaw = std::atan2(side->normal.y(), side->normal.x());
+    } else {
+        if (faces.front().members.size() < 3) {
+            why = "too few points on the top face";
+            return std::nullopt;
+        }
+        Eigen::Matrix<double, Eigen::Dynamic, 2> top(Eigen::Index(faces.front().members.size()), 2);
+        for (std::size_t j = 0; j < faces.front().members.size(); ++j) {
+            top(Eigen::Index(j), 0) = double(q(faces.front().members[j], 0));
+            top(Eigen::Index(j), 1) = double(q(faces.front().members[j], 1));
+        }
+        yaw = shapesac::detail::min_area_rectangle_angle(top);
+    }
+    const Eigen::Vector2d u(std::cos(yaw), std::sin(yaw)), v(-std::sin(yaw), std::cos(yaw));
+    // Extents: the faces' points projected on the axes, trimmed by 1 % at each end against noise.
+    std::vector<double> au, av;
+    for (const Face& f : faces)
+        for (const Index i : f.members) {
+            const Eigen::Vector2d p(double(q(i, 0)), double(q(i, 1)));
+            au.push_back(p.dot(u));
+            av.push_back(p.dot(v));
+        }
+    const double u0 = quantile(au, 0.01), u1 = quantile(au, 0.99);
+    const double v0 = quantile(av, 0.01), v1 = quantile(av, 0.99);
+    double su = u1 - u0, sv = v1 - v0;
+    // One side face seen alone shows no depth: paper 003 takes a (b_w, b_h, b_w) box.
+    if (faces.size() == 1 && side) su = sv;
+    const double lo = std::min(su, sv), hi = std::max(su, sv);
+    if (lo < o.box_side_min || lo > o.box_width_max || hi > o.box_length_max) {
+        why = "box footprint " + std::to_string(su) + " x " + std::to_string(sv) + " m outside the size limits";
+        return std::nullopt;
+    }
+    double cu = 0.5 * (u0 + u1), cv = 0.5 * (v0 + v1);
+    if (faces.size() == 1 && side) cu = 0.5 * (u0 + u1) - 0.5 * su;  // u is the face's normal, toward the camera
+    const Eigen::Vector2d c2 = cu * u + cv * v;
+    box.center = Eigen::Vector3d(c2.x(), c2.y(), 0.5 * height);
+    box.rotation.col(0) << u.x(), u.y(), 0;
+    box.rotation.col(1) << v.x(), v.y(), 0;
+    box.rotation.col(2) = Eigen::Vector3d::UnitZ();
+    box.size = Eigen::Vector3d(su, sv, height);
+    return box;
+}
+
+}  // namespace shapesac::pipelines::tabletop

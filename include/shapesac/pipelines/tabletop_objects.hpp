@@ -1,0 +1,301 @@
+// shapesac/pipelines/tabletop_objects.hpp — cups and boxes on a table, after
+// paper 003 ("Finding objects using geometrical constraints on depth images",
+// Sec. III.B):
+//   Step 2  the table plane (pipelines/table_plane.hpp, paper 000);
+//   Step 3  the table frame, Eqs. 2-7 (models/table_frame.hpp: x, y on the
+//           table, z along its normal toward the camera);
+//   Step 4  object points 0 < z < T above the table's outline, table points
+//           z < t; Euclidean clustering of the object points (Algorithm 1);
+//   Step 5  Algorithm 2 per region: a cup is a cylinder standing on the
+//           table (tabletop/cup_check.hpp), a box one to three perpendicular
+//           faces (tabletop/box_check.hpp); labels and locations on the table.
+// Beyond the paper: the regions are limited to the table's convex outline (the
+// paper's false boxes on walls and chairs next to the table, Sec. IV.B), and
+// the band t and the inlier thresholds grow with the Kinect's depth noise.
+#pragma once
+
+#include <shapesac/core/point_cloud.hpp>
+#include <shapesac/core/result.hpp>
+#include <shapesac/models/table_frame.hpp>
+#include <shapesac/pipelines/table_plane.hpp>
+#include <shapesac/pipelines/tabletop/box_check.hpp>
+#include <shapesac/pipelines/tabletop/cup_check.hpp>
+#include <shapesac/pipelines/tabletop/options.hpp>
+#include <shapesac/spatial/euclidean_clustering.hpp>
+#include <shapesac/spatial/kd_tree.hpp>
+#include <shapesac/spatial/plane_hull.hpp>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <limits>
+#include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace shapesac::pipelines {
+
+enum class ObjectLabel { Cup, Box };
+
+inline const char* to_string(ObjectLabel label) noexcept { return label == ObjectLabel::Cup ? "cup" : "box"; }
+
+struct DetectedObject {
+    ObjectLabel label = ObjectLabel::Cup;
+    /// Camera frame, metres. Cups: the circle centre on the table (paper 003's
+    /// point B) raised to half the cup's height; boxes: the box's centre.
+    Eigen::Vector3f center = Eigen::Vector3f::Zero();
+    float radius = 0.f;  ///< cups
+    float height = 0.f;  ///< above the table
+    /// Extents along the columns of `rotation` (cups: 2r, 2r, height).
+    Eigen::Vector3f size = Eigen::Vector3f::Zero();
+    /// Camera from object: column 2 is the table normal (up), columns 0, 1 a
+    /// box's horizontal axes (cups: the table frame's x, y).
+    Eigen::Matrix3f rotation = Eigen::Matrix3f::Identity();
+    std::vector<Index> indices;  ///< the region's points, ascending indices into the input cloud
+    double inlier_share = 0.0;   ///< share of the region on the cylinder / the faces
+};
+
+struct TabletopObjectsResult {
+    TablePlaneResult table;
+    std::vector<DetectedObject> objects;  ///< in the order of their regions (largest first)
+    std::size_t clusters = 0;             ///< regions examined (Algorithm 1's output)
+    std::vector<std::string> rejected;    ///< per region that is neither cup nor box: why
+    std::string message;                  ///< why nothing was found; empty when objects were
+    double elapsed_ms = 0.0;
+};
+
+namespace tabletop {
+
+/// Point-in-convex-polygon for a counter-clockwise polygon (x, y).
+inline bool inside_convex(const std::vector<Eigen::Vector2d>& poly, double x, double y) {
+    const std::size_t m = poly.size();
+    if (m < 3) return false;
+    for (std::size_t k = 0; k < m; ++k) {
+        const Eigen::Vector2d& a = poly[k];
+        const Eigen::Vector2d& b = poly[(k + 1) % m];
+        if ((b.x() - a.x()) * (y - a.y()) - (b.y() - a.y()) * (x - a.x()) < 0) return false;
+    }
+    return true;
+}
+
+/// The convex hull (x, y in the table frame, counter-clockwise) of the
+/// table's inliers. The hull's vertices are extreme points, so only the
+/// extremes of 1-cm strips go into the hull (spatial/plane_hull.hpp): a few
+/// hundred candidates instead of sorting every inlier of a VGA frame.
+inline std::vector<Eigen::Vector2d> table_outline(const PointCloud& cloud, const std::vector<Index>& inliers, const Eigen::Matrix3f& r,
+                                                  const Eigen::Vector3f& t) {
+    std::vector<Eigen::Vector2d> outline;
+    if (inliers.size() < 3) return outline;
+    const auto& P = cloud.points();
+    std::vector<float> xs(inliers.size()), ys(inliers.size());
+    float x0 = std::numeric_limits<float>::max(), y0 = x0, x1 = -x0, y1 = -x0;
+    for (std::size_t k = 0; k < inliers.size(); ++k) {
+        const Eigen::Vector3f p = P.row(inliers[k]).transpose();
+        xs[k] = r.row(0).dot(p) + t.x();
+        ys[k] = r.row(1).dot(p) + t.y();
+        x0 = std::min(x0, xs[k]), x1 = std::max(x1, xs[k]);
+        y0 = std::min(y0, ys[k]), y1 = std::max(y1, ys[k]);
+    }
+    const float strip = std::max({0.01f, (x1 - x0) / 1000.f, (y1 - y0) / 1000.f});
+    const std::size_t nx = std::size_t((x1 - x0) / strip) + 1, ny = std::size_t((y1 - y0) / strip) + 1;
+    constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+    // Per x strip the lowest and highest y, per y strip the lowest and highest x.
+    std::vector<std::size_t> lo_y(nx, kNone), hi_y(nx, kNone), lo_x(ny, kNone), hi_x(ny, kNone);
+    for (std::size_t k = 0; k < inliers.size(); ++k) {
+        const std::size_t bx = std::min(nx - 1, std::size_t((xs[k] - x0) / strip));
+        const std::size_t by = std::min(ny - 1, std::size_t((ys[k] - y0) / strip));
+        if (lo_y[bx] == kNone || ys[k] < ys[lo_y[bx]]) lo_y[bx] = k;
+        if (hi_y[bx] == kNone || ys[k] > ys[hi_y[bx]]) hi_y[bx] = k;
+        if (lo_x[by] == kNone || xs[k] < xs[lo_x[by]]) lo_x[by] = k;
+        if (hi_x[by] == kNone || xs[k] > xs[hi_x[by]]) hi_x[by] = k;
+    }
+    std::vector<Index> candidates;
+    for (const auto* v : {&lo_y, &hi_y, &lo_x, &hi_x})
+        for (const std::size_t k : *v)
+            if (k != kNone) candidates.push_back(inliers[k]);
+    std::sort(candidates.begin(), candidates.end());
+    candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+    // The hull in the table plane z = 0 of the table frame: project the candidates there.
+    PointMatrix flat(Eigen::Index(candidates.size()), 3);
+    for (std::size_t k = 0; k < candidates.size(); ++k) {
+        const Eigen::Vector3f p = P.row(candidates[k]).transpose();
+        flat.row(Eigen::Index(k)) << r.row(0).dot(p) + t.x(), r.row(1).dot(p) + t.y(), 0.f;
+    }
+    const PointCloud flat_cloud(std::move(flat));
+    const auto hull = spatial::plane_hull(flat_cloud, Eigen::Vector3f::UnitZ(), 0.f);
+    for (const Eigen::Vector3f& v : hull.polygon_3d) outline.emplace_back(double(v.x()), double(v.y()));
+    if (outline.size() >= 3) {  // counter-clockwise seen from +z
+        double area2 = 0;
+        for (std::size_t k = 0; k < outline.size(); ++k) {
+            const auto& a = outline[k];
+            const auto& b = outline[(k + 1) % outline.size()];
+            area2 += a.x() * b.y() - b.x() * a.y();
+        }
+        if (area2 < 0) std::reverse(outline.begin(), outline.end());
+    }
+    return outline;
+}
+
+}  // namespace tabletop
+
+/// Paper 003, Steps 2-5.
+inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, const TabletopObjectsOptions& options = {}) {
+    options.validate();
+    Stopwatch clock;
+    TabletopObjectsResult out;
+    const auto finish = [&](std::string message) {
+        out.message = std::move(message);
+        out.elapsed_ms = clock.elapsed_ms();
+        return std::move(out);
+    };
+    // Step 2: the table plane.
+    out.table = detect_table_plane(cloud, options.table);
+    if (!out.table.found()) return finish("no table plane: " + out.table.message);
+
+    // Step 3: the table frame (Eqs. 2-7), z toward the camera, origin under the table's centroid.
+    const Plane<double> plane = out.table.plane->cast<double>();
+    const TableFrame frame = TableFrame::from_plane(plane, plane.normal(), out.table.centroid.cast<double>());
+    const Eigen::Isometry3d& table_from_sensor = frame.table_from_sensor();
+    const Eigen::Isometry3d sensor_from_table = frame.sensor_from_table();
+    const Eigen::Matrix3f r = table_from_sensor.linear().cast<float>();
+    const Eigen::Vector3f t = table_from_sensor.translation().cast<float>();
+    const Eigen::Vector3d camera = table_from_sensor.translation();  // the sensor origin in the table frame
+
+    // The table's outline in the table frame: its inliers' convex hull.
+    const std::vector<Eigen::Vector2d> outline = tabletop::table_outline(cloud, out.table.inliers, r, t);
+
+    // Step 4: object points t < z < T above the outline (the band t grows with the depth noise).
+    const auto& P = cloud.points();
+    const float ceiling = float(options.object_height_max + options.height_slack);
+    // Heights above the table and the depth-dependent band, as whole-column
+    // array expressions (vectorised; this pass sees every point of the frame).
+    const auto X = P.col(0).array(), Y = P.col(1).array(), Z = P.col(2).array();
+    const Eigen::ArrayXf height = r(2, 0) * X + r(2, 1) * Y + r(2, 2) * Z + t.z();
+    const Eigen::ArrayXf band =
+        (float(options.band_sigmas * options.depth_noise) * Z.square()).max(float(options.table_band));
+    std::vector<Index> object_points;
+    for (Index i = 0; i < cloud.size(); ++i) {
+        const float z = height[Eigen::Index(i)];
+        if (!(z < ceiling && z > band[Eigen::Index(i)])) continue;
+        const Eigen::Vector3f p = P.row(i).transpose();
+        const float x = r.row(0).dot(p) + t.x(), y = r.row(1).dot(p) + t.y();
+        if (!tabletop::inside_convex(outline, double(x), double(y))) continue;
+        object_points.push_back(i);
+    }
+    if (object_points.size() < options.min_cluster_points)
+        return finish("no objects: " + std::to_string(object_points.size()) + " points above the table");
+
+    // Algorithm 1: Euclidean regions of the object points.
+    const PointCloud objects_cloud = cloud.select(object_points);
+    spatial::ClusteringOptions co;
+    co.tolerance = options.cluster_tolerance;
+    co.min_size = Index(options.min_cluster_points);
+    co.search = spatial::ClusterSearch::automatic;  // the organized fast path on depth frames
+    co.pixel_window = options.cluster_pixel_window;
+    const auto regions = spatial::euclidean_clusters(objects_cloud, co);
+    out.clusters = regions.size();
+
+    // Algorithm 2 on one region (indices into objects_cloud).
+    const auto classify = [&](const std::vector<Index>& region, std::uint64_t seed, std::string& reason) -> std::optional<DetectedObject> {
+        PointMatrix q(Eigen::Index(region.size()), 3);
+        double depth = 0;
+        for (std::size_t k = 0; k < region.size(); ++k) {
+            const Eigen::Vector3f p = objects_cloud.point(region[k]);
+            q.row(Eigen::Index(k)) = (r * p + t).transpose();
+            depth += double(p.z());
+        }
+        depth /= double(region.size());
+        std::vector<double> zs(region.size());
+        for (std::size_t k = 0; k < region.size(); ++k) zs[k] = double(q(Eigen::Index(k), 2));
+        const double height = tabletop::quantile(zs, 0.99);
+        // Line 3: HeighObject <= ThreHeObject (a region reaching the crop is taller).
+        if (height > options.object_height_max + 0.5 * options.height_slack) {
+            reason = "region taller than T";
+            return std::nullopt;
+        }
+        // The footprint's diameter bounds what the region can be before any fit.
+        const Eigen::Vector2f lo = q.leftCols<2>().colwise().minCoeff(), hi = q.leftCols<2>().colwise().maxCoeff();
+        const double span = double((hi - lo).norm());
+        const double cup_thr = options.threshold_at(depth, options.cup_threshold);
+        const double box_thr = options.threshold_at(depth, options.box_threshold);
+        std::string why_cup = "footprint too wide", why_box = "footprint too wide";
+        std::optional<tabletop::CupFit> cup;
+        std::optional<tabletop::BoxFit> box;
+        if (span <= 2 * (options.cup_radius_max + cup_thr) * std::sqrt(2.0))
+            cup = tabletop::check_cup(q, height, cup_thr, options, seed, why_cup);
+        if (span <= std::hypot(options.box_width_max, options.box_length_max) + 2 * box_thr)
+            box = tabletop::check_box(q, height, box_thr, camera, options, seed + 1, why_box);
+        // A region both models explain (a small flat box, a wide cup) takes
+        // the one with the lower cost: the paper's cup-first order labels
+        // every such box a cup (Sec. IV.B: "the size of small boxes and cups
+        // is similar").
+        const bool is_cup = cup && (!box || cup->cost <= box->cost);
+        DetectedObject obj;
+        if (is_cup) {
+            obj.label = ObjectLabel::Cup;
+            const Eigen::Vector3d centre(cup->circle.center().x(), cup->circle.center().y(), 0.5 * cup->height);
+            obj.center = (sensor_from_table * centre).cast<float>();
+            obj.radius = float(cup->circle.radius());
+            obj.height = float(cup->height);
+            obj.size = Eigen::Vector3f(2 * obj.radius, 2 * obj.radius, obj.height);
+            obj.rotation = sensor_from_table.linear().cast<float>();
+            obj.inlier_share = cup->inlier_share;
+        } else if (box) {
+            obj.label = ObjectLabel::Box;
+            obj.center = (sensor_from_table * box->center).cast<float>();
+            obj.height = float(box->size.z());
+            obj.size = box->size.cast<float>();
+            obj.rotation = (sensor_from_table.linear() * box->rotation).cast<float>();
+            obj.inlier_share = box->inlier_share;
+        } else {
+            reason = "not a cup: " + why_cup + "; not a box: " + why_box;
+            return std::nullopt;
+        }
+        obj.indices.reserve(region.size());
+        for (const Index k : region) obj.indices.push_back(object_points[k]);
+        std::sort(obj.indices.begin(), obj.indices.end());
+        return obj;
+    };
+
+    std::string last_reason;
+    std::vector<DetectedObject> found;
+    std::vector<std::vector<Index>> found_regions;
+    for (std::size_t c = 0; c < regions.size(); ++c) {
+        if (auto obj = classify(regions[c], options.seed + 7919 * std::uint64_t(c), last_reason)) {
+            found.push_back(std::move(*obj));
+            found_regions.push_back(regions[c]);
+        } else {
+            out.rejected.push_back(std::to_string(regions[c].size()) + " points: " + last_reason);
+        }
+    }
+    // Two cups on one circle are one cup that a dropout split into two
+    // regions (a glossy mug's highlight): classify their union.
+    for (bool merged = true; merged;) {
+        merged = false;
+        for (std::size_t a = 0; a < found.size() && !merged; ++a)
+            for (std::size_t b = a + 1; b < found.size() && !merged; ++b) {
+                if (found[a].label != ObjectLabel::Cup || found[b].label != ObjectLabel::Cup) continue;
+                Eigen::Vector3d d = table_from_sensor.linear() * (found[a].center - found[b].center).cast<double>();
+                if (std::hypot(d.x(), d.y()) >= double(std::max(found[a].radius, found[b].radius))) continue;
+                std::vector<Index> joined = found_regions[a];
+                joined.insert(joined.end(), found_regions[b].begin(), found_regions[b].end());
+                std::sort(joined.begin(), joined.end());
+                std::string why;
+                auto obj = classify(joined, options.seed + 7919 * std::uint64_t(regions.size() + a), why);
+                if (!obj) continue;
+                found[a] = std::move(*obj);
+                found_regions[a] = std::move(joined);
+                found.erase(found.begin() + std::ptrdiff_t(b));
+                found_regions.erase(found_regions.begin() + std::ptrdiff_t(b));
+                merged = true;
+            }
+    }
+    out.objects = std::move(found);
+    if (out.objects.empty())
+        return finish("no cup or box among " + std::to_string(regions.size()) + " regions" +
+                      (last_reason.empty() ? std::string() : " (last: " + last_reason + ")"));
+    return finish("");
+}
+
+}  // namespace shapesac::pipelines

@@ -1,0 +1,244 @@
+// Paper 003's tabletop-object pipeline on simulated Kinect frames with exact
+// truth: recovered cups and boxes (position, radius, size), invariance to a
+// rotation of the whole scene and to the point order, hostile input, and
+// determinism.
+#include <doctest/doctest.h>
+
+#include <shapesac/eval/object_detection.hpp>
+#include <shapesac/pipelines/tabletop_objects.hpp>
+#include <shapesac/sim/depth_camera.hpp>
+#include <shapesac/sim/tabletop_scene.hpp>
+
+#include <algorithm>
+#include <vector>
+
+using namespace shapesac;
+using pipelines::ObjectLabel;
+
+namespace {
+
+struct Frame {
+    sim::CameraFrame frame;
+    sim::GroundTruth truth;
+};
+
+Frame render_tabletop(std::uint64_t seed, bool ideal = false, const sim::TabletopParams& prm = {}) {
+    Random rng(seed);
+    const auto scene = sim::make_tabletop_scene(rng, prm);
+    const auto cam = ideal ? sim::DepthCameraModel::kinect_v1().ideal() : sim::DepthCameraModel::kinect_v1();
+    Frame f;
+    f.frame = sim::render(cam, scene.scene, scene.world_from_camera, rng);
+    f.truth = scene.ground_truth(f.frame.point_labels);
+    return f;
+}
+
+std::vector<eval::DetectedObject> as_eval(const pipelines::TabletopObjectsResult& r) {
+    std::vector<eval::DetectedObject> out;
+    for (const auto& o : r.objects)
+        out.push_back({o.label == ObjectLabel::Cup ? sim::ObjectClass::cup : sim::ObjectClass::box, o.center.cast<double>()});
+    return out;
+}
+
+eval::MatchRule rule_for(const sim::GroundTruth& truth) {
+    eval::MatchRule rule;
+    rule.min_visible_points = 150;  // fewer: hidden behind another object or the image border, "don't care"
+    rule.table_normal = truth.table_plane->normal;
+    return rule;
+}
+
+/// Sorted horizontal extents (the box's yaw axes may come in either order).
+Eigen::Vector2d footprint(const Eigen::Vector3d& size) {
+    return Eigen::Vector2d(std::min(size.x(), size.y()), std::max(size.x(), size.y()));
+}
+
+}  // namespace
+
+TEST_CASE("paper 003 pipeline: cups and boxes of simulated scenes against the truth") {
+    eval::DetectionEvaluation total;
+    int frames = 0;
+    for (std::uint64_t seed = 101; seed <= 112; ++seed) {
+        const Frame f = render_tabletop(seed);
+        const auto r = pipelines::detect_tabletop_objects(f.frame.cloud);
+        CAPTURE(seed);
+        CAPTURE(r.message);
+        if (!r.table.found()) continue;  // the table pipeline's own test judges this
+        ++frames;
+        const auto dets = as_eval(r);
+        const auto ev = eval::evaluate_detections(f.truth.objects, dets, rule_for(f.truth));
+        total += ev;
+        for (const auto& [t, k] : ev.matches) {
+            const auto& truth = f.truth.objects[t];
+            const auto& det = r.objects[k];
+            CAPTURE(truth.centre.transpose());
+            // Centres along the table too (the matching rule ignores height).
+            CHECK((det.center.cast<double>() - truth.centre).norm() < 0.04);
+            CHECK(std::abs(double(det.height) - truth.height) < 0.02);
+            if (det.label == ObjectLabel::Cup) {
+                CHECK(std::abs(double(det.radius) - truth.radius) < 0.012);
+            } else {
+                CHECK((footprint(det.size.cast<double>()) - footprint(truth.size)).cwiseAbs().maxCoeff() < 0.03);
+            }
+            // The object's axis is the table normal.
+            const Eigen::Vector3d up = det.rotation.col(2).cast<double>();
+            CHECK(std::abs(up.dot(f.truth.table_plane->normal)) > 0.995);
+        }
+    }
+    REQUIRE(frames >= 10);
+    const auto cups = total.per_class[sim::ObjectClass::cup], boxes = total.per_class[sim::ObjectClass::box];
+    MESSAGE("cups: TP " << cups.true_positives << " FP " << cups.false_positives << " FN " << cups.false_negatives);
+    MESSAGE("boxes: TP " << boxes.true_positives << " FP " << boxes.false_positives << " FN " << boxes.false_negatives);
+    REQUIRE(cups.true_positives + cups.false_negatives >= 15);
+    REQUIRE(boxes.true_positives + boxes.false_negatives >= 8);
+    // A dozen scenes: somewhat below the >= 200-scene targets (docs/tabletop_objects.md).
+    CHECK(cups.precision() >= 0.9);
+    CHECK(cups.recall() >= 0.85);
+    CHECK(boxes.precision() >= 0.9);
+    CHECK(boxes.recall() >= 0.85);
+}
+
+TEST_CASE("paper 003 pipeline: a noise-free cup and box are measured to millimetres") {
+    sim::TabletopParams prm;
+    prm.cups_min = prm.cups_max = 1;
+    prm.boxes_min = prm.boxes_max = 1;
+    prm.chairs_max = 0;
+    prm.camera_above_table_min = 0.55;
+    prm.camera_above_table_max = 0.6;
+    prm.table_length_max = 1.0;  // objects close to the camera
+    prm.table_width_max = 0.7;
+    int measured = 0;
+    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+        const Frame f = render_tabletop(seed, true, prm);
+        const auto r = pipelines::detect_tabletop_objects(f.frame.cloud);
+        CAPTURE(seed);
+        CAPTURE(r.message);
+        REQUIRE(r.table.found());
+        const auto ev = eval::evaluate_detections(f.truth.objects, as_eval(r), rule_for(f.truth));
+        CHECK(ev.total().false_positives == 0);
+        for (const auto& [t, k] : ev.matches) {
+            const auto& truth = f.truth.objects[t];
+            const auto& det = r.objects[k];
+            ++measured;
+            if (det.label == ObjectLabel::Cup) {
+                CHECK(std::abs(double(det.radius) - truth.radius) < 0.003);
+                // The circle centre on the table (paper 003's point B).
+                Eigen::Vector3d d = det.center.cast<double>() - truth.centre;
+                d -= truth.rotation.col(2) * truth.rotation.col(2).dot(d);
+                CHECK(d.norm() < 0.004);
+            } else {
+                CHECK((det.center.cast<double>() - truth.centre).norm() < 0.01);
+                CHECK((footprint(det.size.cast<double>()) - footprint(truth.size)).cwiseAbs().maxCoeff() < 0.01);
+            }
+            CHECK(std::abs(double(det.height) - truth.height) < 0.006);
+            CHECK(det.inlier_share >= 0.8);
+        }
+    }
+    CHECK(measured >= 6);
+}
+
+TEST_CASE("paper 003 pipeline: invariant to a rotation of the whole scene and to the point order") {
+    const Frame f = render_tabletop(105);
+    pipelines::TabletopObjectsOptions opt;
+    opt.table.gravity = f.truth.gravity;  // the pitch range is a camera-frame prior; gravity moves with the scene
+    const auto base = pipelines::detect_tabletop_objects(f.frame.cloud, opt);
+    REQUIRE(base.table.found());
+    REQUIRE(base.objects.size() >= 2);
+
+    const auto same_objects = [&](const pipelines::TabletopObjectsResult& other, const Eigen::Matrix3f& rot) {
+        REQUIRE(other.objects.size() == base.objects.size());
+        for (const auto& o : base.objects) {
+            const Eigen::Vector3f expected = rot * o.center;
+            const auto it = std::min_element(other.objects.begin(), other.objects.end(), [&](const auto& a, const auto& b) {
+                return (a.center - expected).norm() < (b.center - expected).norm();
+            });
+            CHECK(it->label == o.label);
+            CHECK((it->center - expected).norm() < 0.006f);
+            CHECK(std::abs(it->height - o.height) < 0.006f);
+            CHECK(std::abs(it->radius - o.radius) < 0.004f);
+            // Points on the band's or the outline's edge may flip with float rounding.
+            CHECK(std::abs(double(it->indices.size()) - double(o.indices.size())) <= 0.01 * double(o.indices.size()) + 1);
+        }
+    };
+
+    SUBCASE("rotation about the camera centre (the camera's distance to the table is kept)") {
+        const Eigen::Matrix3f rot = (Eigen::AngleAxisf(0.05f, Eigen::Vector3f::UnitZ()) * Eigen::AngleAxisf(0.08f, Eigen::Vector3f::UnitX()))
+                                        .toRotationMatrix();
+        PointMatrix moved = f.frame.cloud.points() * rot.transpose();
+        const PointCloud cloud(std::move(moved));
+        auto o2 = opt;
+        o2.table.gravity = rot.cast<double>() * f.truth.gravity;
+        same_objects(pipelines::detect_tabletop_objects(cloud, o2), rot);
+    }
+    SUBCASE("reversed point order (an unorganized cloud)") {
+        PointMatrix reversed = f.frame.cloud.points().colwise().reverse();
+        const PointCloud cloud(std::move(reversed));
+        same_objects(pipelines::detect_tabletop_objects(cloud, opt), Eigen::Matrix3f::Identity());
+    }
+}
+
+TEST_CASE("paper 003 pipeline: hostile input gives a result that says why, or a clear error") {
+    SUBCASE("empty cloud") {
+        const auto r = pipelines::detect_tabletop_objects(PointCloud{});
+        CHECK_FALSE(r.table.found());
+        CHECK(r.objects.empty());
+        CHECK(r.message.find("no table") != std::string::npos);
+    }
+    SUBCASE("no table: a wall facing the camera") {
+        PointMatrix p(4000, 3);
+        Random rng(3);
+        for (Eigen::Index i = 0; i < p.rows(); ++i) p.row(i) << float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)), 2.0f;
+        const auto r = pipelines::detect_tabletop_objects(PointCloud(std::move(p)));
+        CHECK_FALSE(r.table.found());
+        CHECK(r.objects.empty());
+        CHECK_FALSE(r.message.empty());
+    }
+    SUBCASE("NaN rows are dropped, the rest gives the same objects") {
+        const Frame f = render_tabletop(103);
+        PointMatrix p = f.frame.cloud.points();
+        PointMatrix with_nan(p.rows() + 50, 3);
+        with_nan.topRows(p.rows()) = p;
+        with_nan.bottomRows(50).setConstant(std::numeric_limits<float>::quiet_NaN());
+        const auto clean = pipelines::detect_tabletop_objects(PointCloud(std::move(p)));
+        const auto dirty = pipelines::detect_tabletop_objects(PointCloud(std::move(with_nan)));
+        REQUIRE(clean.objects.size() == dirty.objects.size());
+        for (std::size_t k = 0; k < clean.objects.size(); ++k) CHECK(clean.objects[k].center == dirty.objects[k].center);
+    }
+    SUBCASE("a table without objects") {
+        sim::TabletopParams prm;
+        prm.cups_min = prm.cups_max = prm.boxes_max = 0;
+        const Frame f = render_tabletop(7, false, prm);
+        const auto r = pipelines::detect_tabletop_objects(f.frame.cloud);
+        CHECK(r.objects.empty());
+        CHECK_FALSE(r.message.empty());
+    }
+    SUBCASE("absurd options name the parameter") {
+        pipelines::TabletopObjectsOptions o;
+        o.object_height_max = -0.3;
+        CHECK_THROWS_WITH_AS(pipelines::detect_tabletop_objects(PointCloud{}, o), doctest::Contains("object_height_max"),
+                             InvalidArgument);
+        o = {};
+        o.table_band = 0.5;
+        CHECK_THROWS_WITH_AS(o.validate(), doctest::Contains("table_band"), InvalidArgument);
+        o = {};
+        o.cup_radius_min = 0.08;
+        CHECK_THROWS_WITH_AS(o.validate(), doctest::Contains("cup radius"), InvalidArgument);
+        o = {};
+        o.min_inlier_share = 1.5;
+        CHECK_THROWS_WITH_AS(o.validate(), doctest::Contains("min_inlier_share"), InvalidArgument);
+    }
+}
+
+TEST_CASE("paper 003 pipeline: deterministic for the same input and seed") {
+    const Frame f = render_tabletop(108);
+    const auto a = pipelines::detect_tabletop_objects(f.frame.cloud);
+    const auto b = pipelines::detect_tabletop_objects(f.frame.cloud);
+    REQUIRE(a.objects.size() == b.objects.size());
+    for (std::size_t k = 0; k < a.objects.size(); ++k) {
+        CHECK(a.objects[k].label == b.objects[k].label);
+        CHECK(a.objects[k].center == b.objects[k].center);
+        CHECK(a.objects[k].size == b.objects[k].size);
+        CHECK(a.objects[k].indices == b.objects[k].indices);
+    }
+    CHECK(a.clusters == b.clusters);
+    CHECK(pipelines::to_string(ObjectLabel::Cup) == std::string("cup"));
+    CHECK(pipelines::to_string(ObjectLabel::Box) == std::string("box"));
+}
