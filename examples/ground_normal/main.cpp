@@ -16,6 +16,7 @@
 // geo-geo + RANSAC, and plots their angle error over time like Fig. 6 (PNG
 // through gnuplot; skipped with a message when gnuplot is absent).
 #include <shapesac/eval/ground_normal_metrics.hpp>
+#include <shapesac/eval/progress.hpp>
 #include <shapesac/io/read_input.hpp>
 #include <shapesac/pipelines/ground_normal.hpp>
 #include <shapesac/sim/ground_truth_json.hpp>
@@ -91,13 +92,6 @@ bool starts_run(const std::vector<Frame>& frames, std::size_t i) {
     return b->frame == 0 || a->environment != b->environment;
 }
 
-void progress(std::size_t done, std::size_t total) {
-    const int width = 40;
-    const int filled = total ? int(double(width) * double(done) / double(total)) : width;
-    std::fprintf(stderr, "\r[%-*s] %zu/%zu frames", width, std::string(std::size_t(filled), '#').c_str(), done, total);
-    if (done == total) std::fprintf(stderr, "\n");
-    std::fflush(stderr);
-}
 
 double deg(double rad) { return rad * 180.0 / 3.14159265358979323846; }
 
@@ -227,7 +221,7 @@ int evaluate(const fs::path& dir, const GroundNormalOptions& base, bool use_imu,
                 fig6.back().second.push_back(err);
             }
         }
-        progress(i + 1, frames.size());
+        eval::print_progress(i + 1, frames.size(), "frames");
     }
 
     std::printf("\n%zu frames of %s, %s; runtimes are wall time per frame on this machine, one thread\n\n", frames.size(),

@@ -11,9 +11,11 @@
 // the PCD). A detection is true by paper 000's rule (Sec. IV.B): the angle
 // between the detected and the true table normal is below 5 degrees and the
 // true centre of the table top lies on the detected plane (within 2 cm).
+#include <shapesac/eval/progress.hpp>
 #include <shapesac/eval/scene_metrics.hpp>
 #include <shapesac/io/io.hpp>
 #include <shapesac/pipelines/table_plane.hpp>
+#include <shapesac/sim/dataset_scenes.hpp>
 #include <shapesac/sim/ground_truth_json.hpp>
 
 #include <CLI/CLI.hpp>
@@ -65,31 +67,16 @@ struct Tally {
     std::vector<double> ms;
 };
 
-void progress(std::size_t done, std::size_t total) {
-    const int width = 40;
-    const int filled = total ? int(double(done) / double(total) * width) : width;
-    std::fprintf(stderr, "\r[%-*s] %zu/%zu", width, std::string(std::size_t(filled), '#').c_str(), done, total);
-    if (done == total) std::fprintf(stderr, "\n");
-    std::fflush(stderr);
-}
 
 int evaluate(const fs::path& dir, const std::vector<pipelines::TableApproach>& approaches, std::size_t limit,
              const pipelines::TablePlaneOptions& base, bool use_gravity) {
-    if (!fs::is_directory(dir)) detail::throw_invalid("--evaluate: " + dir.string() + " is not a folder");
-    std::vector<fs::path> scenes;
-    for (const auto& entry : fs::directory_iterator(dir)) {
-        const fs::path p = entry.path();
-        if (p.extension() == ".json" && p.stem().string().rfind("scene_", 0) == 0) scenes.push_back(p);
-    }
-    std::sort(scenes.begin(), scenes.end());
-    if (limit && scenes.size() > limit) scenes.resize(limit);
-    if (scenes.empty()) detail::throw_invalid("--evaluate: no scene_*.json in " + dir.string() + " (write one with shapesac_simulate)");
+    const std::vector<fs::path> scenes = sim::list_scene_files(dir, limit, "--evaluate");
 
     std::vector<Tally> rows;
     for (const auto a : approaches) rows.push_back(Tally{a, 0, 0, 0, 0, 0, {}});
     std::size_t near_wall = 0, with_chairs = 0, no_table = 0;
     for (std::size_t s = 0; s < scenes.size(); ++s) {
-        progress(s, scenes.size());
+        eval::print_progress(s, scenes.size());
         const sim::GroundTruth truth = sim::read_ground_truth(scenes[s].string());
         fs::path png = scenes[s], pcd = scenes[s];
         png.replace_extension(".png");
@@ -128,7 +115,7 @@ int evaluate(const fs::path& dir, const std::vector<pipelines::TableApproach>& a
             }
         }
     }
-    progress(scenes.size(), scenes.size());
+    eval::print_progress(scenes.size(), scenes.size());
 
     const std::size_t frames = rows.empty() ? 0 : rows.front().frames_all;
     std::printf("Table 1 (paper 000) on %s: %zu scenes with a table (%zu near a wall, %zu with chairs)%s\n", dir.string().c_str(),

@@ -14,8 +14,10 @@
 // the dataset split into --scenes consecutive blocks, as paper 003 groups its
 // 911 frames into 5 scenes.
 #include <shapesac/eval/object_detection.hpp>
+#include <shapesac/eval/progress.hpp>
 #include <shapesac/io/io.hpp>
 #include <shapesac/pipelines/tabletop_objects.hpp>
+#include <shapesac/sim/dataset_scenes.hpp>
 #include <shapesac/sim/ground_truth_json.hpp>
 
 #include <CLI/CLI.hpp>
@@ -66,13 +68,6 @@ void write_overlay(const fs::path& file, const PointCloud& cloud, const pipeline
     io::write_png_rgb(file, w, h, rgb);
 }
 
-void progress(std::size_t done, std::size_t total) {
-    const int width = 40;
-    const int filled = total ? int(double(done) / double(total) * width) : width;
-    std::fprintf(stderr, "\r[%-*s] %zu/%zu", width, std::string(std::size_t(filled), '#').c_str(), done, total);
-    if (done == total) std::fprintf(stderr, "\n");
-    std::fflush(stderr);
-}
 
 /// One row of Table I.
 struct Row {
@@ -97,22 +92,14 @@ std::string percent(double v) {
 
 int evaluate(const fs::path& dir, std::size_t groups, std::size_t limit, std::size_t min_visible,
              const pipelines::TabletopObjectsOptions& options, bool use_gravity) {
-    if (!fs::is_directory(dir)) detail::throw_invalid("--evaluate: " + dir.string() + " is not a folder");
-    std::vector<fs::path> scenes;
-    for (const auto& entry : fs::directory_iterator(dir)) {
-        const fs::path p = entry.path();
-        if (p.extension() == ".json" && p.stem().string().rfind("scene_", 0) == 0) scenes.push_back(p);
-    }
-    std::sort(scenes.begin(), scenes.end());
-    if (limit && scenes.size() > limit) scenes.resize(limit);
-    if (scenes.empty()) detail::throw_invalid("--evaluate: no scene_*.json in " + dir.string() + " (write one with shapesac_simulate)");
+    const std::vector<fs::path> scenes = sim::list_scene_files(dir, limit, "--evaluate");
     groups = std::max<std::size_t>(1, std::min(groups, scenes.size()));
 
     std::vector<Row> rows(groups);
     std::vector<double> ms;
     std::size_t no_table = 0;
     for (std::size_t s = 0; s < scenes.size(); ++s) {
-        progress(s, scenes.size());
+        eval::print_progress(s, scenes.size());
         const sim::GroundTruth truth = sim::read_ground_truth(scenes[s].string());
         fs::path png = scenes[s], pcd = scenes[s];
         png.replace_extension(".png");
@@ -148,7 +135,7 @@ int evaluate(const fs::path& dir, std::size_t groups, std::size_t limit, std::si
         row.cup += ev.per_class[sim::ObjectClass::cup];
         row.box += ev.per_class[sim::ObjectClass::box];
     }
-    progress(scenes.size(), scenes.size());
+    eval::print_progress(scenes.size(), scenes.size());
 
     std::printf("Table I (paper 003) on %s: %zu frames in %zu scenes\n", dir.string().c_str(), scenes.size(), groups);
     std::printf("%-7s %7s | %7s %7s | %13s | %15s | %13s\n", "", "", "Objects", "", "True detection", "False detection", "Missed");
