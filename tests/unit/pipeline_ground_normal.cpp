@@ -13,8 +13,8 @@
 
 #include <algorithm>
 #include <limits>
-#include <string>
 #include <numeric>
+#include <string>
 #include <vector>
 
 using namespace shapesac;
