@@ -119,7 +119,7 @@ TEST_CASE("ground normal: all six pre-processing combinations on a hallway frame
             // One hard frame (walls as dominant as the floor), not the issue's
             // median over runs: 1.5 degrees. A CI run once gave 1.10 degrees for
             // a combination that gives less than 1 elsewhere (see the closing
-            // note of session 2: results that depend on the data's alignment).
+            // note of session 2, where the cause is still open).
             CHECK(angle_deg(r.normal, truth) < 1.5);
             if (sc == GroundSubCloud::Knn) CHECK(r.subcloud_points == o.knn);
         }
