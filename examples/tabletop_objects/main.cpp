@@ -101,18 +101,7 @@ int evaluate(const fs::path& dir, std::size_t groups, std::size_t limit, std::si
     for (std::size_t s = 0; s < scenes.size(); ++s) {
         eval::print_progress(s, scenes.size());
         const sim::GroundTruth truth = sim::read_ground_truth(scenes[s].string());
-        fs::path png = scenes[s], pcd = scenes[s];
-        png.replace_extension(".png");
-        pcd.replace_extension(".pcd");
-        PointCloud cloud;
-        if (fs::exists(png) && truth.intrinsics) {
-            const Eigen::Vector4d k = *truth.intrinsics;
-            cloud = io::depth_to_cloud(io::read_png16(png), io::PinholeIntrinsics{k[0], k[1], k[2], k[3]});
-        } else if (fs::exists(pcd)) {
-            cloud = io::read_pcd(pcd).cloud;
-        } else {
-            detail::throw_invalid(scenes[s].string() + ": neither a depth PNG (with intrinsics) nor a PCD beside it");
-        }
+        const PointCloud cloud = sim::read_scene_cloud(scenes[s], truth);
         auto opt = options;
         if (use_gravity) opt.table.gravity = truth.gravity;
         const auto r = pipelines::detect_tabletop_objects(cloud, opt);

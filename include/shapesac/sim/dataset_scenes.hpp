@@ -1,9 +1,15 @@
 // shapesac/sim/dataset_scenes.hpp — the scenes of a dataset folder written by
 // sim::write_dataset (or any folder in its format: scene_NNNNNN.json ground
 // truth beside the frame files), for the examples' --evaluate runs.
+// read_scene_cloud reads PNG and PCD files: link shapesac::io.
 #pragma once
 
 #include <shapesac/core/error.hpp>
+#include <shapesac/core/point_cloud.hpp>
+#include <shapesac/io/depth_image.hpp>
+#include <shapesac/io/pcd.hpp>
+#include <shapesac/io/png.hpp>
+#include <shapesac/sim/ground_truth.hpp>
 
 #include <algorithm>
 #include <cstddef>
@@ -31,6 +37,21 @@ inline std::vector<std::filesystem::path> list_scene_files(const std::filesystem
     if (scenes.empty())
         shapesac::detail::throw_invalid(who + ": no scene_*.json in " + dir.string() + " (write a dataset with shapesac simulate)");
     return scenes;
+}
+
+/// The frame of a scene: its depth PNG back-projected with the intrinsics the
+/// ground truth records (paper 000, Eq. 2: the pipelines start from the
+/// depth image), else the PCD beside it. Throws InvalidArgument when neither is there.
+inline PointCloud read_scene_cloud(const std::filesystem::path& scene_json, const GroundTruth& truth) {
+    std::filesystem::path png = scene_json, pcd = scene_json;
+    png.replace_extension(".png");
+    pcd.replace_extension(".pcd");
+    if (std::filesystem::exists(png) && truth.intrinsics) {
+        const Eigen::Vector4d k = *truth.intrinsics;
+        return io::depth_to_cloud(io::read_png16(png), io::PinholeIntrinsics{k[0], k[1], k[2], k[3]});
+    }
+    if (std::filesystem::exists(pcd)) return io::read_pcd(pcd).cloud;
+    shapesac::detail::throw_invalid(scene_json.string() + ": neither a depth PNG (with intrinsics) nor a PCD beside it");
 }
 
 }  // namespace shapesac::sim
