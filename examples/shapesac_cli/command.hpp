@@ -9,6 +9,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 
 namespace shapesac::cli {
 
@@ -37,5 +38,15 @@ std::unique_ptr<Command> add_fit_command(CLI::App& parent);
 std::unique_ptr<Command> add_table_command(CLI::App& parent);
 std::unique_ptr<Command> add_objects_command(CLI::App& parent);
 std::unique_ptr<Command> add_ground_command(CLI::App& parent);
+
+/// The body of every add_*_command: a C whose attach(parent) declares its
+/// subcommand and flags and returns the CLI::App it made.
+template <class C>
+std::unique_ptr<Command> attach_command(CLI::App& parent, std::string name) {
+    auto command = std::make_unique<C>();
+    command->name = std::move(name);
+    command->app = command->attach(parent);
+    return command;
+}
 
 }  // namespace shapesac::cli

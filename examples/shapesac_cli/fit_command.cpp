@@ -320,11 +320,6 @@ std::string FitCommand::summary(const nlohmann::json& doc) const {
     return s + ", " + tail;
 }
 
-std::unique_ptr<Command> add_fit_command(CLI::App& parent) {
-    auto command = std::make_unique<FitCommand>();
-    command->name = "fit";
-    command->app = command->attach(parent);
-    return command;
-}
+std::unique_ptr<Command> add_fit_command(CLI::App& parent) { return attach_command<FitCommand>(parent, "fit"); }
 
 }  // namespace shapesac::cli

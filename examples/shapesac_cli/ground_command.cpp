@@ -86,11 +86,6 @@ std::string GroundCommand::summary(const nlohmann::json& doc) const {
     return doc["input"].get<std::string>() + ": ground normal " + format_vector(doc["normal"]) + buf;
 }
 
-std::unique_ptr<Command> add_ground_command(CLI::App& parent) {
-    auto command = std::make_unique<GroundCommand>();
-    command->name = "ground";
-    command->app = command->attach(parent);
-    return command;
-}
+std::unique_ptr<Command> add_ground_command(CLI::App& parent) { return attach_command<GroundCommand>(parent, "ground"); }
 
 }  // namespace shapesac::cli

@@ -83,11 +83,6 @@ std::string ObjectsCommand::summary(const nlohmann::json& doc) const {
     return s;
 }
 
-std::unique_ptr<Command> add_objects_command(CLI::App& parent) {
-    auto command = std::make_unique<ObjectsCommand>();
-    command->name = "objects";
-    command->app = command->attach(parent);
-    return command;
-}
+std::unique_ptr<Command> add_objects_command(CLI::App& parent) { return attach_command<ObjectsCommand>(parent, "objects"); }
 
 }  // namespace shapesac::cli

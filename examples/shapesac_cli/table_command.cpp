@@ -81,11 +81,6 @@ std::string TableCommand::summary(const nlohmann::json& doc) const {
     return doc["input"].get<std::string>() + ": " + table_summary(doc["table"], doc) + buf;
 }
 
-std::unique_ptr<Command> add_table_command(CLI::App& parent) {
-    auto command = std::make_unique<TableCommand>();
-    command->name = "table";
-    command->app = command->attach(parent);
-    return command;
-}
+std::unique_ptr<Command> add_table_command(CLI::App& parent) { return attach_command<TableCommand>(parent, "table"); }
 
 }  // namespace shapesac::cli
