@@ -9,6 +9,7 @@
 #include <shapesac/sim/depth_camera.hpp>
 #include <shapesac/sim/tabletop_scene.hpp>
 
+#include <algorithm>
 #include <vector>
 
 using namespace shapesac;
@@ -17,6 +18,8 @@ namespace {
 struct Frame {
     sim::CameraFrame frame;
     sim::GroundTruth truth;
+    std::vector<std::int32_t> wall_ids;
+    std::int32_t table_id = sim::kNoLabel;
 };
 Frame render_tabletop(std::uint64_t seed) {
     Random rng(seed);
@@ -24,6 +27,8 @@ Frame render_tabletop(std::uint64_t seed) {
     Frame f;
     f.frame = sim::render(sim::DepthCameraModel::kinect_v1(), scene.scene, scene.world_from_camera, rng);
     f.truth = scene.ground_truth(f.frame.point_labels);
+    f.wall_ids = scene.wall_ids;
+    f.table_id = scene.table_id;
     return f;
 }
 }  // namespace
@@ -52,6 +57,45 @@ TEST_CASE("paper 000 pipeline: the table of simulated tabletop scenes, without p
     // The PROSAC variant with the Kinect noise model as quality, for the record.
     REQUIRE(frames >= 20);
     CHECK(double(true_detections) >= 0.95 * double(frames));
+}
+
+TEST_CASE("paper 000 pipeline: a wall behind the table gives no inliers") {
+    // A table against a wall: the Euclidean region joins them, and every wall
+    // point within the threshold of the table's infinite plane (a strip across
+    // the whole frame at table height) used to be an inlier: 2.9 % of the
+    // inliers of these frames. The normal test on the final inliers keeps only
+    // points whose surface faces like the table.
+    std::size_t wall_inliers = 0, inliers = 0, table_inliers = 0, table_without_test = 0;
+    int frames = 0;
+    pipelines::TablePlaneOptions no_test;
+    no_test.inlier_normal_max_deg = 90;
+    for (std::uint64_t seed = 1; seed <= 40 && frames < 12; ++seed) {
+        const Frame f = render_tabletop(seed);
+        if (f.truth.environment != "near_wall") continue;
+        const auto r = pipelines::detect_table_plane(f.frame.cloud);
+        if (!r.found() || !eval::is_true_table_detection(r.plane->normal().cast<double>(), double(r.plane->offset()), f.truth)) continue;
+        ++frames;
+        std::size_t on_wall = 0;
+        for (const Index i : r.inliers) {
+            const std::int32_t label = f.frame.point_labels[i];
+            on_wall += std::find(f.wall_ids.begin(), f.wall_ids.end(), label) != f.wall_ids.end();
+            table_inliers += label == f.table_id;
+        }
+        for (const Index i : pipelines::detect_table_plane(f.frame.cloud, no_test).inliers) table_without_test += f.frame.point_labels[i] == f.table_id;
+        CAPTURE(seed);
+        // Left: blocks along the junction (a kept pixel on the table stands for
+        // its stride x stride block).
+        CHECK(on_wall * 100 <= r.inliers.size());  // at most 1 % per frame
+        wall_inliers += on_wall;
+        inliers += r.inliers.size();
+    }
+    MESSAGE("wall points among the table's inliers: " << wall_inliers << " / " << inliers << "; table points kept: " << table_inliers
+                                                        << " / " << table_without_test);
+    REQUIRE(frames >= 8);
+    CHECK(wall_inliers * 1000 <= inliers);                   // 0.1 % over all frames
+    CHECK(double(table_inliers) >= 0.99 * double(inliers));  // the rest: cup and box bottoms
+    // What the test costs the table: noisy, depth-quantised normals far away.
+    CHECK(double(table_inliers) >= 0.93 * double(table_without_test));
 }
 
 TEST_CASE("paper 000 pipeline: a known gravity replaces the pitch range") {

@@ -38,8 +38,8 @@ TEST_CASE("sim: tabletop scenes follow papers 000 / 003 and their truth matches 
         const double above = eye.z() - ts.table_height;
         CHECK(ts.table_height >= 0.7);
         CHECK(ts.table_height <= 0.8);
-        CHECK(above >= 0.5);
-        CHECK(above <= 0.8);
+        CHECK(above >= 0.4);  // issue 9's range
+        CHECK(above <= 0.9);
         const double pitch = std::asin(-axis.z()) * 180 / kPi;
         CHECK(pitch >= 20.0 - 1e-9);
         CHECK(pitch <= 50.0 + 1e-9);

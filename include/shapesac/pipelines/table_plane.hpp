@@ -92,6 +92,13 @@ struct TablePlaneOptions {
     std::size_t max_repeats = 6;
     /// Voters of the 3-D Hough approach per region (a seeded subset; 0 = all).
     std::size_t hough_voters = 4000;
+    /// The final inliers also face like the table: the surface normal at a point
+    /// (from its neighbours in the strided depth image, or the cloud's own normals)
+    /// lies within this angle of the plane's, as PCL's SACSegmentationFromNormals
+    /// asks of its inliers. Without it, a table against a wall takes in the wall's
+    /// strip within the threshold of the table's plane, across the whole frame
+    /// (the Euclidean region joins wall and table). 90 turns the test off.
+    double inlier_normal_max_deg = 60.0;
 
     /// The approach that runs: `approach`, or the constraints inside `estimator`.
     TableApproach effective_approach() const noexcept {
@@ -119,6 +126,8 @@ struct TablePlaneOptions {
         shapesac::detail::require(repeat_region_share >= 0 && repeat_region_share <= 1, "repeat_region_share", "in [0, 1]", repeat_region_share);
         shapesac::detail::require(max_repeats >= 1, "max_repeats", ">= 1", max_repeats);
         shapesac::detail::require(threshold > 0 && std::isfinite(threshold), "threshold", "> 0", threshold);
+        shapesac::detail::require(inlier_normal_max_deg > 0 && inlier_normal_max_deg <= 90, "inlier_normal_max_deg", "in (0, 90]",
+                                  inlier_normal_max_deg);
     }
 };
 
@@ -208,6 +217,62 @@ inline TableSceneSample sample_table_scene(const PointCloud& cloud, int stride) 
     for (std::size_t k = 0; k < s.input_of.size(); ++k) points.row(Eigen::Index(k)) = cloud.points().row(s.input_of[k]);
     s.cloud = PointCloud::organized_valid(w2, h2, std::move(points), std::move(pixels));
     return s;
+}
+
+/// Per point of the strided image: does the surface there face like `normal`
+/// (|n_local · normal| >= cos_max)? n_local is the cross product of the
+/// differences to the left/right and upper/lower neighbours (one-sided at a gap),
+/// using only neighbours of the same region so that a depth edge does not bend
+/// it. A point without a neighbour in either direction passes: nothing says it
+/// is not on the table. Only the points of `region` within the box
+/// [row0, row1] x [col0, col1] are judged; the rest stay 0.
+inline std::vector<char> faces_like(const PointCloud& image, const std::vector<std::int32_t>& region_of, std::int32_t region,
+                                    int row0, int row1, int col0, int col1, const Eigen::Vector3f& normal, float cos_max) {
+    std::vector<char> ok(std::size_t(image.size()), 0);
+    const int w = image.width(), h = image.height();
+    const auto& kept = image.pixel_map();
+    const auto at = [&](int r, int c) -> std::int32_t {
+        if (r < 0 || r >= h || c < 0 || c >= w) return -1;
+        const std::size_t p = std::size_t(r) * std::size_t(w) + std::size_t(c);
+        const std::int32_t s = kept.empty() ? std::int32_t(p) : kept[p];
+        return s >= 0 && region_of[std::size_t(s)] == region ? s : -1;
+    };
+    // Central where the surface is smooth; across a depth edge (one side more
+    // than twice as far as the other: the table's back edge and the wall seen
+    // through the gap behind it) the nearer side alone, which is on the point's
+    // own surface.
+    const auto difference = [&](std::int32_t centre, std::int32_t before, std::int32_t after, Eigen::Vector3f& d) {
+        if (before < 0 && after < 0) return false;
+        const Eigen::Vector3f p = image.point(centre);
+        if (before < 0 || after < 0) {
+            d = before < 0 ? Eigen::Vector3f(image.point(after) - p) : Eigen::Vector3f(p - image.point(before));
+            return true;
+        }
+        const Eigen::Vector3f back = p - image.point(before), ahead = image.point(after) - p;
+        const float b2 = back.squaredNorm(), a2 = ahead.squaredNorm();
+        d = a2 > 4 * b2 ? back : b2 > 4 * a2 ? ahead : Eigen::Vector3f(back + ahead);
+        return true;
+    };
+    // Does the surface at (r, c) face like `normal`, judged from neighbours k
+    // strided pixels away? -1: no neighbour in one of the directions.
+    const auto judge = [&](int r, int c, std::int32_t s, int k) {
+        Eigen::Vector3f dx, dy;
+        if (!difference(s, at(r, c - k), at(r, c + k), dx) || !difference(s, at(r - k, c), at(r + k, c), dy)) return -1;
+        const Eigen::Vector3f n = dx.cross(dy);
+        return int(std::abs(n.dot(normal)) >= cos_max * n.norm());
+    };
+    // Two spans, and a point must not fail either: the Kinect's depth is
+    // quantised (about 2 cm steps at 2.5 m), so across one strided pixel a wall
+    // can look flat toward the camera; across two, a wall point near the
+    // table's edge leans toward the table. A point no span can judge passes:
+    // nothing says it is not on the table.
+    for (int r = row0; r <= row1; ++r)
+        for (int c = col0; c <= col1; ++c) {
+            const std::int32_t s = at(r, c);
+            if (s < 0) continue;
+            ok[std::size_t(s)] = judge(r, c, s, 1) != 0 && judge(r, c, s, 2) != 0;
+        }
+    return ok;
 }
 
 /// A region's plane candidate: the plane and its inliers (indices into the region).
@@ -450,6 +515,8 @@ inline TablePlaneResult detect_table_plane(const PointCloud& cloud, const TableP
     }
     const float threshold = float(options.threshold);
     const auto near_plane = [&](Index i) { return hypothesis.distance(cloud.point(i)) < threshold; };
+    const bool normal_test = options.inlier_normal_max_deg < 90.0;
+    const float cos_normal = float(std::cos(deg_to_rad(options.inlier_normal_max_deg)));
     if (sample.organized) {
         // Pixel order, the block's kept pixel found by row and column (no division per point).
         const int w = cloud.width(), h = cloud.height(), w2 = sample.cloud.width(), st = sample.stride;
@@ -459,6 +526,13 @@ inline TablePlaneResult detect_table_plane(const PointCloud& cloud, const TableP
         fit_points.reserve(std::size_t(best->support));
         // Only the rows and columns of the region's bounding box can hold its points.
         const Region& won = regions[best_cluster];
+        // A point faces like the table when its block's kept pixel does (the
+        // normal from the strided image: 1/stride^2 of the work, and neighbours
+        // `stride` pixels apart see through more of the Kinect's depth noise).
+        const std::vector<char> faces =
+            normal_test ? detail::faces_like(sample.cloud, region_of_sample, std::int32_t(best_cluster), won.row0, won.row1, won.col0,
+                                             won.col1, hypothesis.normal(), cos_normal)
+                        : std::vector<char>(std::size_t(sample.cloud.size()), 1);
         const int r_end = std::min(h, (won.row1 + 1) * st), c_begin = won.col0 * st, c_end = std::min(w, (won.col1 + 1) * st);
         for (int r = won.row0 * st; r < r_end; ++r) {
             const std::size_t row = std::size_t(r) * std::size_t(w), row2 = std::size_t(r / st) * std::size_t(w2);
@@ -471,7 +545,9 @@ inline TablePlaneResult detect_table_plane(const PointCloud& cloud, const TableP
                     k = 0;
                     ++c2;
                 }
-                if (j < 0 || s < 0 || region_of_sample[std::size_t(s)] != std::int32_t(best_cluster) || !near_plane(Index(j))) continue;
+                if (j < 0 || s < 0 || !faces[std::size_t(s)] || region_of_sample[std::size_t(s)] != std::int32_t(best_cluster) ||
+                    !near_plane(Index(j)))
+                    continue;
                 inliers.push_back(Index(j));
                 if (kept_pixel) fit_points.push_back(Index(j));
             }
@@ -481,6 +557,8 @@ inline TablePlaneResult detect_table_plane(const PointCloud& cloud, const TableP
         for (Index i = 0; i < cloud.size(); ++i) {
             const Index v = whole.voxel_of[i];
             if (v == spatial::VoxelGridResult::kDropped || !in_best[v] || !near_plane(i)) continue;
+            // Unorganized clouds: the test needs the cloud's own normals.
+            if (normal_test && cloud.has_normals() && std::abs(cloud.normal(i).dot(hypothesis.normal())) < cos_normal) continue;
             inliers.push_back(i);
         }
     }

@@ -36,7 +36,7 @@ struct TabletopParams {
     double box_side_min = 0.10, box_side_max = 0.20;
     double box_height_min = 0.05, box_height_max = 0.30;
     double object_gap = 0.05;  // paper 003: objects 5 - 10 cm apart
-    double camera_above_table_min = 0.5, camera_above_table_max = 0.8;
+    double camera_above_table_min = 0.4, camera_above_table_max = 0.9;  // issue 9 (paper 000: 0.5 - 0.8 m)
     double camera_pitch_min_deg = 20.0, camera_pitch_max_deg = 50.0;
     double camera_roll_max_deg = 3.0;
 
