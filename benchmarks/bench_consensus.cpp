@@ -8,6 +8,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <ctime>
 #include <map>
 #include <memory>
 #include <vector>
@@ -131,6 +133,36 @@ void BM_DominantPlane300k(benchmark::State& state) {
     state.counters["inliers"] = double(inliers);
 }
 BENCHMARK_TEMPLATE(BM_DominantPlane300k, Estimator::Ransac)->Unit(benchmark::kMillisecond);
+
+double process_cpu_ms() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return 1e3 * double(ts.tv_sec) + 1e-6 * double(ts.tv_nsec);
+}
+
+/// Issue 11's scaling pair: the whole RANSAC fit of a 1M-point frame (50 % on
+/// the dominant plane) with options.threads = 1 and 2, wall time (UseRealTime)
+/// in the same run. One estimator serves all iterations, so its pool is
+/// started once, as in a per-frame loop. cpu_ms: CPU time of all threads per fit.
+void BM_FitPlane1MThreads(benchmark::State& state) {
+    const auto& f = frame(1000000, 0.5);
+    ConsensusOptions options{0.02, 0.99};
+    options.threads = unsigned(state.range(0));
+    const Ransac<Plane<float>> ransac(options);
+    std::uint64_t seed = 0;
+    std::size_t inliers = 0;
+    double cpu = 0.0;
+    for (auto _ : state) {
+        const double c0 = process_cpu_ms();
+        const auto r = ransac.fit(f.cloud, ++seed);
+        cpu += process_cpu_ms() - c0;
+        inliers = r.inlier_count();
+        benchmark::DoNotOptimize(r.model);
+    }
+    state.counters["cpu_ms"] = cpu / double(std::max<benchmark::IterationCount>(state.iterations(), 1));
+    state.counters["inliers"] = double(inliers);
+}
+BENCHMARK(BM_FitPlane1MThreads)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_DominantPlane300k, Estimator::Msac)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_DominantPlane300k, Estimator::Prosac)->Unit(benchmark::kMillisecond);
 

@@ -161,3 +161,46 @@ TEST_CASE("angles and offsets ignore orientation") {
     const Plane<double> tilted(Eigen::Vector3d(0, std::sin(0.1), std::cos(0.1)), 0);
     CHECK(p.angle_to(tilted) == doctest::Approx(0.1));
 }
+
+TEST_CASE("the streamed refit (block moments in the hypothesis frame) equals the PCA refit of the same inliers") {
+    Random rng(23);
+    // Far from the origin, tilted, with outliers: the case that punishes float sums.
+    const Eigen::Vector3d centre(1000, -2000, 300);
+    const Plane<double> truth = Plane<double>::through(centre, Eigen::Vector3d(0.2, 0.3, 0.93));
+    const auto scene = make_plane_scene(rng, truth, centre, PlaneSceneSpec{20000, 0.6, 0.004, 2.0, 2.0});
+    const auto view = view_of(scene.points);
+    // A hypothesis tilted away from the truth: the frame is the hypothesis's, not the answer's.
+    const Plane<float> hypothesis =
+        Plane<double>::through(centre + Eigen::Vector3d(0, 0, 0.003), Eigen::Vector3d(0.2, 0.302, 0.93)).cast<float>();
+    const float t = 0.012f;
+    std::vector<float> r(std::size_t(view.size()));
+    hypothesis.residuals(view, 0, view.size(), r.data());
+    std::vector<Index> inliers;
+    for (Index i = 0; i < view.size(); ++i)
+        if (r[i] < t) inliers.push_back(i);
+    REQUIRE(inliers.size() > 5000);
+    const auto reference = Plane<float>::refit(view, inliers, hypothesis);
+    REQUIRE(reference);
+
+    // Uneven blocks merged in order, and the whole cloud as one block: the same plane.
+    for (const Index block : {Index(2048), Index(777), view.size()}) {
+        CAPTURE(block);
+        Plane<float>::InlierMoments total;
+        for (Index b = 0; b < view.size(); b += block) total.merge(hypothesis.inlier_moments(view, b, std::min(block, view.size() - b), t));
+        CHECK(total.count == inliers.size());
+        const auto streamed = Plane<float>::refit_from_moments(total, hypothesis);
+        REQUIRE(streamed);
+        CHECK(double(streamed->angle_to(*reference)) < 1e-5);  // radians
+        // The offset (about 2.2 km here) is stored in float: within two of its ulps.
+        CHECK(std::abs(double(streamed->offset()) - double(reference->offset())) <= 2.0 * 2.5e-4);
+        CHECK(streamed->normal().dot(hypothesis.normal()) > 0.f);  // oriented like the hypothesis
+        CHECK(double(streamed->angle_to(truth.cast<float>())) * 180.0 / M_PI < 0.1);
+    }
+    // Nothing inside, or a line: no plane.
+    Plane<float>::InlierMoments none;
+    CHECK_FALSE(Plane<float>::refit_from_moments(none, hypothesis));
+    PointMatrix line(50, 3);
+    for (int i = 0; i < 50; ++i) line.row(i) << float(i) * 0.1f, float(i) * 0.2f, 1.f;
+    const Plane<float> through_line = Plane<float>::through(Eigen::Vector3f(0, 0, 1), Eigen::Vector3f(0, 0, 1));
+    CHECK_FALSE(Plane<float>::refit_from_moments(through_line.inlier_moments(view_of(line), 0, 50, 0.01f), through_line));
+}

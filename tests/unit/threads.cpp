@@ -186,3 +186,51 @@ TEST_CASE("stress: 8 threads x 1,000 fits over every engine, shared objects, mat
     CHECK(fits.load() == kThreads * kFits);
     CHECK(mismatches.load() == 0);
 }
+
+TEST_CASE("large clouds (bail-out test, split-cloud scoring, streamed refit): every thread count and a shared pool give the serial result") {
+    Random rng(31);
+    // Large enough for the bail-out subset (>= 32k points), 35 % inliers.
+    const auto scene = testing::make_random_plane_scene(rng, testing::PlaneSceneSpec{70000, 0.35, 0.004, 2.0, 2.0});
+    const PointCloud cloud(scene.points);
+    ConsensusOptions o{0.012};
+    const auto serial = Ransac<Plane<float>>(o).fit(cloud, 3);
+    REQUIRE(serial.found());
+    CHECK(serial.statistics.early_exits > 0);
+    CHECK(double(serial.model->angle_to(scene.truth.cast<float>())) * 180.0 / 3.14159265358979 < 1.0);
+    const auto check_same = [&](const Result<Plane<float>>& r) {
+        REQUIRE(r.found());
+        CHECK(r.model->normal() == serial.model->normal());
+        CHECK(r.model->offset() == serial.model->offset());
+        CHECK(r.inliers == serial.inliers);
+        CHECK(r.score == serial.score);
+        CHECK(r.iterations == serial.iterations);
+        CHECK(r.statistics.early_exits == serial.statistics.early_exits);
+        CHECK(r.statistics.scored_hypotheses == serial.statistics.scored_hypotheses);
+    };
+    for (const unsigned threads : {2u, 3u, 5u}) {
+        CAPTURE(threads);
+        o.threads = threads;
+        const Ransac<Plane<float>> ransac(o);
+        check_same(ransac.fit(cloud, 3));
+        check_same(ransac.fit(cloud, 3));  // the estimator's pool, reused
+    }
+    // One pool passed to two estimators that fit at the same time: the one
+    // that finds it busy runs on its own thread, with the same answer.
+    o.threads = 1;
+    o.pool = std::make_shared<TaskPool>(2);
+    Result<Plane<float>> a, b;
+    std::thread other([&] { b = Ransac<Plane<float>>(o).fit(cloud, 3); });
+    a = Ransac<Plane<float>>(o).fit(cloud, 3);
+    other.join();
+    check_same(a);
+    check_same(b);
+    // PROSAC and LO-RANSAC take the same paths with inliers on every new best.
+    ConsensusOptions lo{0.012};
+    const auto lo_serial = LoRansac<Plane<float>>(lo).fit(cloud, 4);
+    lo.threads = 2;
+    const auto lo_threads = LoRansac<Plane<float>>(lo).fit(cloud, 4);
+    REQUIRE(lo_serial.found());
+    REQUIRE(lo_threads.found());
+    CHECK(lo_threads.inliers == lo_serial.inliers);
+    CHECK(lo_threads.score == lo_serial.score);
+}

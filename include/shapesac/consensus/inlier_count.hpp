@@ -38,6 +38,11 @@ struct InlierCount {
         return -double(acc.inliers + remaining) < best.cost;
     }
 
+    /// Counts add exactly in any order, so the engine may split the cloud
+    /// between threads and still get the serial score bit for bit.
+    static constexpr bool kExactMerge = true;
+    static void merge(Accumulator& into, const Accumulator& from) noexcept { into.inliers += from.inliers; }
+
     Score finish(const Accumulator& acc, float* /*all residuals*/, std::size_t /*n*/) const {
         return Score{-double(acc.inliers), acc.inliers, double(threshold_), acc.inliers};
     }

@@ -13,6 +13,8 @@
 #include <shapesac/consensus/score.hpp>
 #include <shapesac/core/error.hpp>
 
+#include <Eigen/Core>
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -44,6 +46,7 @@ struct MixtureLikelihood {
     Score finish(const Accumulator&, float* r, std::size_t n) const {
         const auto near_end = std::partition(r, r + n, [this](float x) { return x < cutoff_; });
         const std::size_t near = std::size_t(near_end - r), far = n - near;
+        if (!estimate_sigma) return finish_fixed_sigma(r, near, far);
         const double log_out_density = -std::log(range_);
         double gamma = 0.5, sigma = sigma0_;
         const double sigma_min = threshold_ / 20.0, sigma_max = threshold_;
@@ -73,6 +76,30 @@ struct MixtureLikelihood {
     }
 
 private:
+    /// The same EM and likelihood when sigma is fixed (the default): then the
+    /// Gaussian factor exp(-r^2 / 2 sigma^2) of each point does not change
+    /// between EM steps, so it is computed once per point (vectorised, in
+    /// float, in place of the residual) instead of once per point per step —
+    /// the steps only rescale it by gamma. Sums are taken in double.
+    Score finish_fixed_sigma(float* r, std::size_t near, std::size_t far) const {
+        const std::size_t n = near + far;
+        const double sigma = sigma0_;
+        const double a = 2.0 / (sigma * std::sqrt(2.0 * 3.14159265358979323846)), b = -0.5 / (sigma * sigma);
+        Eigen::Map<Eigen::ArrayXf> e(r, Eigen::Index(near));
+        const auto inliers = std::size_t((e < float(threshold_)).count());
+        e = (e.square() * float(b)).exp();  // exp(b r^2), r < 3 t: no underflow
+        double gamma = 0.5;
+        for (int it = 0; it < em_iterations; ++it) {
+            const float in = float(gamma * a), out = float((1.0 - gamma) / range_);
+            const double sum_p = (e * in / (e * in + out)).template cast<double>().sum();
+            gamma = std::clamp(sum_p / double(n), 1e-6, 1.0 - 1e-6);
+        }
+        const double log_out_density = -std::log(range_);
+        double log_likelihood = double(far) * (std::log(1.0 - gamma) + log_out_density);
+        log_likelihood += (e * float(gamma * a) + float((1.0 - gamma) / range_)).log().template cast<double>().sum();
+        return Score{-log_likelihood, inliers, threshold_, inliers};
+    }
+
     double threshold_ = 0.0, sigma0_ = 0.0, range_ = 1.0;
     float cutoff_ = 0.f;
 };

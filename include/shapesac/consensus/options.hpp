@@ -2,10 +2,12 @@
 #pragma once
 
 #include <shapesac/core/error.hpp>
+#include <shapesac/core/task_pool.hpp>
 
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -31,6 +33,10 @@ struct ConsensusOptions {
     std::optional<double> time_budget_ms;
     /// Threads scoring hypotheses; the result never depends on this.
     unsigned threads = 1;
+    /// Optional pool to run those threads on, shared by many fits (e.g. one
+    /// per frame): its size replaces `threads`. Unset: the estimator keeps a
+    /// pool of `threads` for all its fits.
+    std::shared_ptr<TaskPool> pool;
 
     void validate() const {
         if (!(threshold > 0.0) || !std::isfinite(threshold))

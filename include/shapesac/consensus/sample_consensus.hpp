@@ -15,9 +15,26 @@
 // hypothesis that stops early cannot have been the winner either way, so the
 // result is the same for every thread count (and equals the serial loop).
 // No allocation per hypothesis: residual buffers live for the whole call.
+//
+// Two shortcuts keep that result exact up to a stated probability:
+//  * the bail-out test (bail_out_test.hpp) rejects, for the inlier count,
+//    hypotheses whose count on a fixed random subset of 2048 points is
+//    implausibly below the best (false rejection < 1e-6 per hypothesis), so
+//    most bad hypotheses never touch the whole cloud;
+//  * the final refit streams the cloud once for the moments of the best
+//    model's inliers (Model::inlier_moments, when the model has it) and once
+//    more to score the refit and mark its inliers as bits, instead of
+//    collecting, gathering, rescoring and collecting again.
+// With threads, scoring for the inlier count splits the cloud (each worker a
+// contiguous share of the blocks, counts added exactly), the passes above run
+// block-parallel with per-block results combined in block order, so every
+// thread count gives the serial result bit for bit. The pool persists: the
+// estimator keeps one (or ConsensusOptions::pool supplies one).
 #pragma once
 
+#include <shapesac/consensus/bail_out_test.hpp>
 #include <shapesac/consensus/inlier_count.hpp>
+#include <shapesac/consensus/inlier_mask.hpp>
 #include <shapesac/consensus/options.hpp>
 #include <shapesac/consensus/refiners.hpp>
 #include <shapesac/consensus/score.hpp>
@@ -81,6 +98,7 @@ private:
     Scorer scorer_;
     Stopping stopping_;
     Refiner refiner_;
+    PoolSlot pool_;  ///< threads kept between fits (started on the first threaded fit)
 };
 
 namespace detail {
@@ -96,6 +114,32 @@ struct has_fused_scoring<Scorer, Model, View,
                          std::void_t<decltype(std::declval<const Scorer&>().accumulate_model(
                              std::declval<typename Scorer::Accumulator&>(), std::declval<const Model&>(), std::declval<const View&>(),
                              Index{}, Index{}, std::size_t{}, std::declval<const Score&>()))>> : std::true_type {};
+
+/// Optional streamed refit: model.inlier_moments(view, begin, count, t) and
+/// Model::refit_from_moments(moments, frame).
+template <class Model, class View, class = void>
+struct has_moment_refit : std::false_type {};
+template <class Model, class View>
+struct has_moment_refit<Model, View,
+                        std::void_t<decltype(std::declval<const Model&>().inlier_moments(std::declval<const View&>(), Index{}, Index{}, 0.f)),
+                                    decltype(Model::refit_from_moments(std::declval<const typename Model::InlierMoments&>(),
+                                                                       std::declval<const Model&>()))>> : std::true_type {};
+
+/// Model::InlierMoments, or an empty stand-in for models without a streamed refit.
+template <class Model, class = void>
+struct moments_of {
+    struct type {};
+};
+template <class Model>
+struct moments_of<Model, std::void_t<typename Model::InlierMoments>> {
+    using type = typename Model::InlierMoments;
+};
+
+/// Scorers whose accumulators add exactly (Scorer::kExactMerge, Scorer::merge).
+template <class S, class = void>
+struct scorer_merges_exactly : std::false_type {};
+template <class S>
+struct scorer_merges_exactly<S, std::enable_if_t<S::kExactMerge>> : std::true_type {};
 
 template <class S, class = void>
 struct stopping_needs_inliers : std::false_type {};
@@ -119,9 +163,9 @@ public:
     static constexpr std::size_t m = Model::kSampleSize;
 
     ConsensusRun(const View& view, const ConsensusOptions& options, const Sampler& sampler, const Scorer& scorer,
-                 const Stopping& stopping, const C& constraint, std::uint64_t seed)
+                 const Stopping& stopping, const C& constraint, std::uint64_t seed, std::shared_ptr<TaskPool> pool = nullptr)
         : view_(view), options_(options), sampler_(sampler), scorer_(scorer), stopping_(stopping), constraint_(constraint),
-          rng_(seed) {}
+          rng_(seed), seed_(seed), pool_(std::move(pool)) {}
 
     Result<Model> run(Index block) {
         Stopwatch clock;
@@ -139,19 +183,13 @@ public:
         scorer_.prepare(ctx);
         sampler_state_ = sampler_.start(n, m);
 
-        const unsigned threads = std::max(1u, options_.threads);
+        if (pool_ && pool_->size() <= 1) pool_.reset();
+        TaskPool* pool = pool_.get();
+        const unsigned threads = pool ? pool->size() : 1u;
         const std::size_t buffer = Scorer::kNeedsAllResiduals ? std::size_t(n) : std::size_t(std::min(block_, n));
         buffers_.assign(threads, std::vector<float>(buffer));
-        std::unique_ptr<TaskPool> pool;
-        if (threads > 1) pool = std::make_unique<TaskPool>(threads);
+        if constexpr (kBailOut) prepare_bail_out();
 
-        struct Candidate {
-            Model model;
-            std::size_t iteration;
-            Score score;
-            bool bailed;
-            bool skipped;  // not scored: the deadline had passed (threaded path)
-        };
         std::vector<Candidate> batch;
         batch.reserve(kConsensusBatch * Model::kMaxSolutions);
         std::array<Index, m> sample{};
@@ -194,9 +232,10 @@ public:
                         ++stats_.rejected_hypotheses;
                         continue;
                     }
-                    batch.push_back(Candidate{solutions[s], it, Score{}, false, false});
+                    batch.push_back(Candidate{solutions[s], it, Score{}, false, false, false});
                 }
             }
+            if constexpr (kBailOut) bail_out(batch);
             const std::size_t batch_end = end;
             // 2. Score, 3. reduce in sample order.
             if (kBlockMajor && !options_.time_budget_ms && batch.size() > 1) {
@@ -208,8 +247,13 @@ public:
                 // result is unchanged. With threads, each worker takes a
                 // contiguous share of the batch and streams the cloud for it
                 // (per-hypothesis scores are the same, so is the result).
-                if (pool) score_batch_block_major_parallel(batch, *pool);
-                else score_batch_block_major(batch);
+                if constexpr (kSplitCloud) {
+                    if (pool) score_batch_split_cloud(batch, *pool);
+                    else score_batch_block_major(batch);
+                } else {
+                    if (pool) score_batch_block_major_parallel(batch, *pool);
+                    else score_batch_block_major(batch);
+                }
                 for (auto& cand : batch) {
                     if (cand.iteration >= required_) break;
                     account(cand.bailed);
@@ -224,7 +268,7 @@ public:
                         stop = true;
                         break;
                     }
-                    cand.score = score(cand.model, best_score_, buffers_[0].data(), cand.bailed);
+                    if (!cand.rejected) cand.score = score(cand.model, best_score_, buffers_[0].data(), cand.bailed);
                     account(cand.bailed);
                     if (cand.score.better_than(best_score_)) consider(cand.model, cand.score, cand.iteration);
                 }
@@ -234,6 +278,7 @@ public:
                 // hypothesis, so a batch ends within one hypothesis of it too.
                 const bool budget = options_.time_budget_ms.has_value();
                 pool->parallel_for(batch.size(), [&](std::size_t i, unsigned worker) {
+                    if (batch[i].rejected) return;
                     if (budget && deadline_passed()) {
                         batch[i].skipped = true;
                         return;
@@ -277,8 +322,123 @@ public:
     }
 
 private:
+    struct Candidate {
+        Model model;
+        std::size_t iteration;
+        Score score;
+        bool bailed;
+        bool skipped;   // not scored: the deadline had passed (threaded path)
+        bool rejected;  // refused by the bail-out test: never scored, counts as an early exit
+    };
+
     /// Block-major scoring works for every scorer that streams (not MLESAC or LMedS).
     static constexpr bool kBlockMajor = !Scorer::kNeedsAllResiduals;
+    /// The bail-out test is sound for the inlier count only (a truncated or
+    /// likelihood cost can prefer a model with fewer inliers).
+    static constexpr bool kBailOut = std::is_same_v<Scorer, InlierCount>;
+    /// Whether an earlier hypothesis of a batch may stand in for the best: only
+    /// when a new best is never refused afterwards (no consensus constraint).
+    static constexpr bool kBatchReference = std::is_same_v<C, NoConstraint>;
+    /// Threads split the cloud (not the batch) when counts add exactly.
+    static constexpr bool kSplitCloud = kBlockMajor && scorer_merges_exactly<Scorer>::value;
+    static constexpr bool kMomentRefit = has_moment_refit<Model, View>::value && Refiner::kFinalRefit;
+
+    /// The bail-out test's subset: kSubset points drawn with replacement from a
+    /// generator of its own (so the hypotheses' samples are those of a run
+    /// without the test), held as a small contiguous cloud that stays in L1.
+    void prepare_bail_out() {
+        const Index n = view_.size();
+        constexpr std::size_t s = BailOutTest::kSubset;
+        if (std::size_t(n) < s * BailOutTest::kMinCloudFactor) return;
+        Random pick(seed_ ^ 0xb5ad4eceda1ce2a9ULL, 0x2545f4914f6cdd1dULL);
+        PointMatrix pts(Eigen::Index(s), 3);
+        PointMatrix normals;
+        const bool with_normals = view_.has_normals();
+        if (with_normals) normals.resize(Eigen::Index(s), 3);
+        for (std::size_t i = 0; i < s; ++i) {
+            const Index k = Index(pick.uniform_index(std::uint32_t(n)));
+            pts.row(Eigen::Index(i)) = view_.points().row(k);
+            if (with_normals) normals.row(Eigen::Index(i)) = view_.normals().row(k);
+        }
+        subset_ = with_normals ? PointCloud(std::move(pts), std::move(normals)) : PointCloud(std::move(pts));
+        subset_margin_ = BailOutTest::margin(s);
+        use_bail_out_ = subset_.size() == s;
+    }
+
+    /// Inliers of h on the subset.
+    std::size_t subset_count(const Model& h) {
+        const auto sv = subset_.view();
+        std::size_t inside = 0;
+        for (Index begin = 0; begin < sv.size(); begin += block_) {
+            const Index count = std::min(block_, sv.size() - begin);
+            typename InlierCount::Accumulator acc{};
+            if constexpr (has_fused_scoring<Scorer, Model, CloudView>::value) {
+                scorer_.accumulate_model(acc, h, sv, begin, count, 0, Score{});
+            } else {
+                h.residuals(sv, begin, count, buffers_[0].data());
+                scorer_.accumulate(acc, buffers_[0].data(), count, 0, Score{});
+            }
+            inside += acc.inliers;
+        }
+        return inside;
+    }
+
+    /// Marks the batch's hypotheses that the bail-out test refuses; serial and
+    /// in sample order, so the outcome never depends on threads.
+    void bail_out(std::vector<Candidate>& batch) {
+        if (!use_bail_out_ || batch.empty()) return;
+        const double s = double(BailOutTest::kSubset), delta = subset_margin_;
+        // The count a competitive hypothesis must at least reach (minus delta).
+        double reference = best_ ? s * double(best_score_.support) / double(view_.size()) : -1.0;
+        for (auto& cand : batch) {
+            const double c = double(subset_count(cand.model));
+            if (reference >= 0.0 && c < reference - delta) {
+                cand.rejected = cand.bailed = true;
+                continue;
+            }
+            if constexpr (kBatchReference) reference = std::max(reference, c - delta);
+        }
+    }
+
+    /// With threads and an exactly merging scorer: every worker scores all
+    /// live hypotheses of the batch on its own contiguous share of the blocks,
+    /// without early exits (the shares' counts are only known at the end).
+    /// A hypothesis that does not beat the best known at the batch start is
+    /// marked as an early exit, exactly as the serial loop would have stopped
+    /// it, so statistics agree too.
+    void score_batch_split_cloud(std::vector<Candidate>& batch, TaskPool& pool) {
+        const Index n = view_.size();
+        const std::size_t blocks = (std::size_t(n) + block_ - 1) / block_;
+        const std::size_t shares = std::min<std::size_t>(pool.size(), blocks);
+        const std::size_t h = batch.size();
+        accumulators_.assign(shares * h, typename Scorer::Accumulator{});
+        const Score start_best = best_score_;
+        pool.parallel_for(shares, [&](std::size_t c, unsigned worker) {
+            const std::size_t b0 = blocks * c / shares, b1 = blocks * (c + 1) / shares;
+            auto* acc = accumulators_.data() + c * h;
+            for (std::size_t b = b0; b < b1; ++b) {
+                const Index begin = Index(b) * block_, count = std::min(block_, n - begin);
+                for (std::size_t k = 0; k < h; ++k) {
+                    if (batch[k].rejected) continue;
+                    if constexpr (has_fused_scoring<Scorer, Model, View>::value) {
+                        scorer_.accumulate_model(acc[k], batch[k].model, view_, begin, count, 0, Score{});
+                    } else {
+                        float* buf = buffers_[worker].data();
+                        batch[k].model.residuals(view_, begin, count, buf);
+                        scorer_.accumulate(acc[k], buf, count, 0, Score{});
+                    }
+                }
+            }
+        });
+        for (std::size_t k = 0; k < h; ++k) {
+            if (batch[k].rejected) continue;
+            typename Scorer::Accumulator total{};
+            for (std::size_t c = 0; c < shares; ++c) Scorer::merge(total, accumulators_[c * h + k]);
+            const Score sc = scorer_.finish(total, nullptr, n);
+            batch[k].bailed = !sc.better_than(start_best);
+            batch[k].score = batch[k].bailed ? Score{} : sc;
+        }
+    }
 
     template <class Batch>
     void score_batch_block_major(Batch& batch) {
@@ -304,8 +464,11 @@ private:
     template <class Batch>
     void score_range_block_major(Batch& batch, std::size_t lo, std::size_t hi, const Score& start_best, float* buf) {
         const Index n = view_.size();
-        for (std::size_t k = lo; k < hi; ++k) batch[k].bailed = false;
-        std::size_t alive = hi - lo;
+        std::size_t alive = 0;
+        for (std::size_t k = lo; k < hi; ++k) {
+            batch[k].bailed = batch[k].rejected;
+            alive += batch[k].rejected ? 0 : 1;
+        }
         for (Index begin = 0; begin < n && alive > 0; begin += block_) {
             const Index count = std::min(block_, n - begin);
             const std::size_t remaining = std::size_t(n - begin - count);
@@ -361,31 +524,126 @@ private:
         return score(h, Score{}, buffers_[0].data(), bailed);
     }
 
-    /// Indices with residual below `threshold`, ascending. Branch-free
-    /// compaction into a block-sized slack at the end of `out`. `expected`
-    /// (the score's inlier count, when known) sizes `out` once: growing it by
-    /// doubling would hold the old and the new array at once, up to three
-    /// times the list, which on a 10M-point cloud is most of the fit's memory.
-    void collect(const Model& h, double threshold, std::vector<Index>& out, std::size_t expected = 0) {
+    /// Runs f(block, begin, count, worker) for every block of the cloud, in
+    /// groups of blocks claimed by the pool's threads (serially without one).
+    /// Whatever f computes per block must not depend on the worker.
+    template <class F>
+    void for_blocks(F&& f) {
+        constexpr std::size_t kGroup = 8;
         const Index n = view_.size();
-        float* buf = buffers_[0].data();
-        const float t = float(threshold);
-        std::size_t k = 0;
-        if (expected > 0 && out.size() < expected + std::size_t(block_))
-            out.resize(std::min<std::size_t>(expected + std::size_t(block_), std::size_t(n)));
-        for (Index begin = 0; begin < n; begin += block_) {
-            const Index count = std::min(block_, n - begin);
-            h.residuals(view_, begin, count, buf);
-            if (out.size() < k + count) out.resize(std::max<std::size_t>(k + count, std::min<std::size_t>(2 * out.size() + count, n)));
-            Index* dst = out.data() + k;
-            std::size_t m = 0;
-            for (Index i = 0; i < count; ++i) {
-                dst[m] = begin + i;
-                m += buf[i] < t ? 1 : 0;
+        const std::size_t blocks = (std::size_t(n) + block_ - 1) / block_;
+        const std::size_t groups = (blocks + kGroup - 1) / kGroup;
+        const auto run_group = [&](std::size_t g, unsigned worker) {
+            for (std::size_t b = g * kGroup; b < std::min(blocks, (g + 1) * kGroup); ++b) {
+                const Index begin = Index(b) * block_;
+                f(b, begin, std::min(block_, n - begin), worker);
             }
-            k += m;
+        };
+        if (pool_) pool_->parallel_for(groups, run_group);
+        else
+            for (std::size_t g = 0; g < groups; ++g) run_group(g, 0);
+    }
+
+    std::size_t block_count() const { return (std::size_t(view_.size()) + block_ - 1) / block_; }
+    std::size_t words_per_block() const { return std::size_t(block_) / 64; }
+
+    /// Marks block b's points with residual (in buf) below t; stores the count.
+    void mark_block(std::size_t b, const float* buf, Index count, float t) {
+        block_counts_[b] = mark_below(buf, count, t, marks_.data() + b * words_per_block());
+    }
+
+    /// block_ (SampleConsensus::kBlock) is a multiple of 64: blocks hold whole mask words.
+    void prepare_marks() {
+        marks_.resize(block_count() * words_per_block());
+        block_counts_.resize(block_count());
+    }
+
+    /// The marked points as ascending indices (block offsets from the counts).
+    void expand_marks(std::vector<Index>& out) {
+        const std::size_t blocks = block_count();
+        block_offsets_.resize(blocks);
+        std::size_t total = 0;
+        for (std::size_t b = 0; b < blocks; ++b) {
+            block_offsets_[b] = total;
+            total += block_counts_[b];
         }
-        out.resize(k);
+        out.resize(total);
+        for_blocks([&](std::size_t b, Index begin, Index count, unsigned) {
+            if (block_counts_[b]) expand_mask(marks_.data() + b * words_per_block(), count, begin, out.data() + block_offsets_[b]);
+        });
+    }
+
+    /// Indices with residual below `threshold`, ascending: block-parallel
+    /// marks, then an ordered expansion (the list is allocated once, at its
+    /// final size, which keeps the peak memory of a large fit at one list).
+    void collect(const Model& h, double threshold, std::vector<Index>& out, std::size_t /*expected*/ = 0) {
+        prepare_marks();
+        const float t = float(threshold);
+        for_blocks([&](std::size_t b, Index begin, Index count, unsigned worker) {
+            float* buf = buffers_[worker].data();
+            h.residuals(view_, begin, count, buf);
+            mark_block(b, buf, count, t);
+        });
+        expand_marks(out);
+    }
+
+    /// The score of h on the whole cloud (as full_score) and its inliers (as
+    /// collect), in one pass over the points for scorers that stream.
+    Score score_and_collect(const Model& h, std::vector<Index>& out) {
+        if constexpr (!kBlockMajor) {
+            const Score rs = full_score(h);
+            collect(h, rs.inlier_threshold, out, rs.inliers);
+            return rs;
+        } else {
+            prepare_marks();
+            const float t = float(options_.threshold);
+            Score rs;
+            if constexpr (scorer_merges_exactly<Scorer>::value) {
+                // Per-block accumulators, merged in block order: exactly the serial sum.
+                block_accumulators_.assign(block_count(), typename Scorer::Accumulator{});
+                for_blocks([&](std::size_t b, Index begin, Index count, unsigned worker) {
+                    float* buf = buffers_[worker].data();
+                    h.residuals(view_, begin, count, buf);
+                    scorer_.accumulate(block_accumulators_[b], buf, count, 0, Score{});
+                    mark_block(b, buf, count, t);
+                });
+                typename Scorer::Accumulator total{};
+                for (const auto& a : block_accumulators_) Scorer::merge(total, a);
+                rs = scorer_.finish(total, nullptr, view_.size());
+            } else {
+                // A floating-point cost is summed in block order, on this thread.
+                typename Scorer::Accumulator acc{};
+                float* buf = buffers_[0].data();
+                const Index n = view_.size();
+                for (Index begin = 0; begin < n; begin += block_) {
+                    const Index count = std::min(block_, n - begin);
+                    h.residuals(view_, begin, count, buf);
+                    scorer_.accumulate(acc, buf, count, std::size_t(n - begin - count), Score{});
+                    mark_block(std::size_t(begin / block_), buf, count, t);
+                }
+                rs = scorer_.finish(acc, nullptr, n);
+            }
+            if (float(rs.inlier_threshold) != t) {
+                collect(h, rs.inlier_threshold, out, rs.inliers);
+                return rs;
+            }
+            expand_marks(out);
+            return rs;
+        }
+    }
+
+    /// The least-squares refit of h's inliers from streamed moments (one pass,
+    /// no inlier list): per-block moments merged in block order.
+    std::optional<Model> refit_streamed(const Model& h, double threshold) {
+        block_moments_.assign(block_count(), typename Model::InlierMoments{});
+        const float t = float(threshold);
+        for_blocks([&](std::size_t b, Index begin, Index count, unsigned) {
+            block_moments_[b] = h.inlier_moments(view_, begin, count, t);
+        });
+        typename Model::InlierMoments total{};
+        for (const auto& m : block_moments_) total.merge(m);
+        std::vector<typename Model::InlierMoments>().swap(block_moments_);
+        return Model::refit_from_moments(total, h);
     }
 
     /// Whether a new best needs its inlier list at once (for a consensus
@@ -460,18 +718,39 @@ private:
 
     /// The final non-minimal refit; kept only if every constraint still holds.
     void finalize() {
+        if constexpr (kMomentRefit) {
+            // No list is needed for the refit itself; one is needed only if
+            // the refit is refused (and is then collected).
+            auto refined = refit_streamed(*best_, best_score_.inlier_threshold);
+            ++stats_.refits;
+            if (refined && check_hypothesis(constraint_, *refined)) {
+                // Free the old list first so two never coexist (peak memory).
+                std::vector<Index>().swap(best_inliers_);
+                inliers_stale_ = true;
+                const Score rs = score_and_collect(*refined, scratch_inliers_);
+                if (!scratch_inliers_.empty() && accepts(constraint_, *refined, Consensus<View>{view_, scratch_inliers_})) {
+                    best_ = *refined;
+                    best_score_ = rs;
+                    std::swap(best_inliers_, scratch_inliers_);
+                    inliers_stale_ = false;
+                }
+                std::vector<Index>().swap(scratch_inliers_);
+            }
+            if (inliers_stale_) collect(*best_, best_score_.inlier_threshold, best_inliers_, best_score_.inliers);
+            inliers_stale_ = false;
+            return;
+        }
         if (inliers_stale_) collect(*best_, best_score_.inlier_threshold, best_inliers_, best_score_.inliers);
         inliers_stale_ = false;
-        if constexpr (Refiner::kFinalRefit) {
+        if constexpr (Refiner::kFinalRefit && !kMomentRefit) {
             auto refined = Model::refit(view_, best_inliers_, *best_);
             ++stats_.refits;
             if (refined && check_hypothesis(constraint_, *refined)) {
-                const Score rs = full_score(*refined);
                 // The refit's list replaces the old one: free the old one first
                 // so that the two never coexist (peak memory of a large fit),
                 // and collect it again in the rare case the refit is refused.
                 std::vector<Index>().swap(best_inliers_);
-                collect(*refined, rs.inlier_threshold, scratch_inliers_, rs.inliers);
+                const Score rs = score_and_collect(*refined, scratch_inliers_);
                 if (!scratch_inliers_.empty() && accepts(constraint_, *refined, Consensus<View>{view_, scratch_inliers_})) {
                     best_ = *refined;
                     best_score_ = rs;
@@ -490,7 +769,17 @@ private:
     const Stopping& stopping_;
     const C& constraint_;
     Random rng_;
+    std::uint64_t seed_ = 0;
+    std::shared_ptr<TaskPool> pool_;
     Index block_ = 2048;
+    PointCloud subset_;             ///< the bail-out test's points
+    double subset_margin_ = 0.0;    ///< its delta
+    bool use_bail_out_ = false;
+    std::vector<std::uint64_t> marks_;  ///< inlier bits, block_ / 64 words per block
+    std::vector<Index> block_counts_;
+    std::vector<std::size_t> block_offsets_;
+    std::vector<typename Scorer::Accumulator> block_accumulators_;
+    std::vector<typename moments_of<Model>::type> block_moments_;
     typename Sampler::State sampler_state_;
     std::vector<std::vector<float>> buffers_;
     std::optional<Model> best_;
@@ -520,8 +809,9 @@ Result<Model> SampleConsensus<Model, Sampler, Scorer, Stopping, Refiner>::fit(co
                                   "); build a PointCloud from them, which drops such rows");
     }
     using View = BasicCloudView<Map>;
+    std::shared_ptr<TaskPool> pool = options_.pool ? options_.pool : pool_.get(options_.threads);
     detail::ConsensusRun<Model, View, Sampler, Scorer, Stopping, Refiner, C> run(view, options_, sampler_, scorer_, stopping_,
-                                                                                   constraint, seed);
+                                                                                   constraint, seed, std::move(pool));
     return run.run(kBlock);
 }
 

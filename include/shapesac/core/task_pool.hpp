@@ -1,8 +1,14 @@
-// shapesac/core/task_pool.hpp — a tiny fork-join pool for one estimator call.
+// shapesac/core/task_pool.hpp — a tiny fork-join pool, kept for many calls.
 //
 // The calling thread works too, so TaskPool(1) starts no thread at all. Work
 // items are claimed through an atomic counter; what an item computes must not
 // depend on which thread ran it (the engines reduce results in item order).
+//
+// A pool outlives the fits that use it (an estimator keeps one, or the caller
+// passes one in ConsensusOptions::pool), so a fit does not pay for starting
+// threads. It may be shared: a parallel_for that finds the pool busy (another
+// thread's fit, or a job calling back into its own pool) runs its items on the
+// calling thread alone, which gives the same result by the rule above.
 #pragma once
 
 #include <atomic>
@@ -10,6 +16,7 @@
 #include <cstddef>
 #include <exception>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -38,7 +45,8 @@ public:
     /// The first exception thrown by a job is rethrown here.
     void parallel_for(std::size_t count, const std::function<void(std::size_t, unsigned)>& job) {
         if (count == 0) return;
-        if (threads_ == 1) {
+        std::unique_lock<std::mutex> busy(busy_, std::defer_lock);
+        if (threads_ == 1 || count == 1 || !busy.try_lock()) {
             for (std::size_t i = 0; i < count; ++i) job(i, 0);
             return;
         }
@@ -93,6 +101,7 @@ private:
 
     unsigned threads_;
     std::vector<std::thread> workers_;
+    std::mutex busy_;  ///< held by the one parallel_for the workers serve
     std::mutex mutex_;
     std::condition_variable wake_, done_;
     const std::function<void(std::size_t, unsigned)>* job_ = nullptr;
@@ -102,6 +111,28 @@ private:
     std::size_t generation_ = 0;
     bool stopping_ = false;
     std::exception_ptr error_;
+};
+
+/// A pool an object keeps for its calls, started on first use and restarted
+/// when the wanted size changes. Copies start empty (a pool is not shared by
+/// accident); get() is thread-safe.
+class PoolSlot {
+public:
+    PoolSlot() = default;
+    PoolSlot(const PoolSlot&) {}
+    PoolSlot& operator=(const PoolSlot&) { return *this; }
+
+    /// The pool of `threads` threads, or nothing for one thread.
+    std::shared_ptr<TaskPool> get(unsigned threads) const {
+        if (threads <= 1) return nullptr;
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (!pool_ || pool_->size() != threads) pool_ = std::make_shared<TaskPool>(threads);
+        return pool_;
+    }
+
+private:
+    mutable std::mutex mutex_;
+    mutable std::shared_ptr<TaskPool> pool_;
 };
 
 }  // namespace shapesac

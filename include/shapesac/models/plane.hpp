@@ -202,6 +202,47 @@ public:
         return f->plane.normal().dot(hint.normal()) < T(0) ? f->plane.flipped() : f->plane;
     }
 
+    // ---- streamed refit (no inlier list) ------------------------------------
+
+    /// Centred first and second moments of a point set in a frame fixed by a
+    /// hypothesis (see inlier_moments). Partial sets combine exactly in any
+    /// grouping up to rounding, by the pairwise update of Chan, Golub & LeVeque
+    /// (1979); the engine merges them in block order so the result does not
+    /// depend on the thread count.
+    struct InlierMoments {
+        std::size_t count = 0;
+        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+        Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();  ///< sum (q - mean)(q - mean)^T
+        void merge(const InlierMoments& other) {
+            if (other.count == 0) return;
+            if (count == 0) {
+                *this = other;
+                return;
+            }
+            const double na = double(count), nb = double(other.count), n = na + nb;
+            const Eigen::Vector3d delta = other.mean - mean;
+            mean += delta * (nb / n);
+            scatter += other.scatter + delta * delta.transpose() * (na * nb / n);
+            count += other.count;
+        }
+    };
+
+    /// Moments of the points of [begin, begin + count) whose residual (as
+    /// residuals() computes it, so the set is exactly the one the engine
+    /// collects) is below `threshold`, in this plane's frame (e1, e2, n):
+    /// coordinates (a, b, u) with u the signed distance. In that frame the
+    /// out-of-plane terms are small, so float sums over a chunk of 512 points
+    /// lose nothing that matters, and each chunk is added in double; points are
+    /// taken relative to the block's first point, so a cloud far from the
+    /// origin loses nothing to cancellation either.
+    template <class View>
+    InlierMoments inlier_moments(const View& view, Index begin, Index count, float threshold) const;
+
+    /// Engine hook: the least-squares plane of moments taken in `frame`'s frame
+    /// (by frame.inlier_moments), oriented like `frame`; nothing for fewer than
+    /// 3 points or a line-like set.
+    static std::optional<Plane> refit_from_moments(const InlierMoments& moments, const Plane& frame);
+
 private:
     static T angle_between_lines(const Vector3<T>& a, const Vector3<T>& b) noexcept {
         // atan2 of |a x b| and |a·b| is accurate near 0 and pi/2, unlike acos.
@@ -210,6 +251,21 @@ private:
 
     template <class Accumulate>
     static std::optional<Fit> fit_impl(std::size_t n, Accumulate&& for_each_point);
+    /// PCA from a centroid and the centred scatter of n points (world frame).
+    static std::optional<Fit> fit_from_scatter(std::size_t n, const Eigen::Vector3d& centroid, const Eigen::Matrix3d& scatter);
+    /// Rows e1, e2, n: an orthonormal frame whose third axis is the normal.
+    Eigen::Matrix3d frame_rows() const {
+        const Eigen::Vector3d n = normal_.template cast<double>().normalized();
+        // Gram-Schmidt against the axis least aligned with n (stable for every n).
+        Eigen::Index k = 0;
+        n.cwiseAbs().minCoeff(&k);
+        const Eigen::Vector3d e1 = (Eigen::Vector3d::Unit(k) - n * n(k)).normalized();
+        Eigen::Matrix3d r;
+        r.row(0) = e1.transpose();
+        r.row(1) = n.cross(e1).transpose();
+        r.row(2) = n.transpose();
+        return r;
+    }
 
     Vector3<T> normal_ = Vector3<T>::UnitZ();
     T offset_ = T(0);
@@ -265,6 +321,13 @@ std::optional<typename Plane<T>::Fit> Plane<T>::fit_impl(std::size_t n, Accumula
     Eigen::Matrix3d scatter;
     scatter << sxx, sxy, sxz, sxy, syy, syz, sxz, syz, szz;
     scatter -= double(n) * mean * mean.transpose();
+    return fit_from_scatter(n, centroid, scatter);
+}
+
+template <class T>
+std::optional<typename Plane<T>::Fit> Plane<T>::fit_from_scatter(std::size_t n, const Eigen::Vector3d& centroid,
+                                                                  const Eigen::Matrix3d& scatter) {
+    if (n < 3 || !scatter.allFinite() || !centroid.allFinite()) return std::nullopt;
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
     if (eig.info() != Eigen::Success) return std::nullopt;
     const Eigen::Vector3d lambda = eig.eigenvalues().cwiseMax(0.0);  // ascending
@@ -293,6 +356,74 @@ std::optional<typename Plane<T>::Fit> Plane<T>::fit_impl(std::size_t n, Accumula
     f.covariance.template bottomLeftCorner<1, 3>() = cross.transpose();
     f.covariance(3, 3) = centroid.dot(cov_n * centroid) + sigma2 / double(n);
     return f;
+}
+
+template <class T>
+template <class View>
+typename Plane<T>::InlierMoments Plane<T>::inlier_moments(const View& view, Index begin, Index count, float threshold) const {
+    constexpr Index kChunk = 512;
+    InlierMoments out;
+    if (count <= 0) return out;
+    const auto& pts = view.points();
+    const Eigen::Matrix3d rows = frame_rows();
+    const Eigen::Matrix3f rf = rows.cast<float>();
+    // The block's first point, in double, and its frame coordinates.
+    const Eigen::Vector3d ref(double(pts(begin, 0)), double(pts(begin, 1)), double(pts(begin, 2)));
+    Eigen::Vector3d ref_frame = rows * ref;
+    ref_frame.z() = normal_.template cast<double>().dot(ref) + double(offset_);  // signed distance of the reference
+    const float rx = float(ref.x()), ry = float(ref.y()), rz = float(ref.z()), ru = float(ref_frame.z());
+    alignas(64) float r[kChunk];
+    std::size_t inside = 0;
+    double s[3] = {0, 0, 0}, ss[6] = {0, 0, 0, 0, 0, 0};  // a b u; aa ab au bb bu uu
+    using Arr = Eigen::Array<float, Eigen::Dynamic, 1, 0, kChunk, 1>;
+    for (Index off = 0; off < count; off += kChunk) {
+        const Index c = std::min(kChunk, count - off);
+        residuals(view, begin + off, c, r);
+        const Eigen::Map<const Eigen::ArrayXf> res(r, Eigen::Index(c));
+        const Arr m = (res < threshold).template cast<float>();
+        const Index k = Index((m > 0.f).count());
+        if (k == 0) continue;
+        inside += k;
+        const Arr qx = pts.col(0).segment(begin + off, c).array() - rx;
+        const Arr qy = pts.col(1).segment(begin + off, c).array() - ry;
+        const Arr qz = pts.col(2).segment(begin + off, c).array() - rz;
+        const Arr a = (qx * rf(0, 0) + qy * rf(0, 1) + qz * rf(0, 2)) * m;
+        const Arr b = (qx * rf(1, 0) + qy * rf(1, 1) + qz * rf(1, 2)) * m;
+        const Arr u = (qx * rf(2, 0) + qy * rf(2, 1) + qz * rf(2, 2) + ru) * m;
+        s[0] += double(a.sum());
+        s[1] += double(b.sum());
+        s[2] += double(u.sum());
+        ss[0] += double((a * a).sum());
+        ss[1] += double((a * b).sum());
+        ss[2] += double((a * u).sum());
+        ss[3] += double((b * b).sum());
+        ss[4] += double((b * u).sum());
+        ss[5] += double((u * u).sum());
+    }
+    if (inside == 0) return out;
+    const double n = double(inside);
+    const Eigen::Vector3d mean_local(s[0] / n, s[1] / n, s[2] / n);
+    Eigen::Matrix3d raw;
+    raw << ss[0], ss[1], ss[2], ss[1], ss[3], ss[4], ss[2], ss[4], ss[5];
+    out.count = inside;
+    // u was measured from the plane (ru added), a and b from the reference.
+    out.mean = Eigen::Vector3d(ref_frame.x() + mean_local.x(), ref_frame.y() + mean_local.y(), mean_local.z());
+    out.scatter = raw - n * mean_local * mean_local.transpose();
+    return out;
+}
+
+template <class T>
+std::optional<Plane<T>> Plane<T>::refit_from_moments(const InlierMoments& moments, const Plane& frame) {
+    if (moments.count < 3) return std::nullopt;
+    const Eigen::Matrix3d rows = frame.frame_rows();
+    // Frame coordinates (a, b, u) -> world: p = R^T (a, b, 0) + u n - d n.
+    const Eigen::Vector3d n = rows.row(2).transpose();
+    const Eigen::Vector3d centroid = rows.transpose() * Eigen::Vector3d(moments.mean.x(), moments.mean.y(), 0.0) +
+                                     (moments.mean.z() - double(frame.offset())) * n;
+    const Eigen::Matrix3d scatter = rows.transpose() * moments.scatter * rows;
+    const auto f = fit_from_scatter(moments.count, centroid, scatter);
+    if (!f) return std::nullopt;
+    return f->plane.normal().dot(frame.normal()) < T(0) ? f->plane.flipped() : f->plane;
 }
 
 template <class T>
