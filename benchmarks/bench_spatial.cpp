@@ -3,6 +3,7 @@
 // points; the renderer is tests/unit/spatial_synthetic_frame.hpp). Targets
 // (issue 3, one core): voxel grid 1 cm <= 3 ms, clustering after table removal
 // <= 5 ms, organized normals <= 5 ms, kd-tree build on 300k points <= 30 ms.
+#include <shapesac/core/random.hpp>
 #include <shapesac/spatial/euclidean_clustering.hpp>
 #include <shapesac/spatial/kd_tree.hpp>
 #include <shapesac/spatial/normal_estimation.hpp>
@@ -61,6 +62,28 @@ void BM_VoxelGrid1cmReused(benchmark::State& state) {
     state.counters["points"] = double(cloud.size());
 }
 BENCHMARK(BM_VoxelGrid1cmReused)->Unit(benchmark::kMillisecond);
+
+void BM_VoxelGrid1cmReusedShuffled(benchmark::State& state) {
+    // The same points in a seeded random order: no scan-order locality for
+    // the caches (an unorganized cloud from a merged or filtered source).
+    static const PointCloud shuffled = [] {
+        const PointCloud& cloud = frame().cloud;
+        std::vector<Index> order(std::size_t(cloud.size()));
+        for (std::size_t i = 0; i < order.size(); ++i) order[i] = Index(i);
+        Random rng(7);
+        for (std::size_t i = order.size() - 1; i > 0; --i) std::swap(order[i], order[rng.uniform_index(std::uint32_t(i + 1))]);
+        PointMatrix p(cloud.size(), 3);
+        for (std::size_t i = 0; i < order.size(); ++i) p.row(Eigen::Index(i)) = cloud.points().row(Eigen::Index(order[i]));
+        return PointCloud(std::move(p));
+    }();
+    VoxelGrid grid(0.01f);
+    for (auto _ : state) {
+        auto r = grid.apply(shuffled);
+        benchmark::DoNotOptimize(r);
+    }
+    state.counters["points"] = double(shuffled.size());
+}
+BENCHMARK(BM_VoxelGrid1cmReusedShuffled)->Unit(benchmark::kMillisecond);
 
 void BM_ClusterOrganizedAfterTableRemoval(benchmark::State& state) {
     const PointCloud& cloud = frame().objects;

@@ -33,6 +33,23 @@ if(SHAPESAC_HAVE_IO AND NOT SHAPESAC_SANITIZE MATCHES "thread")
     endif()
     add_test(NAME io COMMAND shapesac_io_tests)
     set_tests_properties(io PROPERTIES ENVIRONMENT "RC_PARAMS=seed=20261213")
+    # PCL adapter (issue 4): Debian keeps PCL's headers in /usr/include/pcl-1.13, off the default
+    # include path. Where they are found, io/test_pcl_adapter.cpp alone gets that folder (as a
+    # system folder: PCL's warnings are not ours) and SHAPESAC_TEST_PCL_FOUND=1, so the adapter
+    # compiles and its tests run; elsewhere the test says it skipped. Headers only (the adapter
+    # uses PCL's templates): nothing to link. PCL's headers need Boost's (libpcl-dev depends on it).
+    find_path(SHAPESAC_PCL_INCLUDE_DIR pcl/point_types.h
+      PATH_SUFFIXES pcl-1.15 pcl-1.14 pcl-1.13 pcl-1.12 pcl-1.11
+      DOC "PCL's include folder, for the PCL adapter's test only")
+    find_path(SHAPESAC_BOOST_INCLUDE_DIR boost/mpl/vector.hpp DOC "Boost's include folder (PCL's headers need it)")
+    set(_pcl_test ${CMAKE_CURRENT_SOURCE_DIR}/io/test_pcl_adapter.cpp)
+    if(SHAPESAC_PCL_INCLUDE_DIR AND SHAPESAC_BOOST_INCLUDE_DIR AND EXISTS ${_pcl_test})
+      set_property(SOURCE ${_pcl_test} APPEND PROPERTY COMPILE_OPTIONS -isystem ${SHAPESAC_PCL_INCLUDE_DIR})
+      set_property(SOURCE ${_pcl_test} APPEND PROPERTY COMPILE_DEFINITIONS SHAPESAC_TEST_PCL_FOUND=1)
+      message(STATUS "PCL adapter test: PCL headers in ${SHAPESAC_PCL_INCLUDE_DIR}")
+    else()
+      message(STATUS "PCL adapter test: PCL headers not found, it is skipped (apt-get install libpcl-dev)")
+    endif()
   endif()
 endif()
 

@@ -20,6 +20,7 @@
 #include <map>
 #include <numeric>
 #include <set>
+#include <thread>
 #include <tuple>
 #include <vector>
 
@@ -228,6 +229,110 @@ TEST_CASE("voxel grid: a reused VoxelGrid gives the one-shot answer on clouds of
         CHECK(again.counts == once.counts);
         CHECK(again.voxel_of == once.voxel_of);
         CHECK(again.cloud.points() == once.cloud.points());
+    }
+}
+
+namespace {
+
+/// The documented answer, bit for bit: voxels in (k, j, i) order; each
+/// centroid is float(double sum in input order * (1.0 / count)); each normal
+/// the renormalised double sum of the finite normals in input order.
+void check_voxels_bit_exact(const PointCloud& cloud, const VoxelGridResult& r, const Eigen::Vector3f& leaf) {
+    std::map<VoxelKey, std::vector<Index>> groups;
+    for (Index i = 0; i < cloud.size(); ++i) groups[voxel_key(cloud.point(i), leaf)].push_back(i);
+    REQUIRE(r.cloud.size() == groups.size());
+    REQUIRE(r.cloud.has_normals() == cloud.has_normals());
+    Index out = 0;
+    for (const auto& [key, members] : groups) {
+        REQUIRE(r.counts[out] == members.size());
+        double sum[3] = {0, 0, 0}, nsum[3] = {0, 0, 0};
+        for (Index i : members) {
+            REQUIRE(r.voxel_of[i] == out);
+            for (int a = 0; a < 3; ++a) sum[a] += double(cloud.point(i)[a]);
+            if (cloud.has_normals() && cloud.normal(i).allFinite())
+                for (int a = 0; a < 3; ++a) nsum[a] += double(cloud.normal(i)[a]);
+        }
+        const double w = 1.0 / double(members.size());
+        for (int a = 0; a < 3; ++a) REQUIRE(r.cloud.point(out)[a] == float(sum[a] * w));
+        if (cloud.has_normals()) {
+            const double len = std::sqrt(nsum[0] * nsum[0] + nsum[1] * nsum[1] + nsum[2] * nsum[2]);
+            for (int a = 0; a < 3; ++a) {
+                if (len > 1e-12) REQUIRE(r.cloud.normal(out)[a] == float(nsum[a] / len));
+                else REQUIRE(std::isnan(r.cloud.normal(out)[a]));
+            }
+        }
+        ++out;
+    }
+}
+
+}  // namespace
+
+TEST_CASE("voxel grid: bit-exact against brute force on every key path, near 2^31 voxels and on voxel faces") {
+    // The paths: int32 voxel indices packed with the index (a frame near the
+    // origin), int64 indices (a cloud 2e9 leaves from the origin), 64-bit keys
+    // beside the index (1 mm over 1 km), and (k, j, i) triples (beyond 2^64
+    // cells). All must give the same, exactly specified answer.
+    struct Case {
+        double offset, spread;
+        float leaf;
+    };
+    const Case cases[] = {
+        {0.0, 3.0, 0.05f},           // int32 packed
+        {-2.0, 1.0, 0.25f},          // negative coordinates, many exactly on voxel faces (see below)
+        {2147483.75, 0.5, 0.001f},   // indices straddling +2^31 (the int32 limit): int64 path
+        {-2147483.75, 0.5, 0.001f},  // ... and -2^31 (floats 0.25 m apart here)
+        {0.0, 500.0, 0.001f},        // 60-bit keys: (key, index) pairs
+        {0.0, 500.0, 1e-6f},         // 2^90 cells: triples
+    };
+    Random rng(2026);
+    VoxelGrid reused;
+    for (const Case& c : cases) {
+        CAPTURE(c.offset);
+        CAPTURE(c.leaf);
+        const int n = 3000;
+        PointMatrix pts(n, 3), nrm(n, 3);
+        for (int i = 0; i < n; ++i) {
+            for (int a = 0; a < 3; ++a) {
+                // A third of the points on multiples of the leaf (voxel faces:
+                // floor must not round them into the voxel below).
+                const double v = i % 3 == 0 ? c.offset + double(c.leaf) * double(int(rng.uniform_index(16)) - 8)
+                                            : c.offset + rng.uniform(-c.spread, c.spread);
+                pts(i, a) = float(v);
+                nrm(i, a) = i % 11 == 0 ? kNaN : float(rng.uniform(-1, 1));
+            }
+            if (i % 2 == 1) pts.row(i) = pts.row(i - 1);  // duplicates: voxels of several points
+        }
+        const PointCloud plain(pts), with_normals(pts, nrm);
+        const Eigen::Vector3f leaf(c.leaf, c.leaf * 1.5f, c.leaf);
+        VoxelGridOptions opt;
+        opt.leaf_size = leaf;
+        check_voxels_bit_exact(plain, voxel_grid(plain, opt), leaf);
+        check_voxels_bit_exact(with_normals, voxel_grid(with_normals, opt), leaf);
+        reused.set_options(opt);
+        check_voxels_bit_exact(with_normals, reused.apply(with_normals), leaf);
+    }
+}
+
+TEST_CASE("voxel grid: one-shot calls from several threads at once give the serial answers") {
+    // voxel_grid() keeps one VoxelGrid per thread: threads must not share it.
+    Random rng(31);
+    std::vector<PointCloud> clouds;
+    for (int k = 0; k < 4; ++k) clouds.emplace_back(random_points(rng, 20000 + 5000 * k, false, 2.f));
+    VoxelGridOptions opt;
+    opt.leaf_size = Eigen::Vector3f::Constant(0.05f);
+    std::vector<VoxelGridResult> serial;
+    for (const auto& c : clouds) serial.push_back(voxel_grid(c, opt));
+    std::vector<VoxelGridResult> parallel(clouds.size());
+    std::vector<std::thread> threads;
+    for (std::size_t k = 0; k < clouds.size(); ++k)
+        threads.emplace_back([&, k] {
+            for (int rep = 0; rep < 3; ++rep) parallel[k] = voxel_grid(clouds[k], opt);
+        });
+    for (auto& t : threads) t.join();
+    for (std::size_t k = 0; k < clouds.size(); ++k) {
+        CHECK(parallel[k].counts == serial[k].counts);
+        CHECK(parallel[k].voxel_of == serial[k].voxel_of);
+        CHECK(parallel[k].cloud.points() == serial[k].cloud.points());
     }
 }
 

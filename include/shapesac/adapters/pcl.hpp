@@ -1,16 +1,22 @@
 // shapesac/adapters/pcl.hpp — conversion to and from pcl::PointCloud<PointT>.
-// Links PCL (pcl_common); compiled only where PCL's headers are found: without
-// them this header is empty and SHAPESAC_HAVE_PCL_ADAPTER is 0.
+// Needs PCL's headers only (pcl::PointCloud, the point types and
+// pcl::PointIndices are templates and inline code: nothing to link); compiled
+// only where those headers are on the include path (Debian puts them in
+// /usr/include/pcl-1.13; tests/CMakeLists.txt finds them for the test):
+// without them this header is empty and SHAPESAC_HAVE_PCL_ADAPTER is 0.
 //
 // Works with any PCL point type with x, y, z; normal_x/y/z, rgb/rgba, label,
 // intensity and curvature are carried when the type has them (PCL's
-// pcl::traits, PCL >= 1.11). Our cloud keeps only finite points, so indices
-// differ from PCL's wherever PCL kept NaN points: to_pcl_indices and
-// from_pcl_indices translate inlier sets between the two numberings.
+// pcl::traits, PCL >= 1.11). view_of_pcl sees a PCL cloud's points in place
+// (no copy) through core/cloud_view.hpp's StridedCloudView. Our cloud keeps
+// only finite points, so indices differ from PCL's wherever PCL kept NaN
+// points: to_pcl_indices and from_pcl_indices translate inlier sets between
+// the two numberings.
 #pragma once
 
 #if __has_include(<pcl/point_cloud.h>) && __has_include(<pcl/point_types.h>) && __has_include(<pcl/PointIndices.h>)
 
+#include <shapesac/core/cloud_view.hpp>
 #include <shapesac/core/point_cloud.hpp>
 #include <shapesac/io/cloud_data.hpp>
 
@@ -20,6 +26,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -97,6 +104,27 @@ pcl::PointCloud<PointT> to_pcl(const PointCloud& cloud, const io::PointFields& f
     out.height = std::uint32_t(cloud.is_organized() ? cloud.height() : 1);
     out.is_dense = rows.size() == cloud.size();
     return out;
+}
+
+/// A view of a PCL cloud's points (and normals, when PointT has them) in
+/// place, without a copy: PCL's array of structs seen through a byte stride
+/// of sizeof(PointT) (PointXYZ: 16 bytes). NaN points stay in the view
+/// (known_finite is false), so engines check once per call; from_pcl copies
+/// and drops them instead. Valid while `in.points` is neither resized nor
+/// destroyed.
+template <class PointT>
+StridedCloudView view_of_pcl(const pcl::PointCloud<PointT>& in) {
+    static_assert(pcl::traits::has_xyz_v<PointT>, "view_of_pcl needs a point type with x, y, z");
+    // Offsets from a probe, not offsetof: PCL's point types are unions of
+    // structs (not standard-layout), where offsetof is only conditionally
+    // supported.
+    const PointT probe{};
+    const auto offset = [&probe](const float& member) {
+        return std::size_t(reinterpret_cast<const unsigned char*>(&member) - reinterpret_cast<const unsigned char*>(&probe));
+    };
+    std::optional<std::size_t> normal_offset;
+    if constexpr (pcl::traits::has_normal_v<PointT>) normal_offset = offset(probe.normal_x);
+    return view_of_structs(in.points.data(), in.points.size(), sizeof(PointT), offset(probe.x), normal_offset);
 }
 
 /// Our point indices -> indices into the PCL cloud the points came from.

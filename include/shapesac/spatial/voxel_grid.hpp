@@ -13,9 +13,21 @@
 // When key and point index fit in one word together (a depth frame at 1 cm:
 // ~25 + 19 bits) they are sorted packed, 8 bytes a point. Grids beyond 2^64
 // voxels fall back to sorting (k, j, i) triples, O(N log N). Output is
-// ordered by (k, j, i) in every case, and each centroid is summed in double
-// in input order, so the result does not depend on the sort (deterministic).
+// ordered by (k, j, i) in every case. Every sort is stable on the point index,
+// so a voxel's points are visited in input order: each centroid is the double
+// sum of its points in input order times 1 / count, whichever path ran
+// (deterministic, and bit-identical across paths).
 // PCL refuses grids whose voxel count overflows 32 bits; we do not.
+//
+// Speed (issue 3 asks 1 cm over a 300k-point frame in <= 3 ms on one core):
+// the common path sweeps memory five times — keys with the radix histograms
+// fused in (voxel indices a block at a time, the floor in SSE2), two radix
+// passes, a run count, and one sweep in sorted order that labels points,
+// sums each voxel in registers and writes its centroid (no per-voxel sum
+// array, no branch on voxel boundaries). Scratch buffers are not zero-filled,
+// and the one-shot functions reuse a per-thread VoxelGrid, so a stream of
+// one-shot calls does not page-fault fresh scratch every frame. docs/spatial.md
+// lists what was measured, including the variants that did not help.
 #pragma once
 
 #include <shapesac/core/cloud_view.hpp>
@@ -28,9 +40,14 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <string>
 #include <vector>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace shapesac::spatial {
 
@@ -59,6 +76,13 @@ inline std::int64_t floor_to_int(double v) noexcept {
     return i - std::int64_t(v < double(i));
 }
 
+/// The same for v in [-2^31, 2^31): truncation to int32 has a packed SSE2
+/// instruction (cvttpd2dq), int64 has none before AVX-512.
+inline std::int32_t floor_to_int32(double v) noexcept {
+    const auto i = static_cast<std::int32_t>(v);
+    return i - std::int32_t(v < double(i));
+}
+
 constexpr int kMaxDigit = 13;  // 8192 counters (32 KiB) still fit L1
 
 inline int bit_width(std::uint64_t v) noexcept {
@@ -69,6 +93,34 @@ inline int bit_width(std::uint64_t v) noexcept {
     }
     return b;
 }
+
+/// A grow-only buffer that is never zero-filled (std::vector::resize writes
+/// every element once more, a whole memory sweep for scratch that is
+/// overwritten anyway).
+/// A copy starts empty (scratch holds nothing worth copying), so classes
+/// that own one stay copyable.
+template <class T>
+class ScratchBuffer {
+public:
+    ScratchBuffer() = default;
+    ScratchBuffer(const ScratchBuffer&) noexcept {}
+    ScratchBuffer(ScratchBuffer&&) noexcept = default;
+    ScratchBuffer& operator=(const ScratchBuffer&) noexcept { return *this; }
+    ScratchBuffer& operator=(ScratchBuffer&&) noexcept = default;
+    ~ScratchBuffer() = default;
+
+    T* get(std::size_t n) {
+        if (n > capacity_) {
+            data_.reset(new T[n]);  // default-initialised: no fill
+            capacity_ = n;
+        }
+        return data_.get();
+    }
+
+private:
+    std::unique_ptr<T[]> data_;
+    std::size_t capacity_ = 0;
+};
 
 /// Digits of an LSD radix sort over `bits` key bits: as few passes of at
 /// most kMaxDigit bits as possible (2 passes for a 1 cm VGA frame).
@@ -85,20 +137,29 @@ struct RadixPlan {
     void count(std::uint32_t* hist, std::uint64_t x) const noexcept {
         for (int p = 0; p < passes; ++p) ++hist[(std::size_t(p) << digit) + ((x >> (p * digit)) & mask)];
     }
+    /// The same for a plan of exactly P passes (unrolled: the generic loop
+    /// above is a variable shift and a branch per pass and point).
+    template <int P>
+    void count_fixed(std::uint32_t* hist, std::uint64_t x) const noexcept {
+        for (int p = 0; p < P; ++p) ++hist[(std::size_t(p) << digit) + ((x >> (p * digit)) & mask)];
+    }
 };
 
-/// Stable LSD radix sort of `v` on bits [lo, lo + bits); `count` holds the
-/// histograms of all passes (RadixPlan::count over every key, made by the
-/// caller while it computes the keys: one sweep fewer). `tmp` is scratch.
-inline void radix_sort_bits(std::vector<std::uint64_t>& v, std::vector<std::uint64_t>& tmp, int lo, const RadixPlan& plan,
-                            std::vector<std::uint32_t>& count) {
-    const std::size_t n = v.size();
-    if (plan.passes == 0 || n < 2) return;
+/// Stable LSD radix sort of the n words at `v` on bits [lo, lo + bits);
+/// `count` holds the histograms of all passes (RadixPlan::count over every
+/// key, made by the caller while it computes the keys: one sweep fewer).
+/// `tmp` is scratch of n words. Returns the buffer holding the sorted words
+/// (`v` or `tmp`). A digit that is the same in every key is skipped.
+/// (Measured on the 1 cm VGA frame: two 13-bit passes beat three of 9 or
+/// 10 bits; split offset tables, histogram copies, and 4-byte keys until
+/// the first pass gained nothing.)
+inline std::uint64_t* radix_sort_bits(std::uint64_t* v, std::uint64_t* tmp, std::size_t n, int lo, const RadixPlan& plan,
+                                      std::uint32_t* count) {
+    if (plan.passes == 0 || n < 2) return v;
     const int passes = plan.passes, digit = plan.digit;
     const std::uint64_t mask = plan.mask;
-    tmp.resize(n);
     for (int p = 0; p < passes; ++p) {
-        std::uint32_t* c = count.data() + (std::size_t(p) << digit);
+        std::uint32_t* c = count + (std::size_t(p) << digit);
         const int shift = lo + p * digit;
         if (c[(v[0] >> shift) & mask] == n) continue;  // constant digit: nothing moves
         std::uint32_t sum = 0;
@@ -108,8 +169,29 @@ inline void radix_sort_bits(std::vector<std::uint64_t>& v, std::vector<std::uint
             sum += t;
         }
         for (std::size_t i = 0; i < n; ++i) tmp[c[(v[i] >> shift) & mask]++] = v[i];
-        v.swap(tmp);
+        std::swap(v, tmp);
     }
+    return v;
+}
+
+/// Number of runs of equal (word >> lo) in sorted words (SSE2: two words a
+/// step; 64-bit lanes compare equal when both 32-bit halves do).
+inline std::size_t count_runs(const std::uint64_t* v, std::size_t n, int lo) noexcept {
+    std::size_t runs = 1, r = 1;
+#if defined(__SSE2__)
+    const __m128i high = _mm_set1_epi64x(static_cast<long long>(~((std::uint64_t(1) << lo) - 1)));
+    const __m128i zero = _mm_setzero_si128();
+    for (; r + 2 <= n; r += 2) {
+        const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(v + r));
+        const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(v + r - 1));
+        const __m128i eq = _mm_cmpeq_epi32(_mm_and_si128(_mm_xor_si128(a, b), high), zero);
+        const __m128i eq64 = _mm_and_si128(eq, _mm_shuffle_epi32(eq, _MM_SHUFFLE(2, 3, 0, 1)));
+        const int same = _mm_movemask_pd(_mm_castsi128_pd(eq64));
+        runs += std::size_t(2 - (same & 1) - (same >> 1));
+    }
+#endif
+    for (; r < n; ++r) runs += std::size_t((v[r] >> lo) != (v[r - 1] >> lo));
+    return runs;
 }
 
 /// The same on (key, index) pairs, for keys too wide to share a word with
@@ -146,6 +228,49 @@ inline void radix_sort_pairs(std::vector<std::uint64_t>& keys, std::vector<Index
     }
 }
 
+/// Smallest and largest of n > 0 finite values in one sweep (Eigen's
+/// minCoeff and maxCoeff read the column twice).
+inline void min_max(const float* x, std::size_t n, float& lo, float& hi) noexcept {
+    std::size_t i = 0;
+    float l = x[0], h = x[0];
+#if defined(__SSE2__)
+    if (n >= 8) {
+        __m128 l0 = _mm_loadu_ps(x), h0 = l0, l1 = _mm_loadu_ps(x + 4), h1 = l1;
+        for (i = 8; i + 8 <= n; i += 8) {
+            const __m128 a = _mm_loadu_ps(x + i), b = _mm_loadu_ps(x + i + 4);
+            l0 = _mm_min_ps(l0, a);
+            h0 = _mm_max_ps(h0, a);
+            l1 = _mm_min_ps(l1, b);
+            h1 = _mm_max_ps(h1, b);
+        }
+        alignas(16) float lv[4], hv[4];
+        _mm_store_ps(lv, _mm_min_ps(l0, l1));
+        _mm_store_ps(hv, _mm_max_ps(h0, h1));
+        for (int k = 0; k < 4; ++k) {
+            l = std::min(l, lv[k]);
+            h = std::max(h, hv[k]);
+        }
+    }
+#endif
+    for (; i < n; ++i) {
+        l = std::min(l, x[i]);
+        h = std::max(h, x[i]);
+    }
+    lo = l;
+    hi = h;
+}
+
+/// 1 / c for small counts, the same double that 1.0 / double(c) gives (a
+/// division per point would cost more than the rest of the fused sweep).
+struct InverseCounts {
+    static constexpr Index kSize = 64;
+    std::array<double, kSize> inv{};
+    InverseCounts() {
+        for (Index c = 1; c < kSize; ++c) inv[c] = 1.0 / double(c);
+    }
+    double operator()(Index c) const noexcept { return c < kSize ? inv[c] : 1.0 / double(c); }
+};
+
 }  // namespace detail
 
 /// Reusable voxel grid: keeps its scratch buffers between calls, so a
@@ -159,6 +284,12 @@ public:
     }
 
     const VoxelGridOptions& options() const noexcept { return options_; }
+
+    /// New options for the next apply() (scratch buffers are kept).
+    void set_options(const VoxelGridOptions& options) {
+        check(options);
+        options_ = options;
+    }
 
     VoxelGridResult apply(const PointCloud& cloud) { return apply(cloud.view()); }
 
@@ -179,12 +310,16 @@ public:
         double inv[3];
         std::int64_t i0[3];
         std::uint64_t extent[3];
+        bool int32_indices = true;
         // Voxel indices stay below 2^62 in magnitude, so differences and the
         // (k, j, i) triples never overflow int64.
         constexpr double kMaxIndex = 4.0e18;
         for (int a = 0; a < 3; ++a) {
             inv[a] = 1.0 / double(leaf[a]);
-            const float lo = p.col(a).minCoeff(), hi = p.col(a).maxCoeff();  // vectorised
+            float lo, hi;
+            detail::min_max(col[a], n, lo, hi);
+            // floor(double(x) * inv) is monotone in x: every point's index
+            // lies in [flo, fhi].
             const double flo = std::floor(double(lo) * inv[a]), fhi = std::floor(double(hi) * inv[a]);
             if (!(std::abs(flo) < kMaxIndex && std::abs(fhi) < kMaxIndex))
                 throw_invalid(std::string("voxel_grid: ") + kAxis[a] + " " + std::to_string(leaf[a]) +
@@ -192,6 +327,7 @@ public:
                               " (more than 2^62 voxels along the axis)");
             i0[a] = std::int64_t(flo);
             extent[a] = std::uint64_t(std::int64_t(fhi) - i0[a]) + 1;
+            int32_indices = int32_indices && flo >= -2147483648.0 && fhi <= 2147483647.0;
         }
         constexpr std::uint64_t kMax = std::numeric_limits<std::uint64_t>::max();
         const bool one_key = extent[0] <= kMax / extent[1] && extent[0] * extent[1] <= kMax / extent[2];
@@ -200,57 +336,63 @@ public:
 
         if (one_key && key_bits + index_bits <= 64) {
             // Common case: key and index packed in one word, radix-sorted on
-            // the key bits.
-            packed_.resize(n);
-            const std::uint64_t nx = extent[0], nxy = extent[0] * extent[1];
+            // the key bits. The index in the low bits makes the sort order
+            // (key, index): ties keep input order.
+            std::uint64_t* packed = packed_.get(n);
+            std::uint64_t* tmp = scratch_.get(n);
             const detail::RadixPlan plan(key_bits);
-            // Two histogram copies, for even and odd points: neighbouring
-            // points of a depth frame share digits, and one copy would chain
-            // every increment on the previous store.
+            // Zero key bits (one voxel): no passes, packed is sorted as written.
             const std::size_t hsize = std::size_t(plan.passes) << plan.digit;
-            hist_.assign(2 * hsize, 0);
+            hist_.assign(hsize + 1, 0);
             std::uint32_t* hist = hist_.data();
-            for (std::size_t i = 0; i < n; ++i) {
-                const std::uint64_t key = std::uint64_t(voxel(col, inv, i0, 0, i)) + nx * std::uint64_t(voxel(col, inv, i0, 1, i)) +
-                                          nxy * std::uint64_t(voxel(col, inv, i0, 2, i));
-                packed_[i] = (key << index_bits) | i;
-                plan.count(hist + (i & 1) * hsize, key);
-            }
-            for (std::size_t b = 0; b < hsize; ++b) hist[b] += hist[hsize + b];
-            detail::radix_sort_bits(packed_, scratch_, index_bits, plan, hist_);
+            if (int32_indices && plan.passes == 2)  // a depth frame at 1 cm: 25 key bits
+                packed_keys_int32<2>(col, inv, i0, extent, n, index_bits, plan, hist, packed);
+            else if (int32_indices && plan.passes == 3)
+                packed_keys_int32<3>(col, inv, i0, extent, n, index_bits, plan, hist, packed);
+            else if (int32_indices)
+                packed_keys_int32<0>(col, inv, i0, extent, n, index_bits, plan, hist, packed);
+            else
+                packed_keys_int64(col, inv, i0, extent, n, index_bits, plan, hist, packed);
+            const std::uint64_t* v = detail::radix_sort_bits(packed, tmp, n, index_bits, plan, hist);
             const std::uint64_t imask = (std::uint64_t(1) << index_bits) - 1;
-            const std::uint64_t* v = packed_.data();
             return gather(
-                view, col, [v, imask](std::size_t r) { return Index(v[r] & imask); },
-                [v, index_bits](std::size_t r, std::size_t s) { return (v[r] >> index_bits) == (v[s] >> index_bits); });
+                view, col, detail::count_runs(v, n, index_bits), [v, imask](std::size_t r) { return Index(v[r] & imask); },
+                [v, index_bits](std::size_t r) { return (v[r] >> index_bits) != (v[r - 1] >> index_bits); });
         }
         order_.resize(n);  // order_[r]: input index of the r-th point in voxel order
         if (one_key) {
-            // Wide keys (e.g. 1 mm over 1 km): radix-sort (key, index) pairs.
-            packed_.resize(n);
+            // Wide keys (e.g. 1 mm over 1 km): radix-sort (key, index) pairs
+            // (stable, from input order: ties keep input order).
+            keys_.resize(n);
             const std::uint64_t nx = extent[0], nxy = extent[0] * extent[1];
             for (std::size_t i = 0; i < n; ++i) {
-                packed_[i] = std::uint64_t(voxel(col, inv, i0, 0, i)) + nx * std::uint64_t(voxel(col, inv, i0, 1, i)) +
-                             nxy * std::uint64_t(voxel(col, inv, i0, 2, i));
+                keys_[i] = std::uint64_t(voxel(col, inv, i0, 0, i)) + nx * std::uint64_t(voxel(col, inv, i0, 1, i)) +
+                           nxy * std::uint64_t(voxel(col, inv, i0, 2, i));
                 order_[i] = Index(i);
             }
-            detail::radix_sort_pairs(packed_, order_, scratch_, scratch_idx_, key_bits);
+            detail::radix_sort_pairs(keys_, order_, keys_tmp_, order_tmp_, key_bits);
+            std::size_t runs = 1;
+            for (std::size_t r = 1; r < n; ++r) runs += std::size_t(keys_[r] != keys_[r - 1]);
             return gather(
-                view, col, [this](std::size_t r) { return order_[r]; },
-                [this](std::size_t r, std::size_t s) { return packed_[r] == packed_[s]; });
+                view, col, runs, [this](std::size_t r) { return order_[r]; },
+                [this](std::size_t r) { return keys_[r] != keys_[r - 1]; });
         }
-        // Beyond 64-bit keys: sort (k, j, i, index) tuples. O(N log N), still exact.
+        // Beyond 64-bit keys: sort (k, j, i, index) tuples. O(N log N), still
+        // exact; the index as last member keeps ties in input order.
         triples_.resize(n);
         for (std::size_t i = 0; i < n; ++i)
             triples_[i] = {voxel(col, inv, i0, 2, i), voxel(col, inv, i0, 1, i), voxel(col, inv, i0, 0, i), std::int64_t(i)};
         std::sort(triples_.begin(), triples_.end());
+        std::size_t runs = 1;
+        for (std::size_t r = 1; r < n; ++r) runs += std::size_t(!same3(triples_[r], triples_[r - 1]));
         return gather(
-            view, col, [this](std::size_t r) { return Index(triples_[r][3]); },
-            [this](std::size_t r, std::size_t s) { return same3(triples_[r], triples_[s]); });
+            view, col, runs, [this](std::size_t r) { return Index(triples_[r][3]); },
+            [this](std::size_t r) { return !same3(triples_[r], triples_[r - 1]); });
     }
 
 private:
     static constexpr const char* kAxis[3] = {"leaf_size.x", "leaf_size.y", "leaf_size.z"};
+    static constexpr std::size_t kBlock = 256;  // keys computed per block: stays in L1
 
     static void check(const VoxelGridOptions& o) {
         for (int a = 0; a < 3; ++a)
@@ -266,102 +408,208 @@ private:
         return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
     }
 
-    /// Centroids (and normals) of the runs of order_ (sorted positions r, s
-    /// are in one voxel when same(r, s)). Two sweeps instead of a gather in
-    /// sorted order: label each point with its voxel (voxel_of, 4 bytes a
-    /// point, stays in cache), then sum in input order, where neighbouring
-    /// points land in neighbouring voxels. Sums in input order also make the
-    /// centroids independent of the sort.
-    template <class IndexAt, class Same>
-    VoxelGridResult gather(const CloudView& view, const float* const* col, IndexAt index_at, Same same) {
+    /// Voxel indices minus i0 of m coordinates (m even or not), when every
+    /// index fits int32. SSE2: floor as truncation (cvttpd2dq) minus one
+    /// where the truncation rounded up, two coordinates a step.
+    static void offsets_int32(const float* x, std::size_t m, double inv, std::uint32_t origin, std::uint32_t* out) noexcept {
+        std::size_t t = 0;
+#if defined(__SSE2__)
+        const __m128d s = _mm_set1_pd(inv);
+        const __m128i o = _mm_set1_epi32(static_cast<int>(origin));
+        for (; t + 2 <= m; t += 2) {
+            const __m128 f = _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(x + t)));
+            const __m128d v = _mm_mul_pd(_mm_cvtps_pd(f), s);
+            const __m128i i = _mm_cvttpd_epi32(v);
+            const __m128i up = _mm_shuffle_epi32(_mm_castpd_si128(_mm_cmplt_pd(v, _mm_cvtepi32_pd(i))), _MM_SHUFFLE(3, 3, 2, 0));
+            _mm_storel_epi64(reinterpret_cast<__m128i*>(out + t), _mm_sub_epi32(_mm_add_epi32(i, up), o));
+        }
+#endif
+        for (; t < m; ++t) out[t] = std::uint32_t(detail::floor_to_int32(double(x[t]) * inv)) - origin;
+    }
+
+    /// Packed (key << index_bits | index) words and the radix histograms,
+    /// when every voxel index fits int32 (any cloud within +-2^31 leaves of
+    /// the origin). Block-wise: the offsets are computed a block at a time
+    /// (vectorised), then combined into keys and counted.
+    /// P > 0: the plan has exactly P passes (unrolled counting); 0: any.
+    template <int P>
+    static void packed_keys_int32(const float* const* col, const double* inv, const std::int64_t* i0, const std::uint64_t* extent,
+                                  std::size_t n, int index_bits, const detail::RadixPlan& plan, std::uint32_t* hist,
+                                  std::uint64_t* packed) {
+        const std::uint64_t nx = extent[0], nxy = extent[0] * extent[1];
+        // Offsets in uint32: i - i0 < 2^32 and wraps correctly.
+        std::uint32_t origin[3];
+        for (int a = 0; a < 3; ++a) origin[a] = std::uint32_t(std::int32_t(i0[a]));
+        std::uint32_t oa[kBlock], ob[kBlock], oc[kBlock];
+        for (std::size_t base = 0; base < n; base += kBlock) {
+            const std::size_t m = std::min(kBlock, n - base);
+            offsets_int32(col[0] + base, m, inv[0], origin[0], oa);
+            offsets_int32(col[1] + base, m, inv[1], origin[1], ob);
+            offsets_int32(col[2] + base, m, inv[2], origin[2], oc);
+            for (std::size_t t = 0; t < m; ++t) {
+                const std::size_t i = base + t;
+                const std::uint64_t key = std::uint64_t(oa[t]) + nx * std::uint64_t(ob[t]) + nxy * std::uint64_t(oc[t]);
+                packed[i] = (key << index_bits) | i;
+                if constexpr (P > 0)
+                    plan.count_fixed<P>(hist, key);
+                else
+                    plan.count(hist, key);
+            }
+        }
+    }
+
+    /// The same with int64 voxel indices (clouds far from the origin).
+    static void packed_keys_int64(const float* const* col, const double* inv, const std::int64_t* i0, const std::uint64_t* extent,
+                                  std::size_t n, int index_bits, const detail::RadixPlan& plan, std::uint32_t* hist,
+                                  std::uint64_t* packed) {
+        const std::uint64_t nx = extent[0], nxy = extent[0] * extent[1];
+        for (std::size_t i = 0; i < n; ++i) {
+            const std::uint64_t key = std::uint64_t(voxel(col, inv, i0, 0, i)) + nx * std::uint64_t(voxel(col, inv, i0, 1, i)) +
+                                      nxy * std::uint64_t(voxel(col, inv, i0, 2, i));
+            packed[i] = (key << index_bits) | i;
+            plan.count(hist, key);
+        }
+    }
+
+    /// Centroids (and normals) of the runs of the sorted order: index_at(r)
+    /// is the input index of the r-th sorted point, starts(r) (r >= 1) is
+    /// true when it begins a new voxel. Within a voxel the sorted order is
+    /// input order, so sums are in input order whatever the sort.
+    ///
+    /// One fused sweep, without branches on voxel boundaries (a voxel holds
+    /// ~2 points at 1 cm, so a boundary branch mispredicts every other
+    /// point): the running sum restarts at a boundary, and after every point
+    /// the voxel's count and centroid so far are written to its output slot;
+    /// the last write is the voxel's answer. Voxels below
+    /// min_points_per_voxel are compacted away afterwards.
+    template <class IndexAt, class Starts>
+    VoxelGridResult gather(const CloudView& view, const float* const* col, std::size_t runs, IndexAt index_at, Starts starts) {
         const std::size_t n = std::size_t(view.size());
-        const Index min_points = options_.min_points_per_voxel;
         VoxelGridResult result;
         result.voxel_of.resize(n);
-        result.counts.resize(n);  // trimmed below; push_back was 7 % of the run time
-        // Sweep 1 (sorted order): the voxel of every point; kept voxels are
-        // numbered in (k, j, i) order.
+        result.counts.resize(runs);
         Index* label = result.voxel_of.data();
         Index* counts = result.counts.data();
-        Index kept = 0;
-        bool dropped = false;
-        for (std::size_t r = 0; r < n;) {
-            std::size_t s = r + 1;
-            while (s < n && same(s, r)) ++s;
-            Index v = VoxelGridResult::kDropped;
-            if (s - r >= min_points) {
-                v = kept++;
-                counts[v] = Index(s - r);
-            } else {
-                dropped = true;
+        PointMatrix pts(Eigen::Index(runs), 3);
+        float* px = pts.col(0).data();
+        float* py = pts.col(1).data();
+        float* pz = pts.col(2).data();
+        static const detail::InverseCounts inverse;
+        struct Lane {
+            std::size_t v;  // voxel of the last point
+            Index c;        // its points so far
+            double sx, sy, sz;
+        };
+        const auto open = [&](Lane& lane, std::size_t r, std::size_t v) {
+            const Index i = index_at(r);
+            lane = {v, 1, double(col[0][i]), double(col[1][i]), double(col[2][i])};  // 0.0 + x == x
+            label[i] = Index(v);
+            counts[v] = 1;
+            px[v] = col[0][i];
+            py[v] = col[1][i];
+            pz[v] = col[2][i];
+        };
+        const auto step = [&](Lane& lane, std::size_t r) {
+            const bool b = starts(r);
+            const Index k = index_at(r);
+            lane.v += std::size_t(b);
+            lane.c = b ? 1 : lane.c + 1;
+            lane.sx = (b ? 0.0 : lane.sx) + double(col[0][k]);
+            lane.sy = (b ? 0.0 : lane.sy) + double(col[1][k]);
+            lane.sz = (b ? 0.0 : lane.sz) + double(col[2][k]);
+            label[k] = Index(lane.v);
+            counts[lane.v] = lane.c;
+            const double w = inverse(lane.c);
+            px[lane.v] = float(lane.sx * w);
+            py[lane.v] = float(lane.sy * w);
+            pz[lane.v] = float(lane.sz * w);
+        };
+        Lane first{};
+        open(first, 0, 0);
+        for (std::size_t r = 1; r < n; ++r) step(first, r);
+        PointMatrix nrm;
+        if (view.has_normals()) {
+            // Normals: mean of the finite normals, renormalised; NaN if none.
+            const auto& nm = view.normals();
+            const float* ncol[3] = {nm.data(), nm.data() + nm.outerStride(), nm.data() + 2 * nm.outerStride()};
+            sums_.assign(3 * runs, 0.0);
+            double* sum = sums_.data();
+            std::size_t v = 0;
+            for (std::size_t r = 0; r < n; ++r) {
+                if (r > 0 && starts(r)) ++v;
+                const Index k = index_at(r);
+                const float a = ncol[0][k], b = ncol[1][k], c = ncol[2][k];
+                if (!(std::isfinite(a) && std::isfinite(b) && std::isfinite(c))) continue;
+                double* acc = sum + 3 * v;
+                acc[0] += a;
+                acc[1] += b;
+                acc[2] += c;
             }
-            for (std::size_t t = r; t < s; ++t) label[index_at(t)] = v;
-            r = s;
+            constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+            nrm.resize(Eigen::Index(runs), 3);
+            for (std::size_t u = 0; u < runs; ++u) {
+                const double* acc = sum + 3 * u;
+                const double len = std::sqrt(acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2]);
+                const bool ok = len > 1e-12;
+                nrm(Eigen::Index(u), 0) = ok ? float(acc[0] / len) : kNaN;
+                nrm(Eigen::Index(u), 1) = ok ? float(acc[1] / len) : kNaN;
+                nrm(Eigen::Index(u), 2) = ok ? float(acc[2] / len) : kNaN;
+            }
         }
-        result.counts.resize(kept);
-        const std::size_t out = kept;
-        // Sweep 2 (input order): sums, x y z of a voxel side by side.
-        sums_.assign(3 * out, 0.0);
-        double* sum = sums_.data();
-        for (std::size_t i = 0; i < n; ++i) {
-            const Index v = label[i];
-            if (dropped && v == VoxelGridResult::kDropped) continue;
-            double* acc = sum + 3 * std::size_t(v);
-            acc[0] += col[0][i];
-            acc[1] += col[1][i];
-            acc[2] += col[2][i];
-        }
-        PointMatrix pts(Eigen::Index(out), 3);
-        for (std::size_t v = 0; v < out; ++v) {
-            const double w = 1.0 / double(result.counts[v]);
-            const double* acc = sum + 3 * v;
-            pts(Eigen::Index(v), 0) = float(acc[0] * w);
-            pts(Eigen::Index(v), 1) = float(acc[1] * w);
-            pts(Eigen::Index(v), 2) = float(acc[2] * w);
-        }
-        if (!view.has_normals()) {
-            result.cloud = PointCloud(pts);
-            return result;
-        }
-        // Normals: mean of the finite normals, renormalised; NaN if none.
-        const auto& nm = view.normals();
-        const float* ncol[3] = {nm.data(), nm.data() + nm.outerStride(), nm.data() + 2 * nm.outerStride()};
-        sums_.assign(3 * out, 0.0);
-        for (std::size_t i = 0; i < n; ++i) {
-            const Index v = label[i];
-            const float a = ncol[0][i], b = ncol[1][i], c = ncol[2][i];
-            if (v == VoxelGridResult::kDropped || !(std::isfinite(a) && std::isfinite(b) && std::isfinite(c))) continue;
-            double* acc = sum + 3 * std::size_t(v);
-            acc[0] += a;
-            acc[1] += b;
-            acc[2] += c;
-        }
-        constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-        PointMatrix nrm(Eigen::Index(out), 3);
-        for (std::size_t v = 0; v < out; ++v) {
-            const double* acc = sum + 3 * v;
-            const double len = std::sqrt(acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2]);
-            const bool ok = len > 1e-12;
-            nrm(Eigen::Index(v), 0) = ok ? float(acc[0] / len) : kNaN;
-            nrm(Eigen::Index(v), 1) = ok ? float(acc[1] / len) : kNaN;
-            nrm(Eigen::Index(v), 2) = ok ? float(acc[2] / len) : kNaN;
-        }
-        result.cloud = PointCloud(pts, nrm);
+        const Index min_points = options_.min_points_per_voxel;
+        if (min_points > 1) drop_small_voxels(result, pts, nrm, view.has_normals(), min_points);
+        result.cloud = view.has_normals() ? PointCloud(std::move(pts), std::move(nrm)) : PointCloud(std::move(pts));
         return result;
     }
 
+    /// Removes the voxels with fewer than min_points points and renumbers
+    /// the rest (order kept); their points get kDropped.
+    static void drop_small_voxels(VoxelGridResult& result, PointMatrix& pts, PointMatrix& nrm, bool normals, Index min_points) {
+        const std::size_t runs = result.counts.size();
+        std::vector<Index> renumber(runs);
+        Index kept = 0;
+        for (std::size_t u = 0; u < runs; ++u) {
+            const bool keep = result.counts[u] >= min_points;
+            renumber[u] = keep ? kept : VoxelGridResult::kDropped;
+            if (!keep) continue;
+            result.counts[kept] = result.counts[u];
+            pts.row(Eigen::Index(kept)) = pts.row(Eigen::Index(u));
+            if (normals) nrm.row(Eigen::Index(kept)) = nrm.row(Eigen::Index(u));
+            ++kept;
+        }
+        if (kept == runs) return;
+        result.counts.resize(kept);
+        pts.conservativeResize(Eigen::Index(kept), 3);
+        if (normals) nrm.conservativeResize(Eigen::Index(kept), 3);
+        for (Index& l : result.voxel_of) l = renumber[l];
+    }
+
     VoxelGridOptions options_;
-    std::vector<std::uint64_t> packed_, scratch_;
+    detail::ScratchBuffer<std::uint64_t> packed_, scratch_;
+    std::vector<std::uint64_t> keys_, keys_tmp_;
     std::vector<std::array<std::int64_t, 4>> triples_;
-    std::vector<Index> order_, scratch_idx_;
+    std::vector<Index> order_, order_tmp_;
     std::vector<double> sums_;
     std::vector<std::uint32_t> hist_;
 };
 
-/// One-shot voxel grid (allocates its scratch; keep a VoxelGrid to reuse it).
+namespace detail {
+
+/// The VoxelGrid behind the one-shot functions: one per thread, so its
+/// scratch (16 bytes a point) is reused instead of page-faulted on every
+/// call. The result owns no scratch, so calls do not interfere.
+inline VoxelGrid& thread_voxel_grid(const VoxelGridOptions& options) {
+    thread_local VoxelGrid grid;
+    grid.set_options(options);
+    return grid;
+}
+
+}  // namespace detail
+
+/// One-shot voxel grid (reuses a per-thread VoxelGrid's scratch; keep your
+/// own VoxelGrid to control that memory's lifetime).
 inline VoxelGridResult voxel_grid(const CloudView& view, const VoxelGridOptions& options) {
-    VoxelGrid grid(options);
-    return grid.apply(view);
+    return detail::thread_voxel_grid(options).apply(view);
 }
 
 inline VoxelGridResult voxel_grid(const PointCloud& cloud, const VoxelGridOptions& options) {
@@ -370,8 +618,9 @@ inline VoxelGridResult voxel_grid(const PointCloud& cloud, const VoxelGridOption
 
 /// The down-sampled cloud only, with the same leaf size on every axis.
 inline PointCloud voxel_downsample(const PointCloud& cloud, float leaf_size) {
-    VoxelGrid grid(leaf_size);
-    return grid.apply(cloud.view()).cloud;
+    VoxelGridOptions options;
+    options.leaf_size = Eigen::Vector3f::Constant(leaf_size);
+    return voxel_grid(cloud.view(), options).cloud;
 }
 
 }  // namespace shapesac::spatial
