@@ -16,6 +16,8 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numeric>
+#include <utility>
 
 using namespace shapesac;
 using namespace shapesac::region;
@@ -365,5 +367,58 @@ TEST_CASE("region growing: filling by spans gives the depth-first regions exactl
                     CHECK(span.members[r].front() == span.seeds[r]);
                 }
             }
+    }
+}
+
+namespace {
+/// GridNeighbours behind another type, so that generic code paths are taken.
+struct OpaqueGrid {
+    const GridNeighbours* grid;
+    Index size() const noexcept { return grid->size(); }
+    template <class F>
+    void for_each_neighbour(Index i, F&& f) const {
+        grid->for_each_neighbour(i, std::forward<F>(f));
+    }
+};
+}  // namespace
+
+TEST_CASE("boundary completion: the pixel-grid ring equals the generic neighbourhood, in any point order") {
+    for (const std::uint64_t seed : {1u, 2u}) {
+        const PointCloud ordered = damaged_frame(seed, 0.0003 * double(seed), 0.05 * double(seed));
+        std::vector<Index> shuffled(ordered.size());
+        std::iota(shuffled.begin(), shuffled.end(), Index(0));
+        Random rng(seed);
+        for (std::size_t k = shuffled.size() - 1; k > 0; --k) std::swap(shuffled[k], shuffled[std::size_t(rng.next_u64() % (k + 1))]);
+        for (const bool shuffle : {false, true}) {
+            const PointCloud cloud = shuffle ? ordered.select(shuffled) : ordered;
+            const PixelGrid grid(cloud);
+            CHECK(grid.ascending() == !shuffle);
+            for (Index i = 0; i < cloud.size(); ++i) {  // rows and columns carried or divided: the same
+                const auto pixel = std::uint32_t(cloud.source_index(i));
+                REQUIRE(grid.row_of(i) == int(pixel / std::uint32_t(grid.width())));
+                REQUIRE(grid.col_of(i) == int(pixel % std::uint32_t(grid.width())));
+            }
+            const SpdField field = spd_field(cloud, grid);
+            for (const auto connectivity : {Connectivity::Four, Connectivity::Eight}) {
+                const GridNeighbours query(grid, connectivity);
+                SpdPlanePredicate predicate(field, 5.0 * 3.14159265358979 / 180.0, 0.02);
+                IndexOrder order(cloud.size());
+                GrowingOptions options;
+                options.min_region_size = 40;
+                const Regions grown = grow_regions(query, predicate, order, options);
+                REQUIRE(grown.size() >= 2);
+                std::vector<Plane<float>> fits;
+                for (const auto& m : grown.members) fits.push_back(Plane<float>::fit(cloud.view(), m)->plane);
+                Regions by_grid = grown, generic = grown;
+                const std::size_t a = complete_boundaries(query, cloud, fits, 3, 0.005, by_grid);
+                const std::size_t b = complete_boundaries(OpaqueGrid{&query}, cloud, fits, 3, 0.005, generic);
+                CAPTURE(seed);
+                CAPTURE(shuffle);
+                CHECK(a > 0);
+                CHECK(a == b);
+                CHECK(by_grid.labels == generic.labels);
+                CHECK(by_grid.members == generic.members);
+            }
+        }
     }
 }

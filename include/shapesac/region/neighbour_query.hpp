@@ -29,9 +29,11 @@ public:
     const PixelGrid& grid() const noexcept { return *grid_; }
     Connectivity connectivity() const noexcept { return eight_ ? Connectivity::Eight : Connectivity::Four; }
 
+    /// The neighbours' (row, col) offsets in visiting order: the 4-neighbours first.
+    static constexpr int kOffsets[8][2] = {{0, 1}, {1, 0}, {0, -1}, {-1, 0}, {1, 1}, {1, -1}, {-1, -1}, {-1, 1}};
+
     template <class F>
     void for_each_neighbour(Index i, F&& f) const {
-        static constexpr int kOffsets[8][2] = {{0, 1}, {1, 0}, {0, -1}, {-1, 0}, {1, 1}, {1, -1}, {-1, -1}, {-1, 1}};
         const int row = grid_->row_of(i), col = grid_->col_of(i);
         const int count = eight_ ? 8 : 4;
         if (grid_->interior(row, col, 1)) {  // the common case: no border checks

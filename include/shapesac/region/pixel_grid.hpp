@@ -29,12 +29,28 @@ public:
         point_to_pixel_.resize(cloud.size());
         row_.resize(cloud.size());
         col_.resize(cloud.size());
+        // Rows and columns are kept (a division per lookup costs more than the
+        // memory). Points usually come in pixel order, so the row is carried
+        // from the previous point instead of divided out; a point before the
+        // current row, or past the next one, falls back to the division.
+        const auto w = std::uint32_t(width_);
+        std::uint32_t row = 0, row_start = 0, previous = 0;
+        ascending_ = true;
         for (Index i = 0; i < cloud.size(); ++i) {
             const auto pixel = std::uint32_t(cloud.source_index(i));
             pixel_to_point_[pixel] = std::int32_t(i);
             point_to_pixel_[i] = pixel;
-            row_[i] = std::int32_t(pixel / std::uint32_t(width_));  // kept: a division per lookup costs more than the memory
-            col_[i] = std::int32_t(pixel % std::uint32_t(width_));
+            if (i > 0 && pixel <= previous) ascending_ = false;
+            previous = pixel;
+            if (pixel < row_start || pixel - row_start >= 2 * w) {  // out of order, or rows skipped
+                row = pixel / w;
+                row_start = row * w;
+            } else if (pixel - row_start >= w) {
+                ++row;
+                row_start += w;
+            }
+            row_[i] = std::int32_t(row);
+            col_[i] = std::int32_t(pixel - row_start);
         }
     }
 
@@ -60,6 +76,12 @@ public:
     std::uint32_t pixel_of(Index i) const noexcept { return point_to_pixel_[i]; }
     int row_of(Index i) const noexcept { return row_[i]; }
     int col_of(Index i) const noexcept { return col_[i]; }
+    /// True when the points come in strictly ascending pixel order (PointCloud::organized
+    /// and its filters keep that order): the points of a row's valid pixels are then
+    /// consecutive indices, which the frame-wide passes use to work a block at a time.
+    bool ascending() const noexcept { return ascending_; }
+    /// True when every pixel holds a point, in pixel order (point i is pixel i).
+    bool dense() const noexcept { return ascending_ && point_to_pixel_.size() == pixel_to_point_.size(); }
 
 private:
     int width_ = 0;
@@ -67,6 +89,7 @@ private:
     std::vector<std::int32_t> pixel_to_point_;
     std::vector<std::uint32_t> point_to_pixel_;
     std::vector<std::int32_t> row_, col_;
+    bool ascending_ = true;
 };
 
 }  // namespace shapesac::region

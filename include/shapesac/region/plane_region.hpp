@@ -110,7 +110,13 @@ public:
         return std::abs(rho - ref_rho_) <= max_rho_;
     }
     void added(Index i) {
-        if (!refit_) return;
+        if (refit_) add_to_reference(i);  // kept small so that the growing loops inline the test
+    }
+    const Eigen::Vector3f& reference_normal() const noexcept { return ref_n_; }
+    float reference_rho() const noexcept { return ref_rho_; }
+
+private:
+    void add_to_reference(Index i) {
         const auto& p = *points_;
         const Eigen::Vector3d q(p(i, 0), p(i, 1), p(i, 2));
         if (count_ == 0) origin_ = q;  // accumulate relative to the seed: no cancellation far from the origin
@@ -134,10 +140,7 @@ public:
         ref_n_ = n.cast<float>();
         ref_rho_ = float(rho);
     }
-    const Eigen::Vector3f& reference_normal() const noexcept { return ref_n_; }
-    float reference_rho() const noexcept { return ref_rho_; }
 
-private:
     const SpdField* field_;
     const PointMatrix* points_;
     float min_cos_;
@@ -160,22 +163,34 @@ struct PlaneRegions {
     std::size_t boundary_points = 0;      ///< points added by boundary completion
 };
 
-/// Boundary completion (see the file comment). `fits[r]` is region r's plane.
-/// Every unlabelled point within `rings` hops of some regions (through
-/// unlabelled points) collects those regions as candidates and goes to the one
-/// whose plane is nearest, if within `max_distance`; so a point at a crease
-/// goes to its own face even when the other face's region is one hop closer.
-template <class Query>
-std::size_t complete_boundaries(const Query& query, const PointCloud& cloud, const std::vector<Plane<float>>& fits, int rings,
-                                double max_distance, Regions& regions) {
-    constexpr std::size_t kMaxCandidates = 4;
+namespace detail {
+
+/// What boundary completion collects: a slot per reached unlabelled point,
+/// with up to four candidate regions in the order they reached it.
+struct BoundaryCandidates {
+    static constexpr std::size_t kMaxCandidates = 4;
     using Candidates = std::array<std::int32_t, kMaxCandidates>;
-    const auto n = Index(regions.labels.size());
-    std::vector<std::int32_t> slot(n, -1);  // reached unlabelled point -> its candidate slot
+    std::vector<std::int32_t> slot;  // reached unlabelled point -> its candidate slot
     std::vector<Candidates> candidates;
-    std::vector<int> ring_of;  // per slot: the ring that first reached it
+    std::vector<int> ring_of;        // per slot: the ring that first reached it
     std::vector<Index> reached, frontier, next;
-    const auto add = [](Candidates& c, std::int32_t r) {
+
+    explicit BoundaryCandidates(Index n) : slot(n, -1) {}
+
+    /// The slot of point j, opened (first reached in `ring`, queued on `queue`) if new.
+    Candidates& reach(Index j, int ring, std::vector<Index>& queue) {
+        if (slot[j] < 0) {
+            slot[j] = std::int32_t(candidates.size());
+            Candidates c;
+            c.fill(kUnassigned);
+            candidates.push_back(c);
+            ring_of.push_back(ring);
+            reached.push_back(j);
+            queue.push_back(j);
+        }
+        return candidates[std::size_t(slot[j])];
+    }
+    static void add(Candidates& c, std::int32_t r) {
         for (auto& x : c) {
             if (x == r) return;
             if (x == kUnassigned) {
@@ -183,59 +198,107 @@ std::size_t complete_boundaries(const Query& query, const PointCloud& cloud, con
                 return;
             }
         }
-    };
-    // Ring 1: the unlabelled points next to a region, with those regions as candidates.
+    }
+};
+
+/// Ring 1 over any neighbourhood: the unlabelled points next to a region,
+/// with those regions as candidates (points in index order).
+template <class Query>
+void boundary_ring_one(const Query& query, const Regions& regions, BoundaryCandidates& b) {
+    const auto n = Index(regions.labels.size());
     for (Index j = 0; j < n; ++j) {
         if (regions.labels[j] != kUnassigned) continue;
         query.for_each_neighbour(j, [&](Index i) {
             const std::int32_t r = regions.labels[i];
             if (r == kUnassigned) return;
-            if (slot[j] < 0) {
-                slot[j] = std::int32_t(candidates.size());
-                Candidates c;
-                c.fill(kUnassigned);
-                candidates.push_back(c);
-                ring_of.push_back(0);
-                reached.push_back(j);
-                frontier.push_back(j);
-            }
-            add(candidates[std::size_t(slot[j])], r);
+            BoundaryCandidates::add(b.reach(j, 0, b.frontier), r);
         });
     }
+}
+
+/// Ring 1 over the pixel grid, the same points and candidates in the same
+/// order: the labels are laid out as an image with a one-pixel border of
+/// "no region", so a point's eight neighbours are eight loads at fixed
+/// offsets (no pixel-to-point lookup, no border test).
+inline void boundary_ring_one(const GridNeighbours& query, const Regions& regions, BoundaryCandidates& b) {
+    const PixelGrid& grid = query.grid();
+    const auto n = Index(regions.labels.size());
+    const int w = grid.width(), h = grid.height();
+    const std::ptrdiff_t pw = std::ptrdiff_t(w) + 2;
+    std::vector<std::int32_t> image(std::size_t(pw) * std::size_t(h + 2), kUnassigned);
+    for (int row = 0; row < h; ++row) {
+        std::int32_t* out = image.data() + std::ptrdiff_t(row + 1) * pw + 1;
+        for (int col = 0; col < w; ++col) {
+            const std::int32_t i = grid.at_unchecked(std::size_t(row) * std::size_t(w) + std::size_t(col));
+            if (i >= 0) out[col] = regions.labels[std::size_t(i)];
+        }
+    }
+    const int count = query.connectivity() == Connectivity::Eight ? 8 : 4;
+    std::ptrdiff_t offsets[8];
+    for (int k = 0; k < 8; ++k) offsets[k] = GridNeighbours::kOffsets[k][0] * pw + GridNeighbours::kOffsets[k][1];
+    const auto visit = [&](Index j, const std::int32_t* centre) {
+        for (int k = 0; k < count; ++k) {
+            const std::int32_t r = centre[offsets[k]];
+            if (r != kUnassigned) BoundaryCandidates::add(b.reach(j, 0, b.frontier), r);
+        }
+    };
+    if (grid.ascending()) {  // pixel order is index order: walk the image
+        for (int row = 0; row < h; ++row) {
+            const std::int32_t* centre = image.data() + std::ptrdiff_t(row + 1) * pw + 1;
+            for (int col = 0; col < w; ++col) {
+                if (centre[col] != kUnassigned) continue;  // labelled, or no point
+                const std::int32_t j = grid.at_unchecked(std::size_t(row) * std::size_t(w) + std::size_t(col));
+                if (j >= 0) visit(Index(j), centre + col);
+            }
+        }
+        return;
+    }
+    for (Index j = 0; j < n; ++j)
+        if (regions.labels[j] == kUnassigned) visit(j, image.data() + std::ptrdiff_t(grid.row_of(j) + 1) * pw + grid.col_of(j) + 1);
+}
+
+}  // namespace detail
+
+/// Boundary completion (see the file comment). `fits[r]` is region r's plane.
+/// Every unlabelled point within `rings` hops of some regions (through
+/// unlabelled points) collects those regions as candidates and goes to the one
+/// whose plane is nearest, if within `max_distance`; so a point at a crease
+/// goes to its own face even when the other face's region is one hop closer.
+/// Added points are appended to their region's members in index order.
+template <class Query>
+std::size_t complete_boundaries(const Query& query, const PointCloud& cloud, const std::vector<Plane<float>>& fits, int rings,
+                                double max_distance, Regions& regions) {
+    using detail::BoundaryCandidates;
+    const auto n = Index(regions.labels.size());
+    BoundaryCandidates b(n);
+    detail::boundary_ring_one(query, regions, b);  // reached in ascending index order
+    const std::size_t ring_one = b.reached.size();
     // Further rings: candidates flow outwards through unlabelled points.
-    for (int ring = 1; ring < rings && !frontier.empty(); ++ring) {
-        next.clear();
-        for (const Index i : frontier) {
+    for (int ring = 1; ring < rings && !b.frontier.empty(); ++ring) {
+        b.next.clear();
+        for (const Index i : b.frontier) {
             query.for_each_neighbour(i, [&](Index j) {
                 if (regions.labels[j] != kUnassigned) return;
-                if (slot[j] < 0) {
-                    slot[j] = std::int32_t(candidates.size());
-                    Candidates c;
-                    c.fill(kUnassigned);
-                    candidates.push_back(c);
-                    ring_of.push_back(ring);
-                    reached.push_back(j);
-                    next.push_back(j);
-                } else if (ring_of[std::size_t(slot[j])] != ring) {
-                    return;  // reached in an earlier ring
-                }
-                const Candidates from = candidates[std::size_t(slot[i])];  // copy: push_back may move the vector
-                Candidates& c = candidates[std::size_t(slot[j])];
+                if (b.slot[j] >= 0 && b.ring_of[std::size_t(b.slot[j])] != ring) return;  // reached in an earlier ring
+                BoundaryCandidates::Candidates& c = b.reach(j, ring, b.next);
+                const BoundaryCandidates::Candidates from = b.candidates[std::size_t(b.slot[i])];
                 for (const std::int32_t r : from)
-                    if (r != kUnassigned) add(c, r);
+                    if (r != kUnassigned) BoundaryCandidates::add(c, r);
             });
         }
-        frontier.swap(next);
+        b.frontier.swap(b.next);
     }
+    // Index order: ring 1 is sorted already, the later rings are merged in.
+    std::sort(b.reached.begin() + std::ptrdiff_t(ring_one), b.reached.end());
+    std::inplace_merge(b.reached.begin(), b.reached.begin() + std::ptrdiff_t(ring_one), b.reached.end());
     const auto& pts = cloud.points();
     std::size_t added = 0;
-    std::sort(reached.begin(), reached.end());
-    std::vector<std::int32_t> decided(reached.size(), kUnassigned);
-    for (std::size_t t = 0; t < reached.size(); ++t) {
-        const Index j = reached[t];
+    std::vector<std::int32_t> decided(b.reached.size(), kUnassigned);
+    for (std::size_t t = 0; t < b.reached.size(); ++t) {
+        const Index j = b.reached[t];
         const Eigen::Vector3f p = pts.row(j).transpose();
         float best = float(max_distance);
-        for (const std::int32_t r : candidates[std::size_t(slot[j])]) {
+        for (const std::int32_t r : b.candidates[std::size_t(b.slot[j])]) {
             if (r == kUnassigned) continue;
             const float d = fits[std::size_t(r)].distance(p);
             if (d < best || (d == best && (decided[t] == kUnassigned || r < decided[t]))) {
@@ -244,10 +307,10 @@ std::size_t complete_boundaries(const Query& query, const PointCloud& cloud, con
             }
         }
     }
-    for (std::size_t t = 0; t < reached.size(); ++t) {
+    for (std::size_t t = 0; t < b.reached.size(); ++t) {
         if (decided[t] == kUnassigned) continue;
-        regions.labels[reached[t]] = decided[t];
-        regions.members[std::size_t(decided[t])].push_back(reached[t]);
+        regions.labels[b.reached[t]] = decided[t];
+        regions.members[std::size_t(decided[t])].push_back(b.reached[t]);
         ++added;
     }
     return added;

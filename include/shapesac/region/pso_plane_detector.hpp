@@ -26,6 +26,7 @@
 #include <shapesac/region/simplified_plane_detector.hpp>
 #include <shapesac/region/temporal_integration.hpp>
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -198,14 +199,16 @@ public:
         // Labels and image gravity positions (Eq. 6's hg, wg) of the kept planes.
         out.labels.assign(grid.pixels(), -1);
         for (std::size_t k = 0; k < out.planes.size(); ++k) {
-            double sw = 0.0, sh = 0.0;
+            // Integer sums: exact (as the double sums of integers were) and
+            // without a floating-point dependency chain through every point.
+            std::int64_t sw = 0, sh = 0;
             for (const Index i : out.planes[k].region) {
                 out.labels[grid.pixel_of(i)] = std::int32_t(k);
                 sw += grid.col_of(i);
                 sh += grid.row_of(i);
             }
             const double m = double(std::max<std::size_t>(1, out.planes[k].region.size()));
-            out.planes[k].gravity = {sw / m, sh / m};
+            out.planes[k].gravity = {double(sw) / m, double(sh) / m};
         }
 
         if (options_.synthesize) {

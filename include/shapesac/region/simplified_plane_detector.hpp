@@ -232,20 +232,31 @@ inline std::optional<SpdPlane> spd_at_pixel(const PointCloud& cloud, const Pixel
 inline PointMatrix smoothed_points(const PointCloud& cloud, const PixelGrid& grid, int radius, double depth_jump) {
     const auto& pts = cloud.points();
     PointMatrix out(pts.rows(), 3);
+    // The window's pixel offsets, row by row: away from the borders every
+    // neighbour is one unchecked lookup (same neighbours, same summation order).
+    const auto w = std::ptrdiff_t(grid.width());
+    std::vector<std::ptrdiff_t> window;
+    for (int dr = -radius; dr <= radius; ++dr)
+        for (int dc = -radius; dc <= radius; ++dc) window.push_back(dr * w + dc);
     for (Index i = 0; i < cloud.size(); ++i) {
         const int row = grid.row_of(i), col = grid.col_of(i);
         const double z = pts(i, 2), limit = depth_jump * std::abs(z);
         double sx = 0, sy = 0, sz = 0;
         int n = 0;
-        for (int dr = -radius; dr <= radius; ++dr)
-            for (int dc = -radius; dc <= radius; ++dc) {
-                const std::int32_t j = grid.at(row + dr, col + dc);
-                if (j < 0 || std::abs(double(pts(j, 2)) - z) > limit) continue;
-                sx += pts(j, 0);
-                sy += pts(j, 1);
-                sz += pts(j, 2);
-                ++n;
-            }
+        const auto add = [&](std::int32_t j) {
+            if (j < 0 || std::abs(double(pts(j, 2)) - z) > limit) return;
+            sx += pts(j, 0);
+            sy += pts(j, 1);
+            sz += pts(j, 2);
+            ++n;
+        };
+        if (grid.interior(row, col, radius)) {
+            const auto pixel = std::ptrdiff_t(grid.pixel_of(i));
+            for (const std::ptrdiff_t o : window) add(grid.at_unchecked(std::size_t(pixel + o)));
+        } else {
+            for (int dr = -radius; dr <= radius; ++dr)
+                for (int dc = -radius; dc <= radius; ++dc) add(grid.at(row + dr, col + dc));
+        }
         out.row(i) << float(sx / n), float(sy / n), float(sz / n);  // n >= 1: the centre itself
     }
     return out;
@@ -269,22 +280,45 @@ inline void spd_field_on_grid(const PointCloud& cloud, const PixelGrid& grid, co
         for (Index i = 0; i < cloud.size(); ++i) scalar(i, grid.row_of(i), grid.col_of(i));
         return;
     }
-    // Dense coordinate images, padded so that a chunk's reads past the last
-    // interior pixel stay inside the buffer (they read NaN, and are ignored).
-    const std::size_t pad = std::size_t(kSpdChunk) + std::size_t(m) * std::size_t(w) + std::size_t(m) + 1;
-    const float nan = std::numeric_limits<float>::quiet_NaN();
+    // Dense coordinate images. A frame with a point at every pixel, in pixel
+    // order, already is one (its x, y and z columns); otherwise the points
+    // are scattered into NaN images, padded so that a chunk's reads past the
+    // last interior pixel stay inside the buffer (they read NaN, and are ignored).
     DenseXyz img;
-    img.x.assign(grid.pixels() + pad, nan);
-    img.y.assign(grid.pixels() + pad, nan);
-    img.z.assign(grid.pixels() + pad, nan);
-    for (Index i = 0; i < cloud.size(); ++i) {
-        const std::uint32_t px = grid.pixel_of(i);
-        img.x[px] = pts(i, 0);
-        img.y[px] = pts(i, 1);
-        img.z[px] = pts(i, 2);
+    if (grid.dense()) {
+        // Reads past a column's end fall in the next column (ignored values);
+        // past the z column's end they would leave the matrix: such chunks
+        // run on a padded copy of their window below.
+        img.x = pts.col(0).data();
+        img.y = pts.col(1).data();
+        img.z = pts.col(2).data();
+        img.readable = grid.pixels();
+    } else {
+        const std::size_t pad = std::size_t(kSpdChunk) + std::size_t(m) * std::size_t(w) + std::size_t(m) + 1;
+        const std::size_t size = grid.pixels() + pad;
+        img.storage.assign(3 * size, std::numeric_limits<float>::quiet_NaN());
+        float* x = img.storage.data();
+        float* y = x + size;
+        float* z = y + size;
+        for (Index i = 0; i < cloud.size(); ++i) {
+            const std::uint32_t px = grid.pixel_of(i);
+            x[px] = pts(i, 0);
+            y[px] = pts(i, 1);
+            z[px] = pts(i, 2);
+        }
+        img.x = x;
+        img.y = y;
+        img.z = z;
+        img.readable = size;
     }
     std::ptrdiff_t offsets[3];
-    for (std::size_t k = 0; k < 3; ++k) offsets[k] = std::ptrdiff_t(stencils[0][k][0]) * w + stencils[0][k][1];
+    std::ptrdiff_t reach = 0, lowest = 0;  // the farthest reads after and before a chunk's pixels
+    for (std::size_t k = 0; k < 3; ++k) {
+        offsets[k] = std::ptrdiff_t(stencils[0][k][0]) * w + stencils[0][k][1];
+        reach = std::max(reach, offsets[k]);
+        lowest = std::min(lowest, offsets[k]);
+    }
+    DenseXyz tail;  // a chunk's window near the end of unpadded images
     const float max_volume = float(options.max_volume), min_barycentric = float(options.min_barycentric);
     SpdChunkOut chunk;
     for (int row = 0; row < h; ++row) {
@@ -303,7 +337,46 @@ inline void spd_field_on_grid(const PointCloud& cloud, const PixelGrid& grid, co
         }
         for (int col0 = m; col0 < w - m; col0 += kSpdChunk) {
             const int count = std::min(kSpdChunk, w - m - col0);
-            spd_chunk(img, row_start + col0, count, offsets, max_volume, min_barycentric, chunk);
+            if (std::size_t(row_start + col0 + kSpdChunk + reach) <= img.readable) {
+                spd_chunk(img, row_start + col0, count, offsets, max_volume, min_barycentric, chunk);
+            } else {  // the chunk would read past the images: on a NaN-padded copy of its window
+                const std::ptrdiff_t lo = row_start + col0 + lowest, hi = row_start + col0 + kSpdChunk + reach;
+                tail.storage.assign(3 * std::size_t(hi - lo), std::numeric_limits<float>::quiet_NaN());
+                float* x = tail.storage.data();
+                float* y = x + (hi - lo);
+                float* z = y + (hi - lo);
+                for (std::ptrdiff_t k = lo; k < std::min(hi, std::ptrdiff_t(grid.pixels())); ++k) {
+                    x[k - lo] = img.x[k];
+                    y[k - lo] = img.y[k];
+                    z[k - lo] = img.z[k];
+                }
+                tail.x = x;
+                tail.y = y;
+                tail.z = z;
+                tail.readable = std::size_t(hi - lo);
+                spd_chunk(tail, -lowest, count, offsets, max_volume, min_barycentric, chunk);
+            }
+            const auto first = std::size_t(row_start + col0);
+            const std::int32_t i0 = grid.at_unchecked(first);
+            // Points in pixel order: every pixel of the chunk holds a point
+            // exactly when the last one is count - 1 points after the first;
+            // the records are then consecutive and written as one block.
+            if (grid.ascending() && i0 >= 0 && grid.at_unchecked(first + std::size_t(count - 1)) == i0 + count - 1) {
+                std::array<float, 4>* planes = field.planes.data() + i0;
+                std::uint8_t* valid = field.valid.data() + i0;
+                bool all_ok = true;
+                for (int t = 0; t < count; ++t) {
+                    const bool ok = chunk.ok(t);
+                    all_ok &= ok;
+                    // A failed pixel keeps the zero record (its values may be NaN).
+                    planes[t] = {ok ? chunk.nx(t) : 0.f, ok ? chunk.ny(t) : 0.f, ok ? chunk.nz(t) : 0.f, ok ? chunk.rho(t) : 0.f};
+                    valid[t] = std::uint8_t(ok);
+                }
+                if (all_ok) continue;
+                for (int t = 0; t < count; ++t)
+                    if (!chunk.ok(t)) scalar(Index(i0 + t), row, col0 + t, 1);  // the rotated stencils
+                continue;
+            }
             for (int t = 0; t < count; ++t) {
                 const std::int32_t i = grid.at_unchecked(std::size_t(row_start + col0 + t));
                 if (i < 0) continue;

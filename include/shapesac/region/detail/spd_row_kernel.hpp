@@ -21,9 +21,16 @@
 
 namespace shapesac::region::detail {
 
-/// Dense images of one frame's coordinates, NaN at pixels without a point.
+/// Dense images of one frame's coordinates, NaN at pixels without a point:
+/// `readable` floats from each pointer may be read. They point into `storage`,
+/// or straight into a cloud's point columns when every pixel holds a point
+/// in pixel order (then nothing is copied).
 struct DenseXyz {
-    std::vector<float> x, y, z;
+    const float* x = nullptr;
+    const float* y = nullptr;
+    const float* z = nullptr;
+    std::size_t readable = 0;
+    std::vector<float> storage;
 };
 
 /// SPD with the first stencil for `count` (<= kSpdChunk) consecutive pixels
@@ -39,16 +46,20 @@ struct SpdChunkOut {
 inline void spd_chunk(const DenseXyz& img, std::ptrdiff_t first, int count, const std::ptrdiff_t (&offsets)[3], float max_volume,
                       float min_barycentric, SpdChunkOut& out) {
     // Callers guarantee every read (first + t + offsets[k], t < kSpdChunk)
-    // is inside the padded images; pixels past `count` compute values that
+    // is below img.readable; pixels past `count` compute values that
     // are ignored, so the loops have a fixed trip count.
     static_cast<void>(count);
-    const float* X = img.x.data() + first;
-    const float* Y = img.y.data() + first;
-    const float* Z = img.z.data() + first;
+    const float* X = img.x + first;
+    const float* Y = img.y + first;
+    const float* Z = img.z + first;
     const std::ptrdiff_t o1 = offsets[0], o2 = offsets[1], o3 = offsets[2];
     const float max_volume2 = max_volume * max_volume;
     const float inf = std::numeric_limits<float>::infinity();
-    float sum2[kSpdChunk];
+    // Everything is computed in local arrays and copied out at the end: the
+    // loops then store to memory that cannot alias the images, so they
+    // vectorise whether or not this function is inlined.
+    alignas(64) float sx_[kSpdChunk], sy_[kSpdChunk], sz_[kSpdChunk], sum2[kSpdChunk];
+    alignas(64) bool ok_[kSpdChunk];
     // Pass 1, branch-free and without square roots so that the compiler
     // vectorises it: Eqs. 1 and 2 and the surround test of spd_from_vectors.
     for (int t = 0; t < kSpdChunk; ++t) {
@@ -71,26 +82,33 @@ inline void spd_chunk(const DenseXyz& img, std::ptrdiff_t first, int count, cons
         const float longest2 = n1 > n2 ? (n1 > n3 ? n1 : n3) : (n2 > n3 ? n2 : n3);
         const float floor = min_barycentric * s2;
         // NaN (a missing neighbour) fails every comparison, as in the scalar test.
-        out.ok(t) = (volume * volume <= max_volume2 * scale2) & (scale2 > 0.f) & (s2 > 1e-12f * longest2 * longest2) & (s2 < inf) &
-                    (c1x * sx + c1y * sy + c1z * sz >= floor) & (c2x * sx + c2y * sy + c2z * sz >= floor) &
-                    (c3x * sx + c3y * sy + c3z * sz >= floor);
-        out.nx(t) = sx;
-        out.ny(t) = sy;
-        out.nz(t) = sz;
+        ok_[t] = (volume * volume <= max_volume2 * scale2) & (scale2 > 0.f) & (s2 > 1e-12f * longest2 * longest2) & (s2 < inf) &
+                 (c1x * sx + c1y * sy + c1z * sz >= floor) & (c2x * sx + c2y * sy + c2z * sz >= floor) &
+                 (c3x * sx + c3y * sy + c3z * sz >= floor);
+        sx_[t] = sx;
+        sy_[t] = sy;
+        sz_[t] = sz;
         sum2[t] = s2;
     }
     // Pass 2: the unit normal and Eq. 3's rho = n . p >= 0; Eigen's array
     // sqrt is vectorised whatever the math-errno setting.
-    const Eigen::Array<float, kSpdChunk, 1> inv = Eigen::Map<const Eigen::Array<float, kSpdChunk, 1>>(sum2).sqrt().inverse();
+    using Chunk = Eigen::Array<float, kSpdChunk, 1>;
+    const Chunk inv = Eigen::Map<const Chunk, Eigen::Aligned64>(sum2).sqrt().inverse();
+    alignas(64) float rho_[kSpdChunk];
     for (int t = 0; t < kSpdChunk; ++t) {
-        const float nx = out.nx(t) * inv(t), ny = out.ny(t) * inv(t), nz = out.nz(t) * inv(t);
+        const float nx = sx_[t] * inv(t), ny = sy_[t] * inv(t), nz = sz_[t] * inv(t);
         const float rho = nx * X[t] + ny * Y[t] + nz * Z[t];
         const float sign = rho < 0.f ? -1.f : 1.f;
-        out.nx(t) = nx * sign;
-        out.ny(t) = ny * sign;
-        out.nz(t) = nz * sign;
-        out.rho(t) = rho * sign;
+        sx_[t] = nx * sign;
+        sy_[t] = ny * sign;
+        sz_[t] = nz * sign;
+        rho_[t] = rho * sign;
     }
+    out.nx = Eigen::Map<const Chunk, Eigen::Aligned64>(sx_);
+    out.ny = Eigen::Map<const Chunk, Eigen::Aligned64>(sy_);
+    out.nz = Eigen::Map<const Chunk, Eigen::Aligned64>(sz_);
+    out.rho = Eigen::Map<const Chunk, Eigen::Aligned64>(rho_);
+    out.ok = Eigen::Map<const Eigen::Array<bool, kSpdChunk, 1>>(ok_);
 }
 
 }  // namespace shapesac::region::detail
