@@ -168,6 +168,10 @@ struct TableGeometry : Constraint<TableGeometry> {
 struct TablePlaneResult {
     std::optional<Plane<float>> plane;  ///< normal toward the camera (up), n·p + d = 0
     std::vector<Index> inliers;         ///< indices into the input cloud (full resolution)
+    /// Depth frames: the inliers on the kept pixels (every pixel_stride-th row and
+    /// column), the refit's points, ascending; empty for other clouds (the refit
+    /// used all inliers). A 1/stride^2 sample for what needs the table's extent only.
+    std::vector<Index> sampled_inliers;
     Eigen::Vector3f centroid = Eigen::Vector3f::Zero();  ///< of the inliers (depth frames: of those on the kept pixels)
     std::size_t regions = 0;            ///< clusters examined
     std::size_t scene_points = 0;       ///< voxels after the voxel grid (depth frames: of the examined regions)
@@ -202,20 +206,34 @@ inline TableSceneSample sample_table_scene(const PointCloud& cloud, int stride) 
     const int w = cloud.width(), h = cloud.height();
     const int w2 = (w + s.stride - 1) / s.stride, h2 = (h + s.stride - 1) / s.stride;
     const auto& map = cloud.pixel_map();
+    // The kept points are a subset of a valid organized cloud's, in pixel
+    // order: finite, strictly increasing pixels; the maps are built here, so
+    // the cloud adopts them without organized_valid's O(N) re-validation.
     std::vector<std::uint32_t> pixels;
+    std::vector<std::int32_t> pixel_to_point(std::size_t(w2) * std::size_t(h2), -1);
     pixels.reserve(std::size_t(cloud.size()) / std::size_t(s.stride * s.stride) + 1);
     s.input_of.reserve(pixels.capacity());
-    for (int r2 = 0; r2 < h2; ++r2)
+    for (int r2 = 0; r2 < h2; ++r2) {
+        const std::size_t row = std::size_t(r2) * std::size_t(s.stride) * std::size_t(w);
         for (int c2 = 0; c2 < w2; ++c2) {
-            const std::size_t p = std::size_t(r2) * std::size_t(s.stride) * std::size_t(w) + std::size_t(c2) * std::size_t(s.stride);
+            const std::size_t p = row + std::size_t(c2) * std::size_t(s.stride);
             const std::int32_t j = map.empty() ? std::int32_t(p) : map[p];
             if (j < 0) continue;
-            pixels.push_back(std::uint32_t(r2) * std::uint32_t(w2) + std::uint32_t(c2));
+            const std::uint32_t q = std::uint32_t(r2) * std::uint32_t(w2) + std::uint32_t(c2);
+            pixel_to_point[q] = std::int32_t(pixels.size());
+            pixels.push_back(q);
             s.input_of.push_back(Index(j));
         }
-    PointMatrix points(Eigen::Index(s.input_of.size()), 3);
-    for (std::size_t k = 0; k < s.input_of.size(); ++k) points.row(Eigen::Index(k)) = cloud.points().row(s.input_of[k]);
-    s.cloud = PointCloud::organized_valid(w2, h2, std::move(points), std::move(pixels));
+    }
+    const Eigen::Index n = Eigen::Index(s.input_of.size());
+    PointMatrix points(n, 3);
+    const auto& P = cloud.points();
+    for (int axis = 0; axis < 3; ++axis) {
+        const float* from = P.col(axis).data();
+        float* to = points.col(axis).data();
+        for (Eigen::Index k = 0; k < n; ++k) to[k] = from[s.input_of[std::size_t(k)]];
+    }
+    s.cloud = shapesac::detail::OrganizedCloudAssembly::adopt(w2, h2, std::move(points), std::move(pixels), std::move(pixel_to_point));
     return s;
 }
 
@@ -533,23 +551,22 @@ inline TablePlaneResult detect_table_plane(const PointCloud& cloud, const TableP
             normal_test ? detail::faces_like(sample.cloud, region_of_sample, std::int32_t(best_cluster), won.row0, won.row1, won.col0,
                                              won.col1, hypothesis.normal(), cos_normal)
                         : std::vector<char>(std::size_t(sample.cloud.size()), 1);
-        const int r_end = std::min(h, (won.row1 + 1) * st), c_begin = won.col0 * st, c_end = std::min(w, (won.col1 + 1) * st);
+        // Per block (a kept pixel and the stride x stride pixels it stands for):
+        // the region and normal tests once, then the distance per pixel.
+        const int r_end = std::min(h, (won.row1 + 1) * st);
         for (int r = won.row0 * st; r < r_end; ++r) {
             const std::size_t row = std::size_t(r) * std::size_t(w), row2 = std::size_t(r / st) * std::size_t(w2);
             const bool kept_row = r % st == 0;
-            for (int c = c_begin, c2 = won.col0, k = 0; c < c_end; ++c) {
-                const std::int32_t j = map.empty() ? std::int32_t(row + std::size_t(c)) : map[row + std::size_t(c)];
+            for (int c2 = won.col0; c2 <= won.col1; ++c2) {
                 const std::int32_t s = kept[row2 + std::size_t(c2)];
-                const bool kept_pixel = kept_row && k == 0;
-                if (++k == st) {
-                    k = 0;
-                    ++c2;
+                if (s < 0 || !faces[std::size_t(s)] || region_of_sample[std::size_t(s)] != std::int32_t(best_cluster)) continue;
+                const int c_begin = c2 * st, c_end = std::min(w, c_begin + st);
+                for (int c = c_begin; c < c_end; ++c) {
+                    const std::int32_t j = map.empty() ? std::int32_t(row + std::size_t(c)) : map[row + std::size_t(c)];
+                    if (j < 0 || !near_plane(Index(j))) continue;
+                    inliers.push_back(Index(j));
+                    if (kept_row && c == c_begin) fit_points.push_back(Index(j));
                 }
-                if (j < 0 || s < 0 || !faces[std::size_t(s)] || region_of_sample[std::size_t(s)] != std::int32_t(best_cluster) ||
-                    !near_plane(Index(j)))
-                    continue;
-                inliers.push_back(Index(j));
-                if (kept_pixel) fit_points.push_back(Index(j));
             }
         }
         if (!std::is_sorted(inliers.begin(), inliers.end())) std::sort(inliers.begin(), inliers.end());
@@ -571,6 +588,7 @@ inline TablePlaneResult detect_table_plane(const PointCloud& cloud, const TableP
     }
     out.plane = chosen;
     out.inliers = std::move(inliers);
+    if (sample.organized) out.sampled_inliers = std::move(fit_points);
     out.elapsed_ms = clock.elapsed_ms();
     return out;
 }

@@ -67,17 +67,34 @@ struct TabletopObjectsResult {
 
 namespace tabletop {
 
-/// Point-in-convex-polygon for a counter-clockwise polygon (x, y).
-inline bool inside_convex(const std::vector<Eigen::Vector2d>& poly, double x, double y) {
-    const std::size_t m = poly.size();
-    if (m < 3) return false;
-    for (std::size_t k = 0; k < m; ++k) {
-        const Eigen::Vector2d& a = poly[k];
-        const Eigen::Vector2d& b = poly[(k + 1) % m];
-        if ((b.x() - a.x()) * (y - a.y()) - (b.y() - a.y()) * (x - a.x()) < 0) return false;
+/// The inside of a counter-clockwise convex polygon (x, y), shrunk by a margin:
+/// one half-plane n_k . p >= c_k + margin per edge, n_k its inward unit normal.
+class ConvexRegion {
+public:
+    ConvexRegion(const std::vector<Eigen::Vector2d>& poly, double margin) {
+        const std::size_t m = poly.size();
+        if (m < 3) return;
+        for (std::size_t k = 0; k < m; ++k) {
+            const Eigen::Vector2d& a = poly[k];
+            const Eigen::Vector2d e = poly[(k + 1) % m] - a;
+            const double len = e.norm();
+            if (!(len > 0)) continue;
+            const Eigen::Vector2d n(-e.y() / len, e.x() / len);  // inward for counter-clockwise
+            nx_.push_back(float(n.x()));
+            ny_.push_back(float(n.y()));
+            c_.push_back(float(n.dot(a) + margin));
+        }
     }
-    return true;
-}
+    bool contains(float x, float y) const noexcept {
+        if (nx_.size() < 3) return false;
+        for (std::size_t k = 0; k < nx_.size(); ++k)
+            if (nx_[k] * x + ny_[k] * y < c_[k]) return false;
+        return true;
+    }
+
+private:
+    std::vector<float> nx_, ny_, c_;
+};
 
 /// The convex hull (x, y in the table frame, counter-clockwise) of the
 /// table's inliers. The hull's vertices are extreme points, so only the
@@ -162,25 +179,28 @@ inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, co
     const Eigen::Vector3f t = table_from_sensor.translation().cast<float>();
     const Eigen::Vector3d camera = table_from_sensor.translation();  // the sensor origin in the table frame
 
-    // The table's outline in the table frame: its inliers' convex hull.
-    const std::vector<Eigen::Vector2d> outline = tabletop::table_outline(cloud, out.table.inliers, r, t);
+    // The table's outline in the table frame: its inliers' convex hull (on a
+    // depth frame, of the inliers on the kept pixels: the extent is the same
+    // within a block, for 1/stride^2 of the work).
+    const std::vector<Index>& outline_points = out.table.sampled_inliers.empty() ? out.table.inliers : out.table.sampled_inliers;
+    const tabletop::ConvexRegion on_table(tabletop::table_outline(cloud, outline_points, r, t), options.outline_margin);
 
-    // Step 4: object points t < z < T above the outline (the band t grows with the depth noise).
+    // Step 4: object points t < z < T above the outline (the band t grows with
+    // the depth noise). One pass over the frame, most points leave at the
+    // height test; no per-point temporaries.
     const auto& P = cloud.points();
+    const float* X = P.col(0).data();
+    const float* Y = P.col(1).data();
+    const float* Z = P.col(2).data();
     const float ceiling = float(options.object_height_max + options.height_slack);
-    // Heights above the table and the depth-dependent band, as whole-column
-    // array expressions (vectorised; this pass sees every point of the frame).
-    const auto X = P.col(0).array(), Y = P.col(1).array(), Z = P.col(2).array();
-    const Eigen::ArrayXf height = r(2, 0) * X + r(2, 1) * Y + r(2, 2) * Z + t.z();
-    const Eigen::ArrayXf band =
-        (float(options.band_sigmas * options.depth_noise) * Z.square()).max(float(options.table_band));
+    const float band_floor = float(options.table_band), band_gain = float(options.band_sigmas * options.depth_noise);
+    const Eigen::Vector3f hz = r.row(2).transpose(), hx = r.row(0).transpose(), hy = r.row(1).transpose();
     std::vector<Index> object_points;
     for (Index i = 0; i < cloud.size(); ++i) {
-        const float z = height[Eigen::Index(i)];
-        if (!(z < ceiling && z > band[Eigen::Index(i)])) continue;
-        const Eigen::Vector3f p = P.row(i).transpose();
-        const float x = r.row(0).dot(p) + t.x(), y = r.row(1).dot(p) + t.y();
-        if (!tabletop::inside_convex(outline, double(x), double(y))) continue;
+        const float x = X[i], y = Y[i], z = Z[i];
+        const float height = hz.x() * x + hz.y() * y + hz.z() * z + t.z();
+        if (!(height < ceiling && height > band_floor) || !(height > band_gain * z * z)) continue;
+        if (!on_table.contains(hx.x() * x + hx.y() * y + hx.z() * z + t.x(), hy.x() * x + hy.y() * y + hy.z() * z + t.y())) continue;
         object_points.push_back(i);
     }
     if (object_points.size() < options.min_cluster_points)

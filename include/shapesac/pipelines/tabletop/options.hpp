@@ -28,6 +28,11 @@ struct TabletopObjectsOptions {
     /// a region whose robust top exceeds T + height_slack / 2 reaches the crop
     /// and so is taller than T (a chair's back, a wall, a person).
     double height_slack = 0.03;
+    /// Object points lie at least this far inside the table's outline. Where the
+    /// table stands against a wall, the wall rises from the outline's edge, and
+    /// its noisy points fall half inside; a margin a few times the depth noise
+    /// keeps them out (objects stand on the table, not on its edge).
+    double outline_margin = 0.015;
     /// The band grows with the depth noise: a point at depth d is on the table
     /// while z < max(t, band_sigmas * sigma(d)), sigma(d) = depth_noise * d^2
     /// (the Kinect's random error, Khoshelham & Elberink 2012), so the far
@@ -79,6 +84,7 @@ struct TabletopObjectsOptions {
         require(object_height_max > 0 && std::isfinite(object_height_max), "object_height_max", "finite and > 0", object_height_max);
         require(table_band >= 0 && table_band < object_height_max, "table_band", "in [0, object_height_max)", table_band);
         require(height_slack >= 0 && std::isfinite(height_slack), "height_slack", "finite and >= 0", height_slack);
+        require(outline_margin >= 0 && std::isfinite(outline_margin), "outline_margin", "finite and >= 0", outline_margin);
         require(band_sigmas >= 0 && std::isfinite(band_sigmas), "band_sigmas", "finite and >= 0", band_sigmas);
         require(depth_noise >= 0 && std::isfinite(depth_noise), "depth_noise", "finite and >= 0", depth_noise);
         require(cluster_tolerance > 0 && std::isfinite(cluster_tolerance), "cluster_tolerance", "finite and > 0", cluster_tolerance);
