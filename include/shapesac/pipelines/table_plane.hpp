@@ -532,7 +532,13 @@ inline TablePlaneResult detect_table_plane(const PointCloud& cloud, const TableP
         for (const Index v : clusters[best_cluster]) in_best[v] = 1;
     }
     const float threshold = float(options.threshold);
-    const auto near_plane = [&](Index i) { return hypothesis.distance(cloud.point(i)) < threshold; };
+    // |n . p + d| < threshold straight from the cloud's columns (this runs for
+    // every pixel of the table's blocks).
+    const float* PX = cloud.points().col(0).data();
+    const float* PY = cloud.points().col(1).data();
+    const float* PZ = cloud.points().col(2).data();
+    const float hn_x = hypothesis.normal().x(), hn_y = hypothesis.normal().y(), hn_z = hypothesis.normal().z(), hd = hypothesis.offset();
+    const auto near_plane = [&](Index i) { return std::abs(hn_x * PX[i] + hn_y * PY[i] + hn_z * PZ[i] + hd) < threshold; };
     const bool normal_test = options.inlier_normal_max_deg < 90.0;
     const float cos_normal = float(std::cos(deg_to_rad(options.inlier_normal_max_deg)));
     if (sample.organized) {

@@ -72,7 +72,7 @@ inline Clusters finish_clusters(Clusters clusters, const ClusteringOptions& o) {
     kept.reserve(clusters.size());
     for (auto& c : clusters) {
         if (c.size() < o.min_size || c.size() > o.max_size) continue;
-        std::sort(c.begin(), c.end());
+        if (!std::is_sorted(c.begin(), c.end())) std::sort(c.begin(), c.end());  // the organized path fills them in order
         kept.push_back(std::move(c));
     }
     std::sort(kept.begin(), kept.end(), [](const std::vector<Index>& a, const std::vector<Index>& b) {
@@ -148,9 +148,15 @@ inline Clusters euclidean_clusters_organized(const PointCloud& cloud, const Clus
     const float* Y = X + P.rows();
     const float* Z = Y + P.rows();
     // Point index per pixel as one dense int32 image (index_at_pixel does a
-    // bounds check per call, too slow for the inner loop).
-    std::vector<std::int32_t> pix(std::size_t(w) * std::size_t(h), -1);
-    for (Index i = 0; i < n; ++i) pix[std::size_t(cloud.source_index(i))] = std::int32_t(i);
+    // bounds check per call, too slow for the inner loop): the cloud's own
+    // pixel map where it has one (a frame with holes), else built here.
+    std::vector<std::int32_t> built;
+    const std::int32_t* pix_data = cloud.pixel_map().data();
+    if (cloud.pixel_map().size() != std::size_t(w) * std::size_t(h)) {
+        built.assign(std::size_t(w) * std::size_t(h), -1);
+        for (Index i = 0; i < n; ++i) built[std::size_t(cloud.source_index(i))] = std::int32_t(i);
+        pix_data = built.data();
+    }
     detail::DisjointSets sets(n);
     auto link = [&](std::int32_t a, std::int32_t b) {
         if (b < 0) return;
@@ -159,7 +165,7 @@ inline Clusters euclidean_clusters_organized(const PointCloud& cloud, const Clus
     };
     // Each unordered pixel pair once: same row to the right, and the rows below.
     for (int r = 0; r < h; ++r) {
-        const std::int32_t* row = pix.data() + std::size_t(r) * std::size_t(w);
+        const std::int32_t* row = pix_data + std::size_t(r) * std::size_t(w);
         for (int c = 0; c < w; ++c) {
             const std::int32_t a = row[c];
             if (a < 0) continue;
