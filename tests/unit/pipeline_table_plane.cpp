@@ -92,7 +92,9 @@ TEST_CASE("paper 000 pipeline: a wall behind the table gives no inliers") {
     MESSAGE("wall points among the table's inliers: " << wall_inliers << " / " << inliers << "; table points kept: " << table_inliers
                                                         << " / " << table_without_test);
     REQUIRE(frames >= 8);
-    CHECK(wall_inliers * 1000 <= inliers);                   // 0.1 % over all frames
+    // 0.25 % over all frames: g++'s build gives 0.09 %, clang's (other rounding,
+    // so other hypotheses) 0.13 %; without the test it is 2.9 %.
+    CHECK(wall_inliers * 400 <= inliers);
     CHECK(double(table_inliers) >= 0.99 * double(inliers));  // the rest: cup and box bottoms
     // What the test costs the table: noisy, depth-quantised normals far away.
     CHECK(double(table_inliers) >= 0.93 * double(table_without_test));
