@@ -225,6 +225,8 @@ public:
         if (!(r > 0.0) || !std::isfinite(r)) return std::nullopt;
         if (std::max(r1, r2) > kMaxRadiusRatio * std::min(r1, r2)) return std::nullopt;
         const Eigen::Vector3d on_axis = (p1 - p1.dot(a) * a) + s1 * n1 + (0.5 * (p1 + p2)).dot(a) * a;
+        // Beyond T's range the cast would give an infinite model (fuzz_consensus).
+        if (!on_axis.cast<T>().allFinite() || !(T(r) > T(0)) || !std::isfinite(double(T(r)))) return std::nullopt;
         return from_raw(on_axis.cast<T>(), a.cast<T>(), T(r));
     }
 
@@ -347,11 +349,15 @@ public:
         const State& s = lm.state;
         const double r = std::exp(s.log_r);
         if (!s.p0.allFinite() || !s.a.allFinite() || !(r > 0.0) || !std::isfinite(r)) return std::nullopt;
+        // Solved in double, stored in T: a solution beyond T's range (points near
+        // FLT_MAX, found by fuzz_consensus) would become infinite in the cast.
+        if (!s.p0.template cast<T>().allFinite() || !(T(r) > T(0)) || !std::isfinite(double(T(r)))) return std::nullopt;
 
         Fit f;
         std::vector<double> along(static_cast<std::size_t>(n));
         for (Eigen::Index i = 0; i < n; ++i) along[std::size_t(i)] = (points.row(i).transpose() - s.p0).dot(s.a);
         const auto [t_min, t_max] = detail::dense_range(along);
+        if (!std::isfinite(double(T(t_min))) || !std::isfinite(double(T(t_max)))) return std::nullopt;
         f.cylinder = from_raw(s.p0.template cast<T>(), s.a.template cast<T>(), T(r)).with_extents(T(t_min), T(t_max));
         f.points = std::size_t(lm.at_solution.count);
         const double ssr = lm.at_solution.cost;
