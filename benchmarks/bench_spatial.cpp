@@ -51,9 +51,8 @@ void BM_VoxelGrid1cm(benchmark::State& state) {
 }
 BENCHMARK(BM_VoxelGrid1cm)->Unit(benchmark::kMillisecond);
 
-void BM_VoxelGrid1cmReused(benchmark::State& state) {
-    // The per-frame path: one VoxelGrid, its scratch reused.
-    const PointCloud& cloud = frame().cloud;
+/// The per-frame path: one VoxelGrid at 1 cm, its scratch reused.
+void run_reused_grid(benchmark::State& state, const PointCloud& cloud) {
     VoxelGrid grid(0.01f);
     for (auto _ : state) {
         auto r = grid.apply(cloud);
@@ -61,6 +60,8 @@ void BM_VoxelGrid1cmReused(benchmark::State& state) {
     }
     state.counters["points"] = double(cloud.size());
 }
+
+void BM_VoxelGrid1cmReused(benchmark::State& state) { run_reused_grid(state, frame().cloud); }
 BENCHMARK(BM_VoxelGrid1cmReused)->Unit(benchmark::kMillisecond);
 
 void BM_VoxelGrid1cmReusedShuffled(benchmark::State& state) {
@@ -76,12 +77,7 @@ void BM_VoxelGrid1cmReusedShuffled(benchmark::State& state) {
         for (std::size_t i = 0; i < order.size(); ++i) p.row(Eigen::Index(i)) = cloud.points().row(Eigen::Index(order[i]));
         return PointCloud(std::move(p));
     }();
-    VoxelGrid grid(0.01f);
-    for (auto _ : state) {
-        auto r = grid.apply(shuffled);
-        benchmark::DoNotOptimize(r);
-    }
-    state.counters["points"] = double(shuffled.size());
+    run_reused_grid(state, shuffled);
 }
 BENCHMARK(BM_VoxelGrid1cmReusedShuffled)->Unit(benchmark::kMillisecond);
 
