@@ -336,6 +336,35 @@ TEST_CASE("SPD field: the vectorised interior equals the per-pixel detector at e
     }
 }
 
+TEST_CASE("SPD field: smoothed or not, the field follows each point whatever the cloud's point order") {
+    // Regression: the smoothed field was once computed on a pixel-ordered copy
+    // and written back by that copy's indices, so a cloud not in pixel order
+    // (PointCloud::select with a permutation) got its neighbours' planes.
+    const PointCloud ordered = damaged_frame(4, 0.0004, 0.05);
+    std::vector<Index> shuffled(ordered.size());
+    std::iota(shuffled.begin(), shuffled.end(), Index(0));
+    Random rng(4);
+    for (std::size_t k = shuffled.size() - 1; k > 0; --k) std::swap(shuffled[k], shuffled[std::size_t(rng.next_u64() % (k + 1))]);
+    const PointCloud cloud = ordered.select(shuffled);
+    const PixelGrid ordered_grid(ordered), grid(cloud);
+    REQUIRE_FALSE(grid.ascending());
+    for (const int smoothing : {0, 1, 2}) {
+        SpdOptions o;
+        o.smoothing_px = smoothing;
+        const SpdField expected = spd_field(ordered, ordered_grid, o);
+        const SpdField field = spd_field(cloud, grid, o);
+        std::size_t valid = 0, differing = 0;
+        for (std::size_t k = 0; k < shuffled.size(); ++k) {
+            const auto i = std::size_t(shuffled[k]);  // point k of `cloud` is point i of `ordered`
+            valid += expected.valid[i];
+            if (field.valid[k] != expected.valid[i] || field.planes[k] != expected.planes[i]) ++differing;
+        }
+        CAPTURE(smoothing);
+        CHECK(valid > shuffled.size() / 4);
+        CHECK(differing == 0);
+    }
+}
+
 TEST_CASE("region growing: filling by spans gives the depth-first regions exactly") {
     for (const std::uint64_t seed : {1u, 2u, 3u}) {
         const PointCloud cloud = damaged_frame(seed, 0.0002 * double(seed - 1), 0.03 * double(seed));

@@ -195,11 +195,10 @@ inline Eigen::Vector3f point_f(const PointMatrix& p, Index i) { return {p(i, 0),
 /// or no stencil is coplanar).
 namespace detail {
 using SpdStencils = std::array<std::array<std::array<int, 2>, 3>, 4>;
-inline std::optional<SpdPlane> spd_at_pixel(const PointCloud& cloud, const PixelGrid& grid, int row, int col, const SpdOptions& options,
+inline std::optional<SpdPlane> spd_at_pixel(const PointMatrix& pts, const PixelGrid& grid, int row, int col, const SpdOptions& options,
                                             const SpdStencils& stencils, std::size_t first_stencil = 0) {
     const std::int32_t c = grid.at(row, col);
     if (c < 0) return std::nullopt;
-    const auto& pts = cloud.points();
     const Eigen::Vector3f p = detail::point_f(pts, Index(c));
     const bool inside = grid.interior(row, col, options.step_px);
     const auto w = std::ptrdiff_t(grid.width());
@@ -225,7 +224,8 @@ inline std::optional<SpdPlane> spd_at_pixel(const PointCloud& cloud, const Pixel
 inline std::optional<SpdPlane> spd_at_pixel(const PointCloud& cloud, const PixelGrid& grid, int row, int col,
                                             const SpdOptions& options = {}) {
     options.validate();
-    return detail::spd_at_pixel(cloud, grid, row, col, options, detail::spd_stencils(options.step_px));
+    if (grid.points() != cloud.size()) shapesac::detail::throw_invalid("spd_at_pixel: the pixel grid belongs to another cloud");
+    return detail::spd_at_pixel(cloud.points(), grid, row, col, options, detail::spd_stencils(options.step_px));
 }
 
 /// The edge-aware window mean of SpdOptions::smoothing_px (same points, same pixels).
@@ -269,15 +269,14 @@ namespace detail {
 /// the rest — border pixels and pixels whose first stencil fails — through
 /// spd_at_pixel, which tries every stencil in turn. Same field as calling
 /// spd_at_pixel at every point.
-inline void spd_field_on_grid(const PointCloud& cloud, const PixelGrid& grid, const SpdOptions& options, const SpdStencils& stencils,
+inline void spd_field_on_grid(const PointMatrix& pts, const PixelGrid& grid, const SpdOptions& options, const SpdStencils& stencils,
                               SpdField& field) {
     const int w = grid.width(), h = grid.height(), m = options.step_px;
-    const auto& pts = cloud.points();
     const auto scalar = [&](Index i, int row, int col, std::size_t first_stencil = 0) {
-        if (auto s = spd_at_pixel(cloud, grid, row, col, options, stencils, first_stencil)) field.set(i, *s);
+        if (auto s = spd_at_pixel(pts, grid, row, col, options, stencils, first_stencil)) field.set(i, *s);
     };
     if (w <= 2 * m || h <= 2 * m) {  // no interior: every pixel is a border pixel
-        for (Index i = 0; i < cloud.size(); ++i) scalar(i, grid.row_of(i), grid.col_of(i));
+        for (Index i = 0; i < Index(pts.rows()); ++i) scalar(i, grid.row_of(i), grid.col_of(i));
         return;
     }
     // Dense coordinate images. A frame with a point at every pixel, in pixel
@@ -300,7 +299,7 @@ inline void spd_field_on_grid(const PointCloud& cloud, const PixelGrid& grid, co
         float* x = img.storage.data();
         float* y = x + size;
         float* z = y + size;
-        for (Index i = 0; i < cloud.size(); ++i) {
+        for (Index i = 0; i < Index(pts.rows()); ++i) {
             const std::uint32_t px = grid.pixel_of(i);
             x[px] = pts(i, 0);
             y[px] = pts(i, 1);
@@ -406,15 +405,13 @@ inline SpdField spd_field(const PointCloud& cloud, const PixelGrid& grid, const 
     field.resize(cloud.size());
     const auto stencils = detail::spd_stencils(options.step_px);
     if (options.smoothing_px > 0) {
-        // The same frame with smoothed points: pixel maps are shared, only coordinates change.
-        PointMatrix pixels = PointMatrix::Constant(Eigen::Index(grid.pixels()), 3, std::numeric_limits<float>::quiet_NaN());
+        // The same frame with smoothed coordinates: point i stays point i, so
+        // the grid's maps hold whatever the cloud's point order is.
         const PointMatrix smooth = smoothed_points(cloud, grid, options.smoothing_px, options.smoothing_depth_jump);
-        for (Index i = 0; i < cloud.size(); ++i) pixels.row(Eigen::Index(grid.pixel_of(i))) = smooth.row(i);
-        const PointCloud smoothed = PointCloud::organized(grid.width(), grid.height(), pixels);
-        detail::spd_field_on_grid(smoothed, grid, options, stencils, field);
+        detail::spd_field_on_grid(smooth, grid, options, stencils, field);
         return field;
     }
-    detail::spd_field_on_grid(cloud, grid, options, stencils, field);
+    detail::spd_field_on_grid(cloud.points(), grid, options, stencils, field);
     return field;
 }
 
