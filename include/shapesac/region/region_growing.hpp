@@ -189,8 +189,9 @@ Regions grow_regions_with(Index n, Predicate& predicate, Order& order, const Gro
             ++out.regions_released;
             continue;
         }
-        out.members.push_back(region);
+        out.members.push_back(std::move(region));
         out.seeds.push_back(*seed);
+        region = std::vector<Index>();  // moved from: start the next region empty
     }
     return out;
 }

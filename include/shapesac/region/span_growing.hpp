@@ -34,7 +34,14 @@ Regions grow_regions_by_spans(const GridNeighbours& query, Predicate& predicate,
     const PixelGrid& grid = query.grid();
     const int width = grid.width(), height = grid.height();
     const bool eight = query.connectivity() == Connectivity::Eight;
-    std::vector<std::pair<int, int>> pending;  // (row, col) of taken pixels whose spans are not yet filled
+    // Filled spans whose rows above and below are still to be scanned. Every
+    // span is a maximal run of taken pixels, so a pixel is tested once from
+    // each neighbouring span (twice at most) instead of once more by its own
+    // span's extension.
+    struct Span {
+        int row, left, right;
+    };
+    std::vector<Span> pending;
     const auto flood = [&](Index seed, std::int32_t label, std::vector<std::int32_t>& labels, std::vector<Index>& region) {
         // The point at (row, col) when it may join the region, else -1.
         const auto joinable = [&](int row, int col) -> std::int32_t {
@@ -47,31 +54,35 @@ Regions grow_regions_by_spans(const GridNeighbours& query, Predicate& predicate,
             region.push_back(Index(j));
             if constexpr (detail::has_added<Predicate>::value) predicate.added(Index(j));
         };
-        pending.assign(1, {grid.row_of(seed), grid.col_of(seed)});
+        // Takes the joinable pixels left of `left` (when `leftwards`) and right
+        // of `right` in `row`; (row, left..right) is taken already.
+        const auto extend = [&](int row, int left, int right, bool leftwards) -> Span {
+            std::int32_t j;
+            if (leftwards)
+                for (; left > 0 && (j = joinable(row, left - 1)) >= 0; --left) take(j);
+            for (; right + 1 < width && (j = joinable(row, right + 1)) >= 0; ++right) take(j);
+            return {row, left, right};
+        };
+        const int seed_row = grid.row_of(seed), seed_col = grid.col_of(seed);
+        pending.assign(1, extend(seed_row, seed_col, seed_col, true));
         while (!pending.empty()) {
-            const auto [row, col] = pending.back();
+            const Span span = pending.back();
             pending.pop_back();
-            // The span through (row, col): extend both ways while pixels join.
-            int left = col, right = col;
-            for (std::int32_t j; left > 0 && (j = joinable(row, left - 1)) >= 0; --left) take(j);
-            for (std::int32_t j; right + 1 < width && (j = joinable(row, right + 1)) >= 0; ++right) take(j);
-            // Rows above and below: one pending pixel per run of joinable
-            // pixels touching the span (diagonally too with 8-connectivity);
-            // the rest of each run joins when that pixel's span is filled.
-            const int lo = eight ? std::max(0, left - 1) : left;
-            const int hi = eight ? std::min(width - 1, right + 1) : right;
-            for (const int next_row : {row - 1, row + 1}) {
+            // Rows above and below: each run of joinable pixels touching the
+            // span (diagonally too with 8-connectivity) is filled at once and
+            // becomes a span. Inside [lo, hi] the pixel before a run was
+            // tested and refused, so only a run starting at lo extends leftwards.
+            const int lo = eight ? std::max(0, span.left - 1) : span.left;
+            const int hi = eight ? std::min(width - 1, span.right + 1) : span.right;
+            for (const int next_row : {span.row - 1, span.row + 1}) {
                 if (next_row < 0 || next_row >= height) continue;
-                bool in_run = false;
                 for (int c = lo; c <= hi; ++c) {
                     const std::int32_t j = joinable(next_row, c);
-                    if (j < 0) {
-                        in_run = false;
-                    } else if (!in_run) {
-                        take(j);
-                        pending.emplace_back(next_row, c);
-                        in_run = true;
-                    }
+                    if (j < 0) continue;
+                    take(j);
+                    const Span run = extend(next_row, c, c, c == lo);
+                    pending.push_back(run);
+                    c = run.right + 1;  // refused (or past the image): the loop's ++c skips it
                 }
             }
         }
