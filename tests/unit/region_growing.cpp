@@ -362,6 +362,11 @@ TEST_CASE("SPD field: smoothed or not, the field follows each point whatever the
         CAPTURE(smoothing);
         CHECK(valid > shuffled.size() / 4);
         CHECK(differing == 0);
+        // A field reused from another frame (a frame loop's) is overwritten completely.
+        SpdField reused = spd_field(damaged_frame(5, 0.001, 0.2), PixelGrid(damaged_frame(5, 0.001, 0.2)), o);
+        spd_field(cloud, grid, o, reused);
+        CHECK(reused.planes == field.planes);
+        CHECK(reused.valid == field.valid);
     }
 }
 

@@ -18,14 +18,28 @@ namespace shapesac::region {
 
 class PixelGrid {
 public:
+    /// An empty grid (0 x 0), to be assign()ed a frame.
+    PixelGrid() = default;
+
     /// Throws InvalidArgument unless `cloud` is organized. `who` names the caller in the message.
-    explicit PixelGrid(const PointCloud& cloud, const char* who = "PixelGrid") {
+    explicit PixelGrid(const PointCloud& cloud, const char* who = "PixelGrid") { assign(cloud, who); }
+
+    /// The maps of another frame, reusing this grid's storage (a frame loop
+    /// keeps one grid). Throws InvalidArgument unless `cloud` is organized.
+    void assign(const PointCloud& cloud, const char* who = "PixelGrid") {
         if (!cloud.is_organized())
             shapesac::detail::throw_invalid(std::string(who) + ": the cloud must be organized (an image-shaped frame); "
                                                                "use the kd-tree neighbourhood for unorganized clouds");
         width_ = cloud.width();
         height_ = cloud.height();
-        pixel_to_point_.assign(std::size_t(width_) * std::size_t(height_), -1);
+        // The cloud keeps the same pixel -> point map (-1 where nothing was seen).
+        const std::size_t area = std::size_t(width_) * std::size_t(height_);
+        if (cloud.pixel_map().size() == area) {
+            pixel_to_point_ = cloud.pixel_map();
+        } else {
+            pixel_to_point_.assign(area, -1);
+            for (Index i = 0; i < cloud.size(); ++i) pixel_to_point_[std::size_t(cloud.source_index(i))] = std::int32_t(i);
+        }
         point_to_pixel_.resize(cloud.size());
         row_.resize(cloud.size());
         col_.resize(cloud.size());
@@ -38,7 +52,6 @@ public:
         ascending_ = true;
         for (Index i = 0; i < cloud.size(); ++i) {
             const auto pixel = std::uint32_t(cloud.source_index(i));
-            pixel_to_point_[pixel] = std::int32_t(i);
             point_to_pixel_[i] = pixel;
             if (i > 0 && pixel <= previous) ascending_ = false;
             previous = pixel;

@@ -148,8 +148,10 @@ public:
             // Eq. 6 on the previous step's planes, then Eqs. 7-8.
             pso_->update(PsoFitness(previous_gravity_, options_.pso.sigma_px, &previous_labels_, frame.width(), frame.height()));
         }
-        const PixelGrid grid(frame, "PsoPlaneDetector::detect");
-        const SpdField field = spd_field(frame, grid, options_.spd);
+        grid_.assign(frame, "PsoPlaneDetector::detect");
+        const PixelGrid& grid = grid_;
+        spd_field(frame, grid, options_.spd, field_);
+        const SpdField& field = field_;
         out.spd_points = field.valid_count();
         std::vector<Index> seeds;
         std::vector<std::pair<int, int>> seed_pixels;
@@ -270,6 +272,9 @@ private:
     std::vector<GravityPosition> previous_gravity_;
     std::vector<std::int32_t> previous_labels_;
     std::uint64_t frame_ = 0;
+    // Per-frame maps, kept so that a frame loop reuses their storage.
+    PixelGrid grid_;
+    SpdField field_;
 };
 
 }  // namespace shapesac::region

@@ -167,6 +167,10 @@ struct SpdField {
         planes[i] = {s.normal.x(), s.normal.y(), s.normal.z(), s.rho};
         valid[i] = 1;
     }
+    void clear(Index i) {
+        planes[i] = {0.f, 0.f, 0.f, 0.f};
+        valid[i] = 0;
+    }
 };
 
 namespace detail {
@@ -272,8 +276,13 @@ namespace detail {
 inline void spd_field_on_grid(const PointMatrix& pts, const PixelGrid& grid, const SpdOptions& options, const SpdStencils& stencils,
                               SpdField& field) {
     const int w = grid.width(), h = grid.height(), m = options.step_px;
+    // Every point's record is written exactly once (the zero record where no
+    // stencil is coplanar), so `field` may hold a previous frame's values.
     const auto scalar = [&](Index i, int row, int col, std::size_t first_stencil = 0) {
-        if (auto s = spd_at_pixel(pts, grid, row, col, options, stencils, first_stencil)) field.set(i, *s);
+        if (auto s = spd_at_pixel(pts, grid, row, col, options, stencils, first_stencil))
+            field.set(i, *s);
+        else
+            field.clear(i);
     };
     if (w <= 2 * m || h <= 2 * m) {  // no interior: every pixel is a border pixel
         for (Index i = 0; i < Index(pts.rows()); ++i) scalar(i, grid.row_of(i), grid.col_of(i));
@@ -396,22 +405,31 @@ inline void spd_field_on_grid(const PointMatrix& pts, const PixelGrid& grid, con
 
 }  // namespace detail
 
-/// SPD at every point of an organized frame over the pixel grid.
-inline SpdField spd_field(const PointCloud& cloud, const PixelGrid& grid, const SpdOptions& options = {}) {
+/// SPD at every point of an organized frame over the pixel grid, into
+/// `field`, whose storage is reused (a frame loop keeps one field: no
+/// allocation and no clearing pass per frame).
+inline void spd_field(const PointCloud& cloud, const PixelGrid& grid, const SpdOptions& options, SpdField& field) {
     options.validate();
     if (cloud.empty()) shapesac::detail::throw_invalid("spd_field: the cloud is empty");
     if (grid.points() != cloud.size()) shapesac::detail::throw_invalid("spd_field: the pixel grid belongs to another cloud");
-    SpdField field;
-    field.resize(cloud.size());
+    // Resized, not cleared: spd_field_on_grid writes every record.
+    field.planes.resize(std::size_t(cloud.size()));
+    field.valid.resize(std::size_t(cloud.size()));
     const auto stencils = detail::spd_stencils(options.step_px);
     if (options.smoothing_px > 0) {
         // The same frame with smoothed coordinates: point i stays point i, so
         // the grid's maps hold whatever the cloud's point order is.
         const PointMatrix smooth = smoothed_points(cloud, grid, options.smoothing_px, options.smoothing_depth_jump);
         detail::spd_field_on_grid(smooth, grid, options, stencils, field);
-        return field;
+        return;
     }
     detail::spd_field_on_grid(cloud.points(), grid, options, stencils, field);
+}
+
+/// SPD at every point of an organized frame over the pixel grid.
+inline SpdField spd_field(const PointCloud& cloud, const PixelGrid& grid, const SpdOptions& options = {}) {
+    SpdField field;
+    spd_field(cloud, grid, options, field);
     return field;
 }
 
