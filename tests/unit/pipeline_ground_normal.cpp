@@ -28,13 +28,20 @@ double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 
 /// Frame `k` of run `env` (A..H) of the simulator's LiDAR dataset with seed 7.
 sim::DatasetSample lidar_frame(int env, std::size_t k, std::uint64_t frames = 20) {
-    static std::vector<std::pair<int, sim::LidarSequence>> cache;
-    auto it = std::find_if(cache.begin(), cache.end(), [&](const auto& e) { return e.first == env; });
+    // Keyed by run and length: a sequence's trajectory depends on both, so a
+    // call with another length must not get a cached sequence of the first.
+    struct Cached {
+        int env;
+        std::uint64_t frames;
+        sim::LidarSequence sequence;
+    };
+    static std::vector<Cached> cache;
+    auto it = std::find_if(cache.begin(), cache.end(), [&](const Cached& e) { return e.env == env && e.frames == frames; });
     if (it == cache.end()) {
-        cache.emplace_back(env, sim::lidar_run_sequence(7, env, frames));
+        cache.push_back({env, frames, sim::lidar_run_sequence(7, env, frames)});
         it = cache.end() - 1;
     }
-    return sim::make_lidar_sample(it->second, k, 7, 1000 * std::uint64_t(env) + k);
+    return sim::make_lidar_sample(it->sequence, k, 7, 1000 * std::uint64_t(env) + k);
 }
 
 /// Options for a frame: the prior is the truth tilted by `tilt_deg` (the last

@@ -336,6 +336,25 @@ TEST_CASE("SPD field: the vectorised interior equals the per-pixel detector at e
     }
 }
 
+TEST_CASE("PixelGrid: rows by multiply and shift equal pixel / width for every pixel below 2^31") {
+    Random rng(31);
+    for (const int width : {1, 2, 3, 5, 7, 176, 640, 641, 1000, 1023, 1024, 1025, 4095, 65535, 65537, 1048575, 1048577}) {
+        // One row of `width` pixels: the divisor is the width, whatever the height.
+        const PointMatrix pixels = PointMatrix::Constant(width, 3, 1.f);
+        const PixelGrid grid(PointCloud::organized(width, 1, pixels));
+        const auto w = std::uint32_t(width);
+        std::vector<std::uint32_t> probes = {0u, w - 1, w, w + 1, 2147483647u, 2147483647u - w, (2147483647u / w) * w,
+                                             (2147483647u / w) * w - 1};
+        for (int k = 0; k < 2000; ++k) probes.push_back(std::uint32_t(rng.next_u64() % 2147483648u));
+        std::size_t wrong = 0;
+        for (const std::uint32_t p : probes) wrong += grid.row_of_pixel(p) != p / w;
+        CAPTURE(width);
+        CHECK(wrong == 0);
+        CHECK(grid.row_of(Index(width - 1)) == 0);
+        CHECK(grid.col_of(Index(width - 1)) == width - 1);
+    }
+}
+
 TEST_CASE("SPD field: smoothed or not, the field follows each point whatever the cloud's point order") {
     // Regression: the smoothed field was once computed on a pixel-ordered copy
     // and written back by that copy's indices, so a cloud not in pixel order

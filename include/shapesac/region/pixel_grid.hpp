@@ -12,6 +12,8 @@
 #include <shapesac/core/types.hpp>
 
 #include <cstdint>
+#include <limits>
+#include <string>
 #include <vector>
 
 namespace shapesac::region {
@@ -30,40 +32,27 @@ public:
         if (!cloud.is_organized())
             shapesac::detail::throw_invalid(std::string(who) + ": the cloud must be organized (an image-shaped frame); "
                                                                "use the kd-tree neighbourhood for unorganized clouds");
+        const std::uint64_t area = std::uint64_t(cloud.width()) * std::uint64_t(cloud.height());
+        if (area > std::uint64_t(std::numeric_limits<std::int32_t>::max()))
+            shapesac::detail::throw_invalid(std::string(who) + ": a frame of " + std::to_string(area) + " pixels exceeds 2^31 - 1");
         width_ = cloud.width();
         height_ = cloud.height();
+        set_divisor(std::uint32_t(width_));
         // The cloud keeps the same pixel -> point map (-1 where nothing was seen).
-        const std::size_t area = std::size_t(width_) * std::size_t(height_);
         if (cloud.pixel_map().size() == area) {
             pixel_to_point_ = cloud.pixel_map();
         } else {
-            pixel_to_point_.assign(area, -1);
+            pixel_to_point_.assign(std::size_t(area), -1);
             for (Index i = 0; i < cloud.size(); ++i) pixel_to_point_[std::size_t(cloud.source_index(i))] = std::int32_t(i);
         }
         point_to_pixel_.resize(cloud.size());
-        row_.resize(cloud.size());
-        col_.resize(cloud.size());
-        // Rows and columns are kept (a division per lookup costs more than the
-        // memory). Points usually come in pixel order, so the row is carried
-        // from the previous point instead of divided out; a point before the
-        // current row, or past the next one, falls back to the division.
-        const auto w = std::uint32_t(width_);
-        std::uint32_t row = 0, row_start = 0, previous = 0;
         ascending_ = true;
+        std::uint32_t previous = 0;
         for (Index i = 0; i < cloud.size(); ++i) {
             const auto pixel = std::uint32_t(cloud.source_index(i));
             point_to_pixel_[i] = pixel;
-            if (i > 0 && pixel <= previous) ascending_ = false;
+            ascending_ &= i == 0 || pixel > previous;
             previous = pixel;
-            if (pixel < row_start || pixel - row_start >= 2 * w) {  // out of order, or rows skipped
-                row = pixel / w;
-                row_start = row * w;
-            } else if (pixel - row_start >= w) {
-                ++row;
-                row_start += w;
-            }
-            row_[i] = std::int32_t(row);
-            col_[i] = std::int32_t(pixel - row_start);
         }
     }
 
@@ -87,8 +76,19 @@ public:
         return pixel < pixel_to_point_.size() ? pixel_to_point_[pixel] : -1;
     }
     std::uint32_t pixel_of(Index i) const noexcept { return point_to_pixel_[i]; }
-    int row_of(Index i) const noexcept { return row_[i]; }
-    int col_of(Index i) const noexcept { return col_[i]; }
+    /// pixel / width, as a multiply and a shift: exact for every pixel below
+    /// 2^31 (the constant is ceil(2^k / width) with k = 31 + ceil(log2 width),
+    /// whose rounding error stays below 1 / width; Granlund and Montgomery
+    /// 1994). Cheaper than a division, and than a per-point row array, which
+    /// costs a frame-sized write per frame and a load per lookup.
+    std::uint32_t row_of_pixel(std::uint32_t pixel) const noexcept {
+        return std::uint32_t((std::uint64_t(pixel) * row_multiplier_) >> row_shift_);
+    }
+    int row_of(Index i) const noexcept { return int(row_of_pixel(point_to_pixel_[i])); }
+    int col_of(Index i) const noexcept {
+        const std::uint32_t pixel = point_to_pixel_[i];
+        return int(pixel - row_of_pixel(pixel) * std::uint32_t(width_));
+    }
     /// True when the points come in strictly ascending pixel order (PointCloud::organized
     /// and its filters keep that order): the points of a row's valid pixels are then
     /// consecutive indices, which the frame-wide passes use to work a block at a time.
@@ -101,8 +101,17 @@ private:
     int height_ = 0;
     std::vector<std::int32_t> pixel_to_point_;
     std::vector<std::uint32_t> point_to_pixel_;
-    std::vector<std::int32_t> row_, col_;
+    std::uint64_t row_multiplier_ = 1;
+    int row_shift_ = 0;
     bool ascending_ = true;
+
+    void set_divisor(std::uint32_t width) {
+        int log2_ceil = 0;
+        while ((std::uint64_t(1) << log2_ceil) < width) ++log2_ceil;
+        row_shift_ = 31 + log2_ceil;
+        const std::uint64_t power = std::uint64_t(1) << row_shift_;
+        row_multiplier_ = (power + width - 1) / width;  // <= 2^32 + 1, so pixel * multiplier < 2^64
+    }
 };
 
 }  // namespace shapesac::region
