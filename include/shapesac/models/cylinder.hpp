@@ -294,6 +294,8 @@ public:
         /// centroid: sigma^2 (J^T J)^-1 at the solution.
         Eigen::Matrix<double, 5, 5> covariance = Eigen::Matrix<double, 5, 5>::Zero();
         Eigen::Vector3d u = Eigen::Vector3d::UnitX(), v = Eigen::Vector3d::UnitY();  ///< the tangent basis of `covariance`
+        /// The solution's axis point and unit axis in double, before the cast to T.
+        Eigen::Vector3d solved_point = Eigen::Vector3d::Zero(), solved_axis = Eigen::Vector3d::UnitZ();
         double rms = 0.0;
         double sigma = 0.0;  ///< sqrt(SSR / (N - 5))
         std::size_t points = 0;
@@ -306,7 +308,14 @@ public:
 
     /// Geometric least squares of | |(p - p0) x a| - r | from `initial`.
     static std::optional<Fit> fit(const Points3d& points, const Cylinder& initial, int max_iterations = 30) {
-        const Eigen::Index n = points.rows();
+        auto f = fit_unbounded(points, initial, max_iterations);
+        if (f && !bound_by_points(points, *f)) return std::nullopt;
+        return f;
+    }
+
+    /// The refit without the extents (the axial range of the points, a sort):
+    /// refit()'s intermediate solutions need only the infinite surface.
+    static std::optional<Fit> fit_unbounded(const Points3d& points, const Cylinder& initial, int max_iterations = 30) {        const Eigen::Index n = points.rows();
         if (n < 5 || !points.allFinite()) return std::nullopt;
         const Eigen::Vector3d centroid = points.colwise().mean().transpose();
         struct State {
@@ -354,11 +363,9 @@ public:
         if (!s.p0.template cast<T>().allFinite() || !(T(r) > T(0)) || !std::isfinite(double(T(r)))) return std::nullopt;
 
         Fit f;
-        std::vector<double> along(static_cast<std::size_t>(n));
-        for (Eigen::Index i = 0; i < n; ++i) along[std::size_t(i)] = (points.row(i).transpose() - s.p0).dot(s.a);
-        const auto [t_min, t_max] = detail::dense_range(along);
-        if (!std::isfinite(double(T(t_min))) || !std::isfinite(double(T(t_max)))) return std::nullopt;
-        f.cylinder = from_raw(s.p0.template cast<T>(), s.a.template cast<T>(), T(r)).with_extents(T(t_min), T(t_max));
+        f.cylinder = from_raw(s.p0.template cast<T>(), s.a.template cast<T>(), T(r));
+        f.solved_point = s.p0;
+        f.solved_axis = s.a;
         f.points = std::size_t(lm.at_solution.count);
         const double ssr = lm.at_solution.cost;
         f.rms = std::sqrt(ssr / double(std::max<std::size_t>(f.points, 1)));
@@ -380,6 +387,19 @@ public:
         return f;
     }
 
+    /// Bounds f's cylinder by the densest run of the points' positions along
+    /// its axis (detail::dense_range); false when that range leaves T's range.
+    static bool bound_by_points(const Points3d& points, Fit& f) {
+        const Eigen::Vector3d& p0 = f.solved_point;
+        const Eigen::Vector3d& a = f.solved_axis;
+        std::vector<double> along(static_cast<std::size_t>(points.rows()));
+        for (Eigen::Index i = 0; i < points.rows(); ++i) along[std::size_t(i)] = (points.row(i).transpose() - p0).dot(a);
+        const auto [t_min, t_max] = detail::dense_range(along);
+        if (!std::isfinite(double(T(t_min))) || !std::isfinite(double(T(t_max)))) return false;
+        f.cylinder = f.cylinder.with_extents(T(t_min), T(t_max));
+        return true;
+    }
+
     template <class View>
     static std::optional<Fit> fit(const View& view, const std::vector<Index>& indices, const Cylinder& initial) {
         return fit(gather(view, indices), initial);
@@ -393,8 +413,15 @@ public:
     /// squares fit on that subset alone reproduces the tilt.
     template <class View>
     static std::optional<Cylinder> refit(const View& view, const std::vector<Index>& inliers, const Cylinder& hint) {
-        auto f = fit(view, inliers, hint);
-        if (!f || inliers.empty()) return f ? std::optional<Cylinder>(f->cylinder) : std::nullopt;
+        // Only the solution returned is bounded (one sort of its points'
+        // positions along the axis, not one per pass).
+        Points3d points = gather(view, inliers);
+        auto f = fit_unbounded(points, hint);
+        const auto bounded = [&]() -> std::optional<Cylinder> {
+            if (!f || !bound_by_points(points, *f)) return std::nullopt;
+            return f->cylinder;
+        };
+        if (!f || inliers.empty()) return bounded();
         std::vector<float> r(std::min<std::size_t>(inliers.size(), 4096));
         float band = 0.f;
         const Cylinder loose = hint.unbounded();
@@ -412,11 +439,13 @@ public:
                     if (r[k] <= band) grown.push_back(begin + k);
             }
             if (grown.size() < inliers.size() / 2) break;
-            auto again = fit(view, grown, current);
+            Points3d grown_points = gather(view, grown);
+            auto again = fit_unbounded(grown_points, current);
             if (!again) break;
             f = again;
+            points.swap(grown_points);
         }
-        return f->cylinder;
+        return bounded();
     }
 
     template <class View>

@@ -24,11 +24,20 @@ struct NormalEquations {
     Eigen::Matrix<double, P, 1> jtr = Eigen::Matrix<double, P, 1>::Zero();
     double cost = 0.0;  ///< sum of squared residuals
     std::size_t count = 0;
+    /// Accumulates the upper triangle of J^T J only (P (P + 1) / 2 products
+    /// instead of P^2); levenberg_marquardt mirrors it (symmetrize) after
+    /// every evaluation, so callers of the loop always see the full matrix.
     void add(const Eigen::Matrix<double, P, 1>& j, double r) {
-        jtj.noalias() += j * j.transpose();
+        for (int b = 0; b < P; ++b)
+            for (int a = 0; a <= b; ++a) jtj(a, b) += j(a) * j(b);
         jtr.noalias() += j * r;
         cost += r * r;
         ++count;
+    }
+    /// The lower triangle from the upper (each entry is the same product sum).
+    void symmetrize() {
+        for (int b = 0; b < P; ++b)
+            for (int a = b + 1; a < P; ++a) jtj(a, b) = jtj(b, a);
     }
 };
 
@@ -44,7 +53,12 @@ struct LmResult {
 /// Stops when the relative cost decrease or the step falls below 1e-12, or
 /// after `max_iterations`. Never returns a state worse than the start.
 template <int P, class State, class Evaluate, class Retract>
-LmResult<P, State> levenberg_marquardt(State start, Evaluate&& evaluate, Retract&& retract, int max_iterations = 30) {
+LmResult<P, State> levenberg_marquardt(State start, Evaluate&& evaluate_upper, Retract&& retract, int max_iterations = 30) {
+    const auto evaluate = [&](const State& s) {
+        NormalEquations<P> ne = evaluate_upper(s);
+        ne.symmetrize();
+        return ne;
+    };
     LmResult<P, State> out{start, evaluate(start), 0, false};
     if (!std::isfinite(out.at_solution.cost)) return out;
     double lambda = 1e-4;
