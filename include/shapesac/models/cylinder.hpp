@@ -315,7 +315,8 @@ public:
 
     /// The refit without the extents (the axial range of the points, a sort):
     /// refit()'s intermediate solutions need only the infinite surface.
-    static std::optional<Fit> fit_unbounded(const Points3d& points, const Cylinder& initial, int max_iterations = 30) {        const Eigen::Index n = points.rows();
+    static std::optional<Fit> fit_unbounded(const Points3d& points, const Cylinder& initial, int max_iterations = 30) {
+        const Eigen::Index n = points.rows();
         if (n < 5 || !points.allFinite()) return std::nullopt;
         const Eigen::Vector3d centroid = points.colwise().mean().transpose();
         struct State {
@@ -326,21 +327,41 @@ public:
             s.p0 += (centroid - s.p0).dot(s.a) * s.a;
             return s;
         };
+        // Per evaluation, as arrays over the points (vectorised): q = p - p0,
+        // t = q . a, w = q - t a, d = |w|, the residual d - r and the Jacobian
+        // row (-t w.u/d, -t w.v/d, -w.u/d, -w.v/d, -r) in the tangent basis
+        // (u, v) of the axis and log r. A point on the axis (d = 0) has no
+        // radial direction and is left out (mask 0).
+        Eigen::ArrayXd t(n), wu(n), wv(n), res(n), mask(n);
         const auto evaluate = [&](const State& s) {
             detail::NormalEquations<5> ne;
             const auto [u, v] = detail::complete_basis(s.a);
             const double r = std::exp(s.log_r);
-            for (Eigen::Index i = 0; i < n; ++i) {
-                const Eigen::Vector3d q = points.row(i).transpose() - s.p0;
-                const double t = q.dot(s.a);
-                const Eigen::Vector3d w = q - t * s.a;
-                const double d = w.norm();
-                if (!(d > 0.0)) continue;  // on the axis: no radial direction
-                const double wu = w.dot(u) / d, wv = w.dot(v) / d;
-                Eigen::Matrix<double, 5, 1> j;
-                j << -t * wu, -t * wv, -wu, -wv, -r;
-                ne.add(j, d - r);
+            const auto qx = points.col(0).array() - s.p0.x(), qy = points.col(1).array() - s.p0.y(),
+                       qz = points.col(2).array() - s.p0.z();
+            t = qx * s.a.x() + qy * s.a.y() + qz * s.a.z();
+            const auto wx = qx - t * s.a.x(), wy = qy - t * s.a.y(), wz = qz - t * s.a.z();
+            res = (wx.square() + wy.square() + wz.square()).sqrt();  // d, for now
+            mask = (res > 0.0).cast<double>();
+            const auto inv_d = mask / res.max(std::numeric_limits<double>::min());
+            wu = (wx * u.x() + wy * u.y() + wz * u.z()) * inv_d;
+            wv = (wx * v.x() + wy * v.y() + wz * v.z()) * inv_d;
+            res = (res - r) * mask;
+            const Eigen::ArrayXd& j2 = wu;  // -j2, -j3: the signs are applied below
+            const Eigen::ArrayXd& j3 = wv;
+            const Eigen::ArrayXd j0 = t * wu, j1 = t * wv;  // -j0, -j1
+            const Eigen::ArrayXd* rows[4] = {&j0, &j1, &j2, &j3};
+            // (-x)(-y) = xy; (-x) r = -(x r); (-x)(-r) = x r.
+            for (int b = 0; b < 4; ++b) {
+                for (int a = 0; a <= b; ++a) ne.jtj(a, b) = (*rows[a] * *rows[b]).sum();
+                ne.jtj(b, 4) = r * rows[b]->sum();
+                ne.jtr(b) = -(*rows[b] * res).sum();
             }
+            const double used = mask.sum();
+            ne.jtj(4, 4) = r * r * used;
+            ne.jtr(4) = -r * res.sum();
+            ne.cost = res.square().sum();
+            ne.count = std::size_t(used);
             return ne;
         };
         const auto retract = [&](const State& s, const Eigen::Matrix<double, 5, 1>& dx) {
