@@ -45,6 +45,29 @@ TEST_CASE("degenerate samples are rejected at every scale, good ones accepted") 
     CHECK_FALSE(Plane<double>::from_points(Eigen::Vector3d(nan, 0, 0), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0)));
 }
 
+TEST_CASE("fuzz regression (fuzz_consensus): a plane whose offset is beyond float's range is no plane") {
+    // Points near -FLT_MAX on the plane x + y + z = 3 big: the offset -n.p = -sqrt(3) big is
+    // about 5.7e38 > FLT_MAX, finite in double but infinite once stored in float (the
+    // fuzzer's input had points at -3.27e38).
+    const float big = -3.2696e38f, step = 1e37f;
+    const Eigen::Vector3f a(big, big, big), b(big + step, big - step, big), c(big + step, big, big - step);
+    CHECK_FALSE(Plane<float>::from_points(a, b, c));
+    // The same triangle in double is a plane (its offset fits).
+    CHECK(Plane<double>::from_points(a.cast<double>(), b.cast<double>(), c.cast<double>()));
+    // The least-squares refit refuses it too.
+    PointMatrix pts(4, 3);
+    pts.row(0) = a.transpose();
+    pts.row(1) = b.transpose();
+    pts.row(2) = c.transpose();
+    pts.row(3) = (b * 0.5f + c * 0.5f).transpose();
+    CHECK_FALSE(Plane<float>::fit(view_of(pts), std::vector<Index>{0, 1, 2, 3}));
+    // Near FLT_MAX but with an offset that fits (a plane through the origin's axis): still a plane.
+    const Eigen::Vector3f d(big, 0.f, 0.f), e(big, 1e37f, 0.f), f(big, 0.f, 1e37f);
+    const auto ok = Plane<float>::from_points(d, e, f);
+    REQUIRE(ok);
+    CHECK(std::isfinite(ok->offset()));
+}
+
 TEST_CASE("constructor normalises and rejects a zero normal") {
     const Plane<double> p(Eigen::Vector3d(0, 0, 2), -4);
     CHECK(p.normal().isApprox(Eigen::Vector3d::UnitZ()));

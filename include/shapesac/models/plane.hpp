@@ -128,6 +128,9 @@ public:
         if (!(cross_norm > sine_floor) || !std::isfinite(cross_norm)) return std::nullopt;
         const Eigen::Vector3d n = cross / cross_norm;
         const double d = -n.dot((pa + pb + pc) / 3.0);
+        // Solved in double, stored in T: points near FLT_MAX can give an
+        // offset beyond T's range (found by fuzz_consensus), which is no plane.
+        if (!std::isfinite(double(T(d)))) return std::nullopt;
         return from_raw(n.cast<T>(), T(d));
     }
 
@@ -335,6 +338,7 @@ std::optional<typename Plane<T>::Fit> Plane<T>::fit_from_scatter(std::size_t n, 
     if (!(lambda(1) > 1e-12 * lambda(2)) || !(lambda(2) > 0.0)) return std::nullopt;
     const Eigen::Vector3d normal = eig.eigenvectors().col(0).normalized();
     const double d = -normal.dot(centroid);
+    if (!std::isfinite(double(T(d)))) return std::nullopt;  // beyond T's range, as in from_points
 
     Fit f;
     f.plane = from_raw(normal.cast<T>(), T(d));
