@@ -64,6 +64,21 @@ void run_reused_grid(benchmark::State& state, const PointCloud& cloud) {
 void BM_VoxelGrid1cmReused(benchmark::State& state) { run_reused_grid(state, frame().cloud); }
 BENCHMARK(BM_VoxelGrid1cmReused)->Unit(benchmark::kMillisecond);
 
+/// The per-frame loop that also keeps its result (VoxelGrid::apply(cloud,
+/// out)): no fresh output vectors per frame.
+void BM_VoxelGrid1cmReusedResult(benchmark::State& state) {
+    const PointCloud& cloud = frame().cloud;
+    VoxelGrid grid(0.01f);
+    VoxelGridResult out;
+    for (auto _ : state) {
+        grid.apply(cloud, out);
+        benchmark::DoNotOptimize(out);
+    }
+    state.counters["points"] = double(cloud.size());
+    state.counters["voxels"] = double(out.cloud.size());
+}
+BENCHMARK(BM_VoxelGrid1cmReusedResult)->Unit(benchmark::kMillisecond);
+
 void BM_VoxelGrid1cmReusedShuffled(benchmark::State& state) {
     // The same points in a seeded random order: no scan-order locality for
     // the caches (an unorganized cloud from a merged or filtered source).

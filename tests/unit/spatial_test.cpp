@@ -268,16 +268,20 @@ void check_voxels_bit_exact(const PointCloud& cloud, const VoxelGridResult& r, c
 }  // namespace
 
 TEST_CASE("voxel grid: bit-exact against brute force on every key path, near 2^31 voxels and on voxel faces") {
-    // The paths: int32 voxel indices packed with the index (a frame near the
-    // origin), int64 indices (a cloud 2e9 leaves from the origin), 64-bit keys
-    // beside the index (1 mm over 1 km), and (k, j, i) triples (beyond 2^64
-    // cells). All must give the same, exactly specified answer.
+    // The paths: keys of at most 27 bits counted into buckets (a frame near
+    // the origin), int32 voxel indices packed with the index and radix-sorted
+    // (wider keys), int64 indices (a cloud 2e9 leaves from the origin), 64-bit
+    // keys beside the index (1 mm over 1 km), and (k, j, i) triples (beyond
+    // 2^64 cells). All must give the same, exactly specified answer.
     struct Case {
         double offset, spread;
         float leaf;
     };
     const Case cases[] = {
-        {0.0, 3.0, 0.05f},           // int32 packed
+        {0.0, 3.0, 0.05f},           // buckets (20 key bits)
+        {0.0, 3.0, 0.01f},           // buckets (26 key bits: 2^13 buckets of 2^13 keys)
+        {0.5, 0.001, 1.0f},          // buckets: one voxel, no key bits
+        {0.0, 20.0, 0.002f},         // int32 packed and radix-sorted (43 key bits)
         {-2.0, 1.0, 0.25f},          // negative coordinates, many exactly on voxel faces (see below)
         {2147483.75, 0.5, 0.001f},   // indices straddling +2^31 (the int32 limit): int64 path
         {-2147483.75, 0.5, 0.001f},  // ... and -2^31 (floats 0.25 m apart here)
@@ -310,6 +314,34 @@ TEST_CASE("voxel grid: bit-exact against brute force on every key path, near 2^3
         check_voxels_bit_exact(with_normals, voxel_grid(with_normals, opt), leaf);
         reused.set_options(opt);
         check_voxels_bit_exact(with_normals, reused.apply(with_normals), leaf);
+    }
+}
+
+TEST_CASE("voxel grid: applying into a kept result gives a fresh result's answer") {
+    // apply(cloud, out) reuses out's memory; nothing of the previous frame may
+    // leak into the next (labels, counts, normals, dropped voxels).
+    Random rng(41);
+    const PointCloud big(random_points(rng, 6000, false, 3.f));
+    const PointCloud small(random_points(rng, 50, true));
+    PointMatrix pts = random_points(rng, 4000, false, 2.f), nrm = random_points(rng, 4000, false, 1.f);
+    const PointCloud with_normals(pts, nrm);
+    VoxelGridOptions opt;
+    opt.leaf_size = Eigen::Vector3f(0.1f, 0.2f, 0.15f);
+    VoxelGrid grid(opt), fresh_grid(opt);
+    VoxelGridResult kept;
+    for (Index min_points : {Index(1), Index(2)}) {
+        opt.min_points_per_voxel = min_points;
+        grid.set_options(opt);
+        fresh_grid.set_options(opt);
+        for (const PointCloud* c : {&big, &small, &with_normals, &big, &with_normals, &small}) {
+            grid.apply(*c, kept);
+            const VoxelGridResult fresh = fresh_grid.apply(*c);
+            CHECK(kept.counts == fresh.counts);
+            CHECK(kept.voxel_of == fresh.voxel_of);
+            CHECK(kept.cloud.points() == fresh.cloud.points());
+            REQUIRE(kept.cloud.has_normals() == c->has_normals());
+            if (c->has_normals()) CHECK(kept.cloud.normals() == fresh.cloud.normals());  // finite normals in: no NaN out
+        }
     }
 }
 

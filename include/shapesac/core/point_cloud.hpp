@@ -258,9 +258,10 @@ private:
 
 namespace detail {
 
-/// Library-internal: adopts organized maps a converter has built and proven
-/// consistent (finite points, strictly increasing pixels, pixel_to_point its
-/// inverse). Public callers use PointCloud::organized_valid, which checks.
+/// Library-internal: adopts clouds a converter or algorithm has built and
+/// proven consistent (finite points; for organized maps, strictly increasing
+/// pixels and pixel_to_point their inverse). Public callers use the
+/// PointCloud constructors and PointCloud::organized_valid, which check.
 struct OrganizedCloudAssembly {
     static PointCloud adopt(int width, int height, PointMatrix points, std::vector<std::uint32_t> pixels,
                             std::vector<std::int32_t> pixel_to_point) {
@@ -271,6 +272,16 @@ struct OrganizedCloudAssembly {
         cloud.points_ = std::move(points);
         cloud.source_ = std::move(pixels);
         cloud.pixel_to_point_ = std::move(pixel_to_point);
+        return cloud;
+    }
+
+    /// An unorganized cloud whose points a library algorithm has produced
+    /// finite (voxel centroids of finite points), without the O(N) check;
+    /// `normals` empty or of the same rows (NaN allowed, as everywhere).
+    static PointCloud adopt_finite(PointMatrix points, PointMatrix normals) {
+        PointCloud cloud;
+        cloud.points_ = std::move(points);
+        if (normals.rows() > 0) cloud.normals_ = std::move(normals);
         return cloud;
     }
 };

@@ -295,6 +295,19 @@ public:
 
     /// Voxel-grid down-sampling of any contiguous view (see the file comment).
     VoxelGridResult apply(const CloudView& view) {
+        VoxelGridResult result;
+        apply(view, result);
+        return result;
+    }
+
+    void apply(const PointCloud& cloud, VoxelGridResult& out) { apply(cloud.view(), out); }
+
+    /// The same into `out`, reusing its vectors' memory (a per-frame loop
+    /// that keeps one result: on this VM the page faults of a fresh 300k-point
+    /// result cost about as much as the down-sampling, see docs/spatial.md).
+    /// `out` is overwritten entirely; on an exception it is left valid but
+    /// unspecified.
+    void apply(const CloudView& view, VoxelGridResult& out) {
         using shapesac::detail::throw_invalid;
         if (view.empty()) throw_invalid("voxel_grid: the cloud is empty");
         const auto& p = view.points();
@@ -334,6 +347,8 @@ public:
         const int key_bits = one_key ? detail::bit_width(extent[0] * extent[1] * extent[2] - 1) : 64;
         const int index_bits = std::max(1, detail::bit_width(std::uint64_t(n - 1)));
 
+        if (one_key && int32_indices && key_bits <= kBucketHighBits + kBucketLowBits)
+            return bucketed(view, col, inv, i0, extent, key_bits, out);
         if (one_key && key_bits + index_bits <= 64) {
             // Common case: key and index packed in one word, radix-sorted on
             // the key bits. The index in the low bits makes the sort order
@@ -356,7 +371,7 @@ public:
             const std::uint64_t* v = detail::radix_sort_bits(packed, tmp, n, index_bits, plan, hist);
             const std::uint64_t imask = (std::uint64_t(1) << index_bits) - 1;
             return gather(
-                view, col, detail::count_runs(v, n, index_bits), [v, imask](std::size_t r) { return Index(v[r] & imask); },
+                view, col, detail::count_runs(v, n, index_bits), out, [v, imask](std::size_t r) { return Index(v[r] & imask); },
                 [v, index_bits](std::size_t r) { return (v[r] >> index_bits) != (v[r - 1] >> index_bits); });
         }
         order_.resize(n);  // order_[r]: input index of the r-th point in voxel order
@@ -374,7 +389,7 @@ public:
             std::size_t runs = 1;
             for (std::size_t r = 1; r < n; ++r) runs += std::size_t(keys_[r] != keys_[r - 1]);
             return gather(
-                view, col, runs, [this](std::size_t r) { return order_[r]; },
+                view, col, runs, out, [this](std::size_t r) { return order_[r]; },
                 [this](std::size_t r) { return keys_[r] != keys_[r - 1]; });
         }
         // Beyond 64-bit keys: sort (k, j, i, index) tuples. O(N log N), still
@@ -386,13 +401,18 @@ public:
         std::size_t runs = 1;
         for (std::size_t r = 1; r < n; ++r) runs += std::size_t(!same3(triples_[r], triples_[r - 1]));
         return gather(
-            view, col, runs, [this](std::size_t r) { return Index(triples_[r][3]); },
+            view, col, runs, out, [this](std::size_t r) { return Index(triples_[r][3]); },
             [this](std::size_t r) { return !same3(triples_[r], triples_[r - 1]); });
     }
 
 private:
     static constexpr const char* kAxis[3] = {"leaf_size.x", "leaf_size.y", "leaf_size.z"};
     static constexpr std::size_t kBlock = 256;  // keys computed per block: stays in L1
+    // The bucketed path: 2^13 buckets (their write positions stay in L1
+    // during the scatter) of at most 2^14 keys each (the bitmap is 2 KiB).
+    static constexpr int kBucketHighBits = 13;
+    static constexpr int kBucketLowBits = 14;
+    static constexpr std::size_t kBitmapWords = std::size_t(1) << (kBucketLowBits - 6);
 
     static void check(const VoxelGridOptions& o) {
         for (int a = 0; a < 3; ++a)
@@ -425,6 +445,168 @@ private:
         }
 #endif
         for (; t < m; ++t) out[t] = std::uint32_t(detail::floor_to_int32(double(x[t]) * inv)) - origin;
+    }
+
+    /// A point as the bucketed path moves it: coordinates travel with it, so
+    /// the per-bucket sweep reads memory in order instead of gathering.
+    struct BucketRecord {
+        float x, y, z;
+        std::uint32_t index;  // input index
+        std::uint32_t low;    // key bits below the bucket's
+    };
+
+    /// The common path (a depth frame at 1 cm: 25 key bits): one counting
+    /// pass on the key's high bits into at most 2^13 buckets, then each
+    /// bucket on its own. A bucket spans at most 2^14 consecutive keys, so
+    /// its occupied keys are ranked with an L1-resident bitmap (bits set,
+    /// then read in order) instead of a second radix pass, and its voxels
+    /// are summed in a small table. Buckets and ranks go in key order, so
+    /// the output is in (k, j, i) order, and the counting pass is stable,
+    /// so a voxel's points are summed in input order: bit-identical to the
+    /// radix paths. (Measured against the two-pass radix sort and its
+    /// gather, which read the input at random: see docs/spatial.md.)
+    void bucketed(const CloudView& view, const float* const* col, const double* inv, const std::int64_t* i0,
+                  const std::uint64_t* extent, int key_bits, VoxelGridResult& result) {
+        const std::size_t n = std::size_t(view.size());
+        const int high_bits = std::min(key_bits, kBucketHighBits);
+        const int low_bits = key_bits - high_bits;
+        const std::uint32_t low_mask = (std::uint32_t(1) << low_bits) - 1;
+        const std::size_t buckets = std::size_t(1) << high_bits;
+        const std::uint64_t nx = extent[0], nxy = extent[0] * extent[1];
+        std::uint32_t origin[3];
+        for (int a = 0; a < 3; ++a) origin[a] = std::uint32_t(std::int32_t(i0[a]));
+
+        // Pass 1: keys (< 2^27, so 32 bits).
+        std::uint32_t* key = keys32_.get(n);
+        {
+            std::uint32_t oa[kBlock], ob[kBlock], oc[kBlock];
+            for (std::size_t base = 0; base < n; base += kBlock) {
+                const std::size_t m = std::min(kBlock, n - base);
+                offsets_int32(col[0] + base, m, inv[0], origin[0], oa);
+                offsets_int32(col[1] + base, m, inv[1], origin[1], ob);
+                offsets_int32(col[2] + base, m, inv[2], origin[2], oc);
+                for (std::size_t t = 0; t < m; ++t)
+                    key[base + t] = std::uint32_t(std::uint64_t(oa[t]) + nx * std::uint64_t(ob[t]) + nxy * std::uint64_t(oc[t]));
+            }
+        }
+        // Bucket histograms of the two halves [0, h) and [h, n), counted
+        // side by side: neighbouring points share a bucket, and one counter
+        // would be a chain of increments through the same memory word.
+        const std::size_t h = n / 2;
+        hist_.assign(2 * buckets, 0);
+        std::uint32_t* first = hist_.data();       // first half's counts, then its write positions
+        std::uint32_t* second = first + buckets;   // the same for the second half
+        for (std::size_t i = 0; i < h; ++i) {
+            ++first[key[i] >> low_bits];
+            ++second[key[h + i] >> low_bits];
+        }
+        if (n - h > h) ++second[key[n - 1] >> low_bits];
+        std::uint32_t* start = next_.get(buckets + 1);  // bucket b holds records [start[b], start[b + 1])
+        std::uint32_t total = 0;
+        for (std::size_t b = 0; b < buckets; ++b) {
+            const std::uint32_t c0 = first[b], c1 = second[b];
+            start[b] = total;
+            first[b] = total;        // the first half goes first: stable
+            second[b] = total + c0;
+            total += c0 + c1;
+        }
+        start[buckets] = total;
+
+        // Pass 2: stable scatter into the buckets, coordinates included, the
+        // two halves interleaved for the same reason.
+        BucketRecord* rec = records_.get(n);
+        const auto put = [&](std::uint32_t* pos, std::size_t i) {
+            const std::uint32_t k = key[i];
+            rec[pos[k >> low_bits]++] = {col[0][i], col[1][i], col[2][i], std::uint32_t(i), k & low_mask};
+        };
+        for (std::size_t i = 0; i < h; ++i) {
+            put(first, i);
+            put(second, h + i);
+        }
+        if (n - h > h) put(second, n - 1);
+
+        // Pass 3: per bucket, rank the occupied keys and sum their voxels.
+        result.voxel_of.resize(n);
+        Index* label = result.voxel_of.data();
+        float* cx = centroid_.get(3 * n);  // at most n voxels: columns at 0, n, 2n
+        Index* counts = counts_.get(n);
+        std::uint64_t* bits = bitmap_.get(2 * kBitmapWords);  // two bitmaps, kept zero between buckets
+        std::fill(bits, bits + 2 * kBitmapWords, std::uint64_t(0));
+        std::uint16_t* rank = ranks_.get(std::size_t(1) << kBucketLowBits);
+        Sum* sum = bucket_sums_.get(std::size_t(1) << kBucketLowBits);
+        static const detail::InverseCounts inverse;
+        std::size_t voxels = 0;
+        for (std::size_t b = 0; b < buckets; ++b) {
+            const std::uint32_t s = start[b], e = start[b + 1];
+            if (s == e) continue;
+            // Occupancy bits, alternate records into two bitmaps (neighbours
+            // set bits of one word: a chain through memory otherwise).
+            std::uint32_t wlo = rec[s].low >> 6, whi = wlo;
+            const auto mark = [&](std::uint64_t* map, std::uint32_t l) {
+                map[l >> 6] |= std::uint64_t(1) << (l & 63);
+                wlo = std::min(wlo, l >> 6);
+                whi = std::max(whi, l >> 6);
+            };
+            std::uint32_t r = s;
+            for (; r + 2 <= e; r += 2) {
+                mark(bits, rec[r].low);
+                mark(bits + kBitmapWords, rec[r + 1].low);
+            }
+            if (r < e) mark(bits, rec[r].low);
+            std::uint32_t local = 0;
+            for (std::uint32_t w = wlo; w <= whi; ++w) {
+                std::uint64_t word = bits[w] | bits[kBitmapWords + w];
+                bits[w] = 0;
+                bits[kBitmapWords + w] = 0;
+                while (word) {
+                    rank[(w << 6) + std::uint32_t(ctz64(word))] = std::uint16_t(local);
+                    sum[local] = {0.0, 0.0, 0.0, 0};
+                    ++local;
+                    word &= word - 1;
+                }
+            }
+            for (r = s; r < e; ++r) {
+                const BucketRecord& p = rec[r];
+                const std::uint32_t v = rank[p.low];
+                Sum& a = sum[v];
+                a.x += double(p.x);
+                a.y += double(p.y);
+                a.z += double(p.z);
+                ++a.c;
+                label[p.index] = Index(voxels + v);
+            }
+            for (std::uint32_t v = 0; v < local; ++v) {
+                const Sum& a = sum[v];
+                const double w = inverse(a.c);
+                counts[voxels + v] = a.c;
+                cx[voxels + v] = float(a.x * w);
+                cx[n + voxels + v] = float(a.y * w);
+                cx[2 * n + voxels + v] = float(a.z * w);
+            }
+            voxels += local;
+        }
+        PointMatrix pts(Eigen::Index(voxels), 3);
+        for (int a = 0; a < 3; ++a) std::copy(cx + a * n, cx + a * n + voxels, pts.col(a).data());
+        result.counts.assign(counts, counts + voxels);
+        finish(view, result, std::move(pts));
+    }
+
+    struct Sum {
+        double x, y, z;
+        Index c;
+    };
+
+    static int ctz64(std::uint64_t w) noexcept {
+#if defined(__GNUC__) || defined(__clang__)
+        return __builtin_ctzll(w);
+#else
+        int b = 0;
+        while (!(w & 1)) {
+            w >>= 1;
+            ++b;
+        }
+        return b;
+#endif
     }
 
     /// Packed (key << index_bits | index) words and the radix histograms,
@@ -483,9 +665,9 @@ private:
     /// the last write is the voxel's answer. Voxels below
     /// min_points_per_voxel are compacted away afterwards.
     template <class IndexAt, class Starts>
-    VoxelGridResult gather(const CloudView& view, const float* const* col, std::size_t runs, IndexAt index_at, Starts starts) {
+    void gather(const CloudView& view, const float* const* col, std::size_t runs, VoxelGridResult& result, IndexAt index_at,
+                Starts starts) {
         const std::size_t n = std::size_t(view.size());
-        VoxelGridResult result;
         result.voxel_of.resize(n);
         result.counts.resize(runs);
         Index* label = result.voxel_of.data();
@@ -527,20 +709,27 @@ private:
         Lane first{};
         open(first, 0, 0);
         for (std::size_t r = 1; r < n; ++r) step(first, r);
+        finish(view, result, std::move(pts));
+    }
+
+    /// What every path shares once labels, counts and centroids are known:
+    /// the normals (mean of the voxel's finite normals in input order,
+    /// renormalised; NaN if none), the min_points_per_voxel filter, and the
+    /// cloud, adopted without a finiteness sweep (a centroid of finite
+    /// points is finite).
+    void finish(const CloudView& view, VoxelGridResult& result, PointMatrix pts) {
+        const std::size_t n = std::size_t(view.size()), runs = result.counts.size();
         PointMatrix nrm;
         if (view.has_normals()) {
-            // Normals: mean of the finite normals, renormalised; NaN if none.
             const auto& nm = view.normals();
             const float* ncol[3] = {nm.data(), nm.data() + nm.outerStride(), nm.data() + 2 * nm.outerStride()};
             sums_.assign(3 * runs, 0.0);
             double* sum = sums_.data();
-            std::size_t v = 0;
-            for (std::size_t r = 0; r < n; ++r) {
-                if (r > 0 && starts(r)) ++v;
-                const Index k = index_at(r);
+            const Index* label = result.voxel_of.data();
+            for (std::size_t k = 0; k < n; ++k) {
                 const float a = ncol[0][k], b = ncol[1][k], c = ncol[2][k];
                 if (!(std::isfinite(a) && std::isfinite(b) && std::isfinite(c))) continue;
-                double* acc = sum + 3 * v;
+                double* acc = sum + 3 * std::size_t(label[k]);
                 acc[0] += a;
                 acc[1] += b;
                 acc[2] += c;
@@ -558,8 +747,7 @@ private:
         }
         const Index min_points = options_.min_points_per_voxel;
         if (min_points > 1) drop_small_voxels(result, pts, nrm, view.has_normals(), min_points);
-        result.cloud = view.has_normals() ? PointCloud(std::move(pts), std::move(nrm)) : PointCloud(std::move(pts));
-        return result;
+        result.cloud = shapesac::detail::OrganizedCloudAssembly::adopt_finite(std::move(pts), std::move(nrm));
     }
 
     /// Removes the voxels with fewer than min_points points and renumbers
@@ -591,6 +779,13 @@ private:
     std::vector<Index> order_, order_tmp_;
     std::vector<double> sums_;
     std::vector<std::uint32_t> hist_;
+    detail::ScratchBuffer<std::uint32_t> keys32_, next_;
+    detail::ScratchBuffer<BucketRecord> records_;
+    detail::ScratchBuffer<float> centroid_;
+    detail::ScratchBuffer<Index> counts_;
+    detail::ScratchBuffer<std::uint64_t> bitmap_;
+    detail::ScratchBuffer<std::uint16_t> ranks_;
+    detail::ScratchBuffer<Sum> bucket_sums_;
 };
 
 namespace detail {
