@@ -5,8 +5,13 @@
 # Needs the peers and gnuplot from Debian (not in scripts/debian-packages.txt:
 # CI never builds the peers):
 #   sudo apt-get install -y libpcl-dev libopen3d-dev gnuplot-nox
-# Builds in Release with -march=native (SHAPESAC_NATIVE=OFF for baseline
-# flags) into build/peers (SHAPESAC_BUILD_DIR to change). Environment:
+# Builds in Release with Debian's baseline flags (no -march=native) into
+# build/peers (SHAPESAC_BUILD_DIR to change). Not native: PCL's libraries are
+# built for baseline x86-64, where Eigen aligns to 16 bytes; a translation unit
+# built with AVX aligns PCL's Eigen members to 32 or 64, the two disagree on
+# the layout of PCL's objects, and SACSegmentationFromNormals crashed ("double
+# free or corruption") in the native build. SHAPESAC_NATIVE=ON at your own
+# risk (Open3D and our own rows are not affected). Environment:
 #   SHAPESAC_PEER_LIMIT_S   seconds one peer call may take before it is killed (default 60)
 #   SHAPESAC_PEER_FILTER    --benchmark_filter for the peer binary (default: all)
 set -euo pipefail
@@ -18,7 +23,7 @@ mkdir -p "$out"
 if [ "${1:-}" != "--report" ]; then
   build="${SHAPESAC_BUILD_DIR:-build/peers}"
   cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSHAPESAC_BUILD_TESTS=OFF -DSHAPESAC_BUILD_EXAMPLES=OFF \
-        -DSHAPESAC_BUILD_PEER_BENCHMARKS=ON -DSHAPESAC_NATIVE="${SHAPESAC_NATIVE:-ON}" \
+        -DSHAPESAC_BUILD_PEER_BENCHMARKS=ON -DSHAPESAC_NATIVE="${SHAPESAC_NATIVE:-OFF}" \
         -DSHAPESAC_DATA_DIR="$(cd "$root/.." && pwd)/shared/data/real"
   cmake --build "$build" -j "$(nproc)" --target shapesac_bench shapesac_peer_bench
   # One core for everyone: Open3D's RANSAC loop is OpenMP-parallel (its rows

@@ -104,8 +104,14 @@ void register_cylinder() {
         int method;
         double threshold;
     };
+    // The 1-3 cm rows look for the threshold at which PCL's inlier count
+    // matches ours (issue 5 compares times at the same inlier count): PCL's
+    // residual mixes metres with 0.1 x radians, so at our 5 mm it keeps a
+    // tenth of the mug.
     for (const PclCase c : {PclCase{"pcl_ransac_tutorial_5cm", pcl::SAC_RANSAC, 0.05}, PclCase{"pcl_ransac_5mm", pcl::SAC_RANSAC, 0.005},
-                            PclCase{"pcl_msac_5mm", pcl::SAC_MSAC, 0.005}})
+                            PclCase{"pcl_msac_5mm", pcl::SAC_MSAC, 0.005}, PclCase{"pcl_ransac_1cm", pcl::SAC_RANSAC, 0.01},
+                            PclCase{"pcl_ransac_2cm", pcl::SAC_RANSAC, 0.02}, PclCase{"pcl_ransac_3cm", pcl::SAC_RANSAC, 0.03},
+                            PclCase{"pcl_msac_2cm", pcl::SAC_MSAC, 0.02}, PclCase{"pcl_msac_3cm", pcl::SAC_MSAC, 0.03}})
         benchmark::RegisterBenchmark((std::string("Cylinder/") + c.name + "/real/" + kMugFile).c_str(),
                                      [c](benchmark::State& state) {
                                          const MugScene& s = mug_scene();

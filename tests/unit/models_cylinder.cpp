@@ -15,7 +15,9 @@
 #include <shapesac/models/upright_cylinder.hpp>
 #include <shapesac/testing/shape_generators.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -293,5 +295,31 @@ TEST_CASE("upright cylinder in the table frame: a cup standing on a tilted table
         const auto err = error_of(res.model->to_cylinder(frame.sensor_from_table()), truth);
         CHECK(err.angle < 1e-5);
         CHECK(err.offset < 1.5e-3);
+    }
+}
+
+TEST_CASE("cylinder extents: the radix sort of positions equals std::sort") {
+    // detail::sort_finite sorts the positions along the axis for dense_range:
+    // negatives, zeros of both signs, subnormals, repeats and wide exponents.
+    Random rng(88);
+    for (const std::size_t n : {std::size_t(0), std::size_t(3), std::size_t(255), std::size_t(256), std::size_t(257), std::size_t(5000)}) {
+        CAPTURE(n);
+        std::vector<double> v(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            switch (i % 6) {
+                case 0: v[i] = rng.uniform(-0.2, 0.2); break;
+                case 1: v[i] = (i % 12 == 1) ? -0.0 : 0.0; break;
+                case 2: v[i] = std::ldexp(rng.uniform(-1.0, 1.0), int(rng.uniform_index(600)) - 300); break;
+                case 3: v[i] = std::numeric_limits<double>::denorm_min() * double(int(rng.uniform_index(5)) - 2); break;
+                case 4: v[i] = v[i - 4]; break;
+                default: v[i] = rng.uniform(-1e6, 1e6); break;
+            }
+        }
+        std::vector<double> expected = v;
+        std::sort(expected.begin(), expected.end());
+        detail::sort_finite(v);
+        REQUIRE(v.size() == expected.size());
+        for (std::size_t i = 0; i < n; ++i) REQUIRE(v[i] == expected[i]);  // -0.0 == 0.0: their order is free
+        CHECK(std::is_sorted(v.begin(), v.end()));
     }
 }

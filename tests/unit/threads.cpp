@@ -234,3 +234,32 @@ TEST_CASE("large clouds (bail-out test, split-cloud scoring, streamed refit): ev
     CHECK(lo_threads.inliers == lo_serial.inliers);
     CHECK(lo_threads.score == lo_serial.score);
 }
+
+TEST_CASE("MSAC on a large cloud: the cost bail-out test keeps the answer and every thread count agrees") {
+    // MSAC's truncated quadratic is a sum of terms in [0, t^2], so the
+    // bail-out subset bounds it as it bounds a count (bail_out_test.hpp).
+    Random rng(57);
+    const auto scene = testing::make_random_plane_scene(rng, testing::PlaneSceneSpec{80000, 0.2, 0.004, 2.0, 2.0});
+    const PointCloud cloud(scene.points);
+    ConsensusOptions o{0.012};
+    const auto msac = Msac<Plane<float>>(o).fit(cloud, 5);
+    const auto ransac = Ransac<Plane<float>>(o).fit(cloud, 5);
+    REQUIRE(msac.found());
+    REQUIRE(ransac.found());
+    // Refused on the subset: most hypotheses of a 20 % plane never reach the cloud.
+    CHECK(msac.statistics.early_exits * 2 > msac.statistics.scored_hypotheses);
+    CHECK(double(msac.model->angle_to(scene.truth.cast<float>())) * 180.0 / 3.14159265358979 < 1.0);
+    CHECK(std::abs(double(msac.inlier_count()) - double(ransac.inlier_count())) <= 0.01 * double(ransac.inlier_count()));
+    for (const unsigned threads : {2u, 3u}) {
+        CAPTURE(threads);
+        o.threads = threads;
+        const auto r = Msac<Plane<float>>(o).fit(cloud, 5);
+        REQUIRE(r.found());
+        CHECK(r.model->normal() == msac.model->normal());
+        CHECK(r.model->offset() == msac.model->offset());
+        CHECK(r.inliers == msac.inliers);
+        CHECK(r.score == msac.score);
+        CHECK(r.statistics.early_exits == msac.statistics.early_exits);
+        CHECK(r.statistics.scored_hypotheses == msac.statistics.scored_hypotheses);
+    }
+}

@@ -39,6 +39,7 @@
 #include <shapesac/consensus/refiners.hpp>
 #include <shapesac/consensus/score.hpp>
 #include <shapesac/consensus/stopping.hpp>
+#include <shapesac/consensus/truncated_quadratic.hpp>
 #include <shapesac/consensus/uniform_sampler.hpp>
 #include <shapesac/constraints/constraint.hpp>
 #include <shapesac/core/cloud_view.hpp>
@@ -333,9 +334,12 @@ private:
 
     /// Block-major scoring works for every scorer that streams (not MLESAC or LMedS).
     static constexpr bool kBlockMajor = !Scorer::kNeedsAllResiduals;
-    /// The bail-out test is sound for the inlier count only (a truncated or
-    /// likelihood cost can prefer a model with fewer inliers).
-    static constexpr bool kBailOut = std::is_same_v<Scorer, InlierCount>;
+    /// The bail-out test needs a score that is a sum of bounded per-point
+    /// terms: the inlier count, and MSAC's truncated quadratic (each term in
+    /// [0, t^2]; bail_out_test.hpp). Not MLESAC's or LMedS's costs.
+    static constexpr bool kCountBailOut = std::is_same_v<Scorer, InlierCount>;
+    static constexpr bool kCostBailOut = std::is_same_v<Scorer, TruncatedQuadratic>;
+    static constexpr bool kBailOut = kCountBailOut || kCostBailOut;
     /// Whether an earlier hypothesis of a batch may stand in for the best: only
     /// when a new best is never refused afterwards (no consensus constraint).
     static constexpr bool kBatchReference = std::is_same_v<C, NoConstraint>;
@@ -365,20 +369,26 @@ private:
         use_bail_out_ = subset_.size() == s;
     }
 
-    /// Inliers of h on the subset.
-    std::size_t subset_count(const Model& h) {
+    /// h's score on the subset: its inliers (RANSAC), or its truncated
+    /// quadratic cost in units of t^2 (MSAC), so each point adds a value in
+    /// [0, 1] either way.
+    double subset_statistic(const Model& h) {
         const auto sv = subset_.view();
-        std::size_t inside = 0;
+        double inside = 0.0;
+        const double t2 = double(float(options_.threshold)) * double(float(options_.threshold));
         for (Index begin = 0; begin < sv.size(); begin += block_) {
             const Index count = std::min(block_, sv.size() - begin);
-            typename InlierCount::Accumulator acc{};
+            typename Scorer::Accumulator acc{};
             if constexpr (has_fused_scoring<Scorer, Model, CloudView>::value) {
                 scorer_.accumulate_model(acc, h, sv, begin, count, 0, Score{});
             } else {
                 h.residuals(sv, begin, count, buffers_[0].data());
                 scorer_.accumulate(acc, buffers_[0].data(), count, 0, Score{});
             }
-            inside += acc.inliers;
+            if constexpr (kCountBailOut)
+                inside += double(acc.inliers);
+            else
+                inside += acc.cost / t2;
         }
         return inside;
     }
@@ -388,15 +398,30 @@ private:
     void bail_out(std::vector<Candidate>& batch) {
         if (!use_bail_out_ || batch.empty()) return;
         const double s = double(BailOutTest::kSubset), delta = subset_margin_;
-        // The count a competitive hypothesis must at least reach (minus delta).
-        double reference = best_ ? s * double(best_score_.support) / double(view_.size()) : -1.0;
-        for (auto& cand : batch) {
-            const double c = double(subset_count(cand.model));
-            if (reference >= 0.0 && c < reference - delta) {
-                cand.rejected = cand.bailed = true;
-                continue;
+        if constexpr (kCountBailOut) {
+            // The count a competitive hypothesis must at least reach (minus delta).
+            double reference = best_ ? s * double(best_score_.support) / double(view_.size()) : -1.0;
+            for (auto& cand : batch) {
+                const double c = subset_statistic(cand.model);
+                if (reference >= 0.0 && c < reference - delta) {
+                    cand.rejected = cand.bailed = true;
+                    continue;
+                }
+                if constexpr (kBatchReference) reference = std::max(reference, c - delta);
             }
-            if constexpr (kBatchReference) reference = std::max(reference, c - delta);
+        } else {
+            // The mirror image for a cost: the most a competitive hypothesis
+            // may cost on the subset (plus delta), in units of t^2.
+            const double t2 = double(float(options_.threshold)) * double(float(options_.threshold));
+            double reference = best_ ? s * best_score_.cost / (t2 * double(view_.size())) : std::numeric_limits<double>::infinity();
+            for (auto& cand : batch) {
+                const double c = subset_statistic(cand.model);
+                if (c > reference + delta) {
+                    cand.rejected = cand.bailed = true;
+                    continue;
+                }
+                if constexpr (kBatchReference) reference = std::min(reference, c + delta);
+            }
         }
     }
 

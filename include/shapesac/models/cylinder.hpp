@@ -30,6 +30,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <optional>
 #include <string>
@@ -67,13 +69,54 @@ inline std::pair<Eigen::Vector3d, Eigen::Vector3d> complete_basis(const Eigen::V
 }
 inline double float_resolution(double magnitude) { return 4.0 * double(std::numeric_limits<float>::epsilon()) * magnitude; }
 
+/// Sorts finite doubles ascending: an LSD radix sort on order-preserving
+/// 64-bit keys (byte digits; a digit every key shares is skipped), O(N).
+/// The extents of every cylinder refit sort the inliers' positions along the
+/// axis, and std::sort was a sixth of a mug fit (docs/models.md). Below 256
+/// values std::sort is faster and is used.
+inline void sort_finite(std::vector<double>& t) {
+    const std::size_t n = t.size();
+    if (n < 256) {
+        std::sort(t.begin(), t.end());
+        return;
+    }
+    // IEEE 754 order as unsigned order: negative values have every bit
+    // flipped, non-negative ones the sign bit set.
+    std::vector<std::uint64_t> key(n), tmp(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        std::uint64_t b;
+        std::memcpy(&b, &t[i], sizeof b);
+        key[i] = (b >> 63) ? ~b : b | (std::uint64_t(1) << 63);
+    }
+    std::uint32_t count[8][256] = {};
+    for (std::size_t i = 0; i < n; ++i)
+        for (int d = 0; d < 8; ++d) ++count[d][(key[i] >> (8 * d)) & 0xff];
+    for (int d = 0; d < 8; ++d) {
+        std::uint32_t* c = count[d];
+        if (c[(key[0] >> (8 * d)) & 0xff] == n) continue;  // every key has this digit
+        std::uint32_t sum = 0;
+        for (int b = 0; b < 256; ++b) {
+            const std::uint32_t k = c[b];
+            c[b] = sum;
+            sum += k;
+        }
+        for (std::size_t i = 0; i < n; ++i) tmp[c[(key[i] >> (8 * d)) & 0xff]++] = key[i];
+        key.swap(tmp);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::uint64_t k = key[i];
+        const std::uint64_t b = (k >> 63) ? k & ~(std::uint64_t(1) << 63) : ~k;
+        std::memcpy(&t[i], &b, sizeof b);
+    }
+}
+
 /// The range [lo, hi] of the densest run of `t` (sorted in place): runs are
 /// split at gaps wider than 50 times the median gap (or 5 % of the central
 /// span), and the run holding the most values wins. The extents of a cup along its axis, without the stray
 /// points that lie on the infinite surface far above or below it.
 inline std::pair<double, double> dense_range(std::vector<double>& t) {
     if (t.empty()) return {0.0, 0.0};
-    std::sort(t.begin(), t.end());
+    sort_finite(t);
     if (t.size() < 3) return {t.front(), t.back()};
     std::vector<double> gaps(t.size() - 1);
     for (std::size_t i = 0; i + 1 < t.size(); ++i) gaps[i] = t[i + 1] - t[i];
@@ -247,6 +290,20 @@ public:
     /// is further than the angle from the radial direction (or not finite).
     template <class View>
     void residuals(const View& view, Index begin, Index count, float* out) const {
+        if constexpr (NormalTerm::kEnabled) {
+            // In chunks, so the normal test's mask has a small buffer of its own.
+            for (Index c = 0; c < count; c += kResidualChunk)
+                residuals_chunk(view, begin + c, std::min<Index>(kResidualChunk, count - c), out + c);
+        } else {
+            residuals_chunk(view, begin, count, out);
+        }
+    }
+
+private:
+    static constexpr Index kResidualChunk = 256;
+
+    template <class View>
+    void residuals_chunk(const View& view, Index begin, Index count, float* out) const {
         const auto& pts = view.points();
         const float px = float(point_.x()), py = float(point_.y()), pz = float(point_.z());
         const float ax = float(axis_.x()), ay = float(axis_.y()), az = float(axis_.z()), r = float(radius_);
@@ -262,17 +319,23 @@ public:
             const auto nx = nrm.col(0).segment(begin, count).array(), ny = nrm.col(1).segment(begin, count).array(),
                        nz = nrm.col(2).segment(begin, count).array();
             // cos(normal, radial) = |n·q - (q·a)(n·a)| / d, compared without the division.
+            // The margin (>= 0: the normal passes) goes to a buffer and the
+            // choice is a plain loop: Eigen 3.4's select() is not vectorised,
+            // and it made the normal term cost 5x the distance (docs/models.md).
             const float cos_max = float(std::cos(NormalTerm::kMaxAngleRad));
             const auto na = nx * ax + ny * ay + nz * az;
-            const auto along = (nx * qx + ny * qy + nz * qz - t * na).abs();
-            constexpr float inf = std::numeric_limits<float>::infinity();
+            alignas(16) float margin[kResidualChunk];
+            Eigen::Map<Eigen::ArrayXf> m(margin, Eigen::Index(count));
+            m = (nx * qx + ny * qy + nz * qz - t * na).abs() - cos_max * o;
             if (bounded_) {
                 const float lo = float(t_min_), hi = float(t_max_);
                 const auto beyond = (lo - t).max(t - hi).max(0.f);
-                o = (along >= cos_max * o).select(((o - r).square() + beyond.square()).sqrt(), inf);
+                o = ((o - r).square() + beyond.square()).sqrt();
             } else {
-                o = (along >= cos_max * o).select((o - r).abs(), inf);
+                o = (o - r).abs();
             }
+            constexpr float inf = std::numeric_limits<float>::infinity();
+            for (Index k = 0; k < count; ++k) out[k] = margin[k] >= 0.f ? out[k] : inf;
         } else if (bounded_) {
             // Distance to the finite lateral surface: past the ends, the distance to its rim.
             const float lo = float(t_min_), hi = float(t_max_);
@@ -283,6 +346,7 @@ public:
         }
     }
 
+public:
     SHAPESAC_FUSED_SCORING_FROM_RESIDUALS
 
     // ---- non-minimal refit -----------------------------------------------
@@ -449,7 +513,7 @@ public:
         for (std::size_t k = 0; k < inliers.size(); ++k) band = std::max(band, float(loose.distance(view.point(inliers[k]).template cast<T>())));
         const Index n = view.size();
         r.resize(std::min<Index>(n, 4096));
-        std::vector<Index> grown;
+        std::vector<Index> grown, previous;
         for (int pass = 0; pass < 2; ++pass) {
             const Cylinder current = f->cylinder.unbounded();
             grown.clear();
@@ -460,11 +524,15 @@ public:
                     if (r[k] <= band) grown.push_back(begin + k);
             }
             if (grown.size() < inliers.size() / 2) break;
+            // The same points as the last pass: f is already their fit (a
+            // second solve from it would only confirm it).
+            if (pass > 0 && grown == previous) break;
             Points3d grown_points = gather(view, grown);
             auto again = fit_unbounded(grown_points, current);
             if (!again) break;
             f = again;
             points.swap(grown_points);
+            previous.swap(grown);
         }
         return bounded();
     }
