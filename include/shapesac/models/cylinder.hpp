@@ -301,6 +301,7 @@ public:
 
 private:
     static constexpr Index kResidualChunk = 256;
+    static constexpr Eigen::Index kFirstSolvePoints = 2048;  ///< refit(): points of the first solve
 
     template <class View>
     void residuals_chunk(const View& view, Index begin, Index count, float* out) const {
@@ -501,8 +502,27 @@ public:
         // Only the solution returned is bounded (one sort of its points'
         // positions along the axis, not one per pass).
         Points3d points = gather(view, inliers);
-        auto f = fit_unbounded(points, hint);
+        // The first solve starts at a minimal-sample hypothesis; its first
+        // steps need no more than an evenly strided subset of the inliers
+        // (the grown sets below refine it on every point, from near the
+        // optimum, in fewer steps). On the mug scene the three solves on all
+        // 9k inliers were 40 % of a fit (docs/models.md).
+        std::optional<Fit> f;
+        bool on_all = true;  // whether f was solved on every point of `points`
+        if (points.rows() > 2 * kFirstSolvePoints) {
+            const Eigen::Index stride = points.rows() / kFirstSolvePoints;
+            Points3d sub(points.rows() / stride, 3);
+            for (Eigen::Index k = 0; k < sub.rows(); ++k) sub.row(k) = points.row(k * stride);
+            f = fit_unbounded(sub, hint);
+            on_all = !f;
+        }
+        if (!f) f = fit_unbounded(points, hint);
         const auto bounded = [&]() -> std::optional<Cylinder> {
+            if (f && !on_all) {
+                // No grown set was solved: the subset's solution, polished on all points.
+                if (auto all = fit_unbounded(points, f->cylinder)) f = all;
+                on_all = true;
+            }
             if (!f || !bound_by_points(points, *f)) return std::nullopt;
             return f->cylinder;
         };
@@ -531,6 +551,7 @@ public:
             auto again = fit_unbounded(grown_points, current);
             if (!again) break;
             f = again;
+            on_all = true;
             points.swap(grown_points);
             previous.swap(grown);
         }
