@@ -15,6 +15,7 @@
 #include <shapesac/testing/shape_scenes.hpp>
 
 #include <atomic>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <thread>
@@ -187,26 +188,43 @@ TEST_CASE("stress: 8 threads x 1,000 fits over every engine, shared objects, mat
     CHECK(mismatches.load() == 0);
 }
 
+namespace {
+
+/// A plane scene large enough for the bail-out subset (>= 32k points).
+struct LargePlaneCloud {
+    testing::PlaneScene scene;
+    PointCloud cloud;
+    LargePlaneCloud(std::uint64_t seed, std::size_t points, double inlier_share) {
+        Random rng(seed);
+        scene = testing::make_random_plane_scene(rng, testing::PlaneSceneSpec{points, inlier_share, 0.004, 2.0, 2.0});
+        cloud = PointCloud(scene.points);
+    }
+    double angle_deg(const Plane<float>& p) const { return double(p.angle_to(scene.truth.cast<float>())) * 180.0 / 3.14159265358979; }
+};
+
+/// Bit for bit the serial result: model, inliers, score, iterations, statistics.
+void check_same_fit(const Result<Plane<float>>& r, const Result<Plane<float>>& serial) {
+    REQUIRE(r.found());
+    CHECK(r.model->normal() == serial.model->normal());
+    CHECK(r.model->offset() == serial.model->offset());
+    CHECK(r.inliers == serial.inliers);
+    CHECK(r.score == serial.score);
+    CHECK(r.iterations == serial.iterations);
+    CHECK(r.statistics.early_exits == serial.statistics.early_exits);
+    CHECK(r.statistics.scored_hypotheses == serial.statistics.scored_hypotheses);
+}
+
+}  // namespace
+
 TEST_CASE("large clouds (bail-out test, split-cloud scoring, streamed refit): every thread count and a shared pool give the serial result") {
-    Random rng(31);
-    // Large enough for the bail-out subset (>= 32k points), 35 % inliers.
-    const auto scene = testing::make_random_plane_scene(rng, testing::PlaneSceneSpec{70000, 0.35, 0.004, 2.0, 2.0});
-    const PointCloud cloud(scene.points);
+    const LargePlaneCloud large(31, 70000, 0.35);  // 35 % inliers
+    const PointCloud& cloud = large.cloud;
     ConsensusOptions o{0.012};
     const auto serial = Ransac<Plane<float>>(o).fit(cloud, 3);
     REQUIRE(serial.found());
     CHECK(serial.statistics.early_exits > 0);
-    CHECK(double(serial.model->angle_to(scene.truth.cast<float>())) * 180.0 / 3.14159265358979 < 1.0);
-    const auto check_same = [&](const Result<Plane<float>>& r) {
-        REQUIRE(r.found());
-        CHECK(r.model->normal() == serial.model->normal());
-        CHECK(r.model->offset() == serial.model->offset());
-        CHECK(r.inliers == serial.inliers);
-        CHECK(r.score == serial.score);
-        CHECK(r.iterations == serial.iterations);
-        CHECK(r.statistics.early_exits == serial.statistics.early_exits);
-        CHECK(r.statistics.scored_hypotheses == serial.statistics.scored_hypotheses);
-    };
+    CHECK(large.angle_deg(*serial.model) < 1.0);
+    const auto check_same = [&](const Result<Plane<float>>& r) { check_same_fit(r, serial); };
     for (const unsigned threads : {2u, 3u, 5u}) {
         CAPTURE(threads);
         o.threads = threads;
@@ -238,28 +256,19 @@ TEST_CASE("large clouds (bail-out test, split-cloud scoring, streamed refit): ev
 TEST_CASE("MSAC on a large cloud: the cost bail-out test keeps the answer and every thread count agrees") {
     // MSAC's truncated quadratic is a sum of terms in [0, t^2], so the
     // bail-out subset bounds it as it bounds a count (bail_out_test.hpp).
-    Random rng(57);
-    const auto scene = testing::make_random_plane_scene(rng, testing::PlaneSceneSpec{80000, 0.2, 0.004, 2.0, 2.0});
-    const PointCloud cloud(scene.points);
+    const LargePlaneCloud large(57, 80000, 0.2);
     ConsensusOptions o{0.012};
-    const auto msac = Msac<Plane<float>>(o).fit(cloud, 5);
-    const auto ransac = Ransac<Plane<float>>(o).fit(cloud, 5);
+    const auto msac = Msac<Plane<float>>(o).fit(large.cloud, 5);
+    const auto ransac = Ransac<Plane<float>>(o).fit(large.cloud, 5);
     REQUIRE(msac.found());
     REQUIRE(ransac.found());
     // Refused on the subset: most hypotheses of a 20 % plane never reach the cloud.
     CHECK(msac.statistics.early_exits * 2 > msac.statistics.scored_hypotheses);
-    CHECK(double(msac.model->angle_to(scene.truth.cast<float>())) * 180.0 / 3.14159265358979 < 1.0);
+    CHECK(large.angle_deg(*msac.model) < 1.0);
     CHECK(std::abs(double(msac.inlier_count()) - double(ransac.inlier_count())) <= 0.01 * double(ransac.inlier_count()));
     for (const unsigned threads : {2u, 3u}) {
         CAPTURE(threads);
         o.threads = threads;
-        const auto r = Msac<Plane<float>>(o).fit(cloud, 5);
-        REQUIRE(r.found());
-        CHECK(r.model->normal() == msac.model->normal());
-        CHECK(r.model->offset() == msac.model->offset());
-        CHECK(r.inliers == msac.inliers);
-        CHECK(r.score == msac.score);
-        CHECK(r.statistics.early_exits == msac.statistics.early_exits);
-        CHECK(r.statistics.scored_hypotheses == msac.statistics.scored_hypotheses);
+        check_same_fit(Msac<Plane<float>>(o).fit(large.cloud, 5), msac);
     }
 }

@@ -472,23 +472,9 @@ private:
         const int low_bits = key_bits - high_bits;
         const std::uint32_t low_mask = (std::uint32_t(1) << low_bits) - 1;
         const std::size_t buckets = std::size_t(1) << high_bits;
-        const std::uint64_t nx = extent[0], nxy = extent[0] * extent[1];
-        std::uint32_t origin[3];
-        for (int a = 0; a < 3; ++a) origin[a] = std::uint32_t(std::int32_t(i0[a]));
-
         // Pass 1: keys (< 2^27, so 32 bits).
         std::uint32_t* key = keys32_.get(n);
-        {
-            std::uint32_t oa[kBlock], ob[kBlock], oc[kBlock];
-            for (std::size_t base = 0; base < n; base += kBlock) {
-                const std::size_t m = std::min(kBlock, n - base);
-                offsets_int32(col[0] + base, m, inv[0], origin[0], oa);
-                offsets_int32(col[1] + base, m, inv[1], origin[1], ob);
-                offsets_int32(col[2] + base, m, inv[2], origin[2], oc);
-                for (std::size_t t = 0; t < m; ++t)
-                    key[base + t] = std::uint32_t(std::uint64_t(oa[t]) + nx * std::uint64_t(ob[t]) + nxy * std::uint64_t(oc[t]));
-            }
-        }
+        for_each_key_int32(col, inv, i0, extent, n, [key](std::size_t i, std::uint64_t k) { key[i] = std::uint32_t(k); });
         // Bucket histograms of the two halves [0, h) and [h, n), counted
         // side by side: neighbouring points share a bucket, and one counter
         // would be a chain of increments through the same memory word.
@@ -618,6 +604,20 @@ private:
     static void packed_keys_int32(const float* const* col, const double* inv, const std::int64_t* i0, const std::uint64_t* extent,
                                   std::size_t n, int index_bits, const detail::RadixPlan& plan, std::uint32_t* hist,
                                   std::uint64_t* packed) {
+        for_each_key_int32(col, inv, i0, extent, n, [&](std::size_t i, std::uint64_t key) {
+            packed[i] = (key << index_bits) | i;
+            if constexpr (P > 0)
+                plan.count_fixed<P>(hist, key);
+            else
+                plan.count(hist, key);
+        });
+    }
+
+    /// use(i, key) for every point in order, the keys computed a block at a
+    /// time (the voxel offsets vectorised), when every voxel index fits int32.
+    template <class Use>
+    static void for_each_key_int32(const float* const* col, const double* inv, const std::int64_t* i0, const std::uint64_t* extent,
+                                   std::size_t n, Use&& use) {
         const std::uint64_t nx = extent[0], nxy = extent[0] * extent[1];
         // Offsets in uint32: i - i0 < 2^32 and wraps correctly.
         std::uint32_t origin[3];
@@ -628,15 +628,8 @@ private:
             offsets_int32(col[0] + base, m, inv[0], origin[0], oa);
             offsets_int32(col[1] + base, m, inv[1], origin[1], ob);
             offsets_int32(col[2] + base, m, inv[2], origin[2], oc);
-            for (std::size_t t = 0; t < m; ++t) {
-                const std::size_t i = base + t;
-                const std::uint64_t key = std::uint64_t(oa[t]) + nx * std::uint64_t(ob[t]) + nxy * std::uint64_t(oc[t]);
-                packed[i] = (key << index_bits) | i;
-                if constexpr (P > 0)
-                    plan.count_fixed<P>(hist, key);
-                else
-                    plan.count(hist, key);
-            }
+            for (std::size_t t = 0; t < m; ++t)
+                use(base + t, std::uint64_t(oa[t]) + nx * std::uint64_t(ob[t]) + nxy * std::uint64_t(oc[t]));
         }
     }
 
