@@ -503,6 +503,71 @@ TEST_CASE("clustering: organized and kd-tree paths agree on a depth frame after 
     CHECK(euclidean_clusters(cloud, opt) == organized);
 }
 
+TEST_CASE("clustering (organized): union-find equals a breadth-first search over the pixel window, in any point order") {
+    SHAPESAC_PROPERTY("organized clusters == BFS reference", [] {
+        const int w = *rc::gen::inRange(1, 41), h = *rc::gen::inRange(1, 31);
+        const int window = *rc::gen::inRange(1, 4);
+        const auto seed = *rc::gen::arbitrary<std::uint32_t>();
+        Random rng(seed);
+        // A stepped surface with holes: depth levels 0.05 apart against a
+        // 0.04 tolerance make edges everywhere; near-ties sit on both sides.
+        PointMatrix px(Eigen::Index(w) * h, 3);
+        for (int r = 0; r < h; ++r)
+            for (int c = 0; c < w; ++c) {
+                const Eigen::Index p = Eigen::Index(r) * w + c;
+                if (rng.uniform(0.0, 1.0) < 0.2) {
+                    px.row(p).setConstant(std::numeric_limits<float>::quiet_NaN());
+                    continue;
+                }
+                px.row(p) << 0.01f * float(c), 0.01f * float(r), 0.05f * float(rng.uniform_index(3)) + float(rng.uniform(0.0, 0.005));
+            }
+        PointCloud cloud = PointCloud::organized(w, h, px);
+        if (cloud.empty()) return;
+        if (*rc::gen::arbitrary<bool>()) {  // points out of pixel order
+            std::vector<Index> perm = iota_indices(cloud.size());
+            for (std::size_t i = perm.size(); i > 1; --i) std::swap(perm[i - 1], perm[rng.uniform_index(Index(i))]);
+            cloud = cloud.select(perm);
+        }
+        ClusteringOptions opt;
+        opt.tolerance = 0.04f;
+        opt.pixel_window = window;
+        opt.min_size = Index(*rc::gen::inRange(1, 4));
+        opt.search = ClusterSearch::organized;
+        const Clusters got = euclidean_clusters(cloud, opt);
+        // Reference: breadth-first search over the window's pixels.
+        std::vector<std::int32_t> at(std::size_t(w) * std::size_t(h), -1);
+        for (Index i = 0; i < cloud.size(); ++i) at[std::size_t(cloud.source_index(i))] = std::int32_t(i);
+        std::vector<char> seen(cloud.size(), 0);
+        Clusters expect;
+        for (Index s = 0; s < cloud.size(); ++s) {
+            if (seen[s]) continue;
+            std::vector<Index> members{s};
+            seen[s] = 1;
+            for (std::size_t head = 0; head < members.size(); ++head) {
+                const Index i = members[head];
+                const int r = int(cloud.source_index(i) / w), c = int(cloud.source_index(i) % w);
+                for (int dr = -window; dr <= window; ++dr)
+                    for (int dc = -window; dc <= window; ++dc) {
+                        if (r + dr < 0 || r + dr >= h || c + dc < 0 || c + dc >= w) continue;
+                        const std::int32_t j = at[std::size_t(r + dr) * std::size_t(w) + std::size_t(c + dc)];
+                        if (j < 0 || seen[Index(j)]) continue;
+                        const Eigen::Vector3f d = cloud.point(i) - cloud.point(Index(j));
+                        if (d.x() * d.x() + d.y() * d.y() + d.z() * d.z() > opt.tolerance * opt.tolerance) continue;
+                        seen[Index(j)] = 1;
+                        members.push_back(Index(j));
+                    }
+            }
+            if (members.size() < opt.min_size) continue;
+            std::sort(members.begin(), members.end());
+            expect.push_back(std::move(members));
+        }
+        std::sort(expect.begin(), expect.end(), [](const std::vector<Index>& a, const std::vector<Index>& b) {
+            return a.size() != b.size() ? a.size() > b.size() : a.front() < b.front();
+        });
+        RC_ASSERT(got == expect);
+    });
+}
+
 TEST_CASE("clustering: hostile input") {
     const PointCloud cloud(PointMatrix::Random(10, 3));
     ClusteringOptions opt;

@@ -228,10 +228,14 @@ inline TableSceneSample sample_table_scene(const PointCloud& cloud, int stride) 
     const Eigen::Index n = Eigen::Index(s.input_of.size());
     PointMatrix points(n, 3);
     const auto& P = cloud.points();
-    for (int axis = 0; axis < 3; ++axis) {
-        const float* from = P.col(axis).data();
-        float* to = points.col(axis).data();
-        for (Eigen::Index k = 0; k < n; ++k) to[k] = from[s.input_of[std::size_t(k)]];
+    // The three columns in one pass: three independent gathers in flight.
+    const float *from_x = P.col(0).data(), *from_y = P.col(1).data(), *from_z = P.col(2).data();
+    float *to_x = points.col(0).data(), *to_y = points.col(1).data(), *to_z = points.col(2).data();
+    for (Eigen::Index k = 0; k < n; ++k) {
+        const Index j = s.input_of[std::size_t(k)];
+        to_x[k] = from_x[j];
+        to_y[k] = from_y[j];
+        to_z[k] = from_z[j];
     }
     s.cloud = shapesac::detail::OrganizedCloudAssembly::adopt(w2, h2, std::move(points), std::move(pixels), std::move(pixel_to_point));
     return s;
@@ -249,33 +253,49 @@ inline std::vector<char> faces_like(const PointCloud& image, const std::vector<s
     std::vector<char> ok(std::size_t(image.size()), 0);
     const int w = image.width(), h = image.height();
     const auto& kept = image.pixel_map();
-    const auto at = [&](int r, int c) -> std::int32_t {
-        if (r < 0 || r >= h || c < 0 || c >= w) return -1;
-        const std::size_t p = std::size_t(r) * std::size_t(w) + std::size_t(c);
-        const std::int32_t s = kept.empty() ? std::int32_t(p) : kept[p];
-        return s >= 0 && region_of[std::size_t(s)] == region ? s : -1;
-    };
+    row0 = std::max(row0, 0);
+    col0 = std::max(col0, 0);
+    row1 = std::min(row1, h - 1);
+    col1 = std::min(col1, w - 1);
+    if (row0 > row1 || col0 > col1) return ok;
+    // The region's points over the box and a margin of the widest span (2),
+    // -1 elsewhere: neighbour lookups without bounds or region tests.
+    constexpr int kMargin = 2;
+    const int pw = col1 - col0 + 1 + 2 * kMargin, ph = row1 - row0 + 1 + 2 * kMargin;
+    std::vector<std::int32_t> label(std::size_t(pw) * std::size_t(ph), -1);
+    for (int r = std::max(0, row0 - kMargin); r <= std::min(h - 1, row1 + kMargin); ++r)
+        for (int c = std::max(0, col0 - kMargin); c <= std::min(w - 1, col1 + kMargin); ++c) {
+            const std::size_t p = std::size_t(r) * std::size_t(w) + std::size_t(c);
+            const std::int32_t s = kept.empty() ? std::int32_t(p) : kept[p];
+            if (s >= 0 && region_of[std::size_t(s)] == region)
+                label[std::size_t(r - row0 + kMargin) * std::size_t(pw) + std::size_t(c - col0 + kMargin)] = s;
+        }
+    const float* X = image.points().col(0).data();
+    const float* Y = image.points().col(1).data();
+    const float* Z = image.points().col(2).data();
+    const auto point = [&](std::int32_t s) { return Eigen::Vector3f(X[s], Y[s], Z[s]); };
     // Central where the surface is smooth; across a depth edge (one side more
     // than twice as far as the other: the table's back edge and the wall seen
     // through the gap behind it) the nearer side alone, which is on the point's
     // own surface.
-    const auto difference = [&](std::int32_t centre, std::int32_t before, std::int32_t after, Eigen::Vector3f& d) {
+    const auto difference = [&](const Eigen::Vector3f& p, std::int32_t before, std::int32_t after, Eigen::Vector3f& d) {
         if (before < 0 && after < 0) return false;
-        const Eigen::Vector3f p = image.point(centre);
         if (before < 0 || after < 0) {
-            d = before < 0 ? Eigen::Vector3f(image.point(after) - p) : Eigen::Vector3f(p - image.point(before));
+            d = before < 0 ? Eigen::Vector3f(point(after) - p) : Eigen::Vector3f(p - point(before));
             return true;
         }
-        const Eigen::Vector3f back = p - image.point(before), ahead = image.point(after) - p;
+        const Eigen::Vector3f back = p - point(before), ahead = point(after) - p;
         const float b2 = back.squaredNorm(), a2 = ahead.squaredNorm();
         d = a2 > 4 * b2 ? back : b2 > 4 * a2 ? ahead : Eigen::Vector3f(back + ahead);
         return true;
     };
-    // Does the surface at (r, c) face like `normal`, judged from neighbours k
-    // strided pixels away? -1: no neighbour in one of the directions.
-    const auto judge = [&](int r, int c, std::int32_t s, int k) {
+    // Does the surface at the padded position q face like `normal`, judged
+    // from neighbours k strided pixels away? -1: no neighbour in one of the
+    // directions.
+    const auto judge = [&](const std::int32_t* q, const Eigen::Vector3f& p, int k) {
         Eigen::Vector3f dx, dy;
-        if (!difference(s, at(r, c - k), at(r, c + k), dx) || !difference(s, at(r - k, c), at(r + k, c), dy)) return -1;
+        const std::ptrdiff_t up = std::ptrdiff_t(k) * pw;
+        if (!difference(p, q[-k], q[k], dx) || !difference(p, q[-up], q[up], dy)) return -1;
         const Eigen::Vector3f n = dx.cross(dy);
         return int(std::abs(n.dot(normal)) >= cos_max * n.norm());
     };
@@ -284,12 +304,15 @@ inline std::vector<char> faces_like(const PointCloud& image, const std::vector<s
     // can look flat toward the camera; across two, a wall point near the
     // table's edge leans toward the table. A point no span can judge passes:
     // nothing says it is not on the table.
-    for (int r = row0; r <= row1; ++r)
-        for (int c = col0; c <= col1; ++c) {
-            const std::int32_t s = at(r, c);
+    for (int r = row0; r <= row1; ++r) {
+        const std::int32_t* q = label.data() + std::size_t(r - row0 + kMargin) * std::size_t(pw) + kMargin;
+        for (int c = 0; c <= col1 - col0; ++c) {
+            const std::int32_t s = q[c];
             if (s < 0) continue;
-            ok[std::size_t(s)] = judge(r, c, s, 1) != 0 && judge(r, c, s, 2) != 0;
+            const Eigen::Vector3f p = point(s);
+            ok[std::size_t(s)] = judge(q + c, p, 1) != 0 && judge(q + c, p, 2) != 0;
         }
+    }
     return ok;
 }
 
@@ -346,6 +369,9 @@ inline TablePlaneResult detect_table_plane(const PointCloud& cloud, const TableP
     spatial::Clusters clusters;                  // the unorganized path's voxel clusters
     if (sample.organized) {
         co.search = spatial::ClusterSearch::organized;
+        // Only regions that may hold the table are examined: smaller ones are
+        // not collected at all.
+        co.min_size = Index(std::ceil(min_points));
         const auto pixel_clusters = spatial::euclidean_clusters(sample.cloud, co);
         region_of_sample.assign(std::size_t(sample.cloud.size()), -1);
         spatial::VoxelGrid grid(vg);
@@ -353,12 +379,20 @@ inline TablePlaneResult detect_table_plane(const PointCloud& cloud, const TableP
             if (double(members.size()) < min_points) break;  // largest first
             auto g = grid.apply(sample.cloud.select(members));
             Region r{std::move(g.cloud), std::move(g.counts), double(members.size())};
-            const int w2 = sample.cloud.width();
+            // The bounding box: members ascend, and so do their pixels (the
+            // sample is in pixel order), so the row advances without a division.
+            const std::int64_t w2 = sample.cloud.width();
             r.row0 = r.col0 = std::numeric_limits<int>::max();
+            int row = 0;
+            std::int64_t row_start = 0;
             for (const Index m : members) {
                 region_of_sample[m] = std::int32_t(regions.size());
-                const auto p = sample.cloud.source_index(m);
-                const int row = int(p / w2), col = int(p % w2);
+                const std::int64_t p = sample.cloud.source_index(m);
+                while (p >= row_start + w2) {
+                    ++row;
+                    row_start += w2;
+                }
+                const int col = int(p - row_start);
                 r.row0 = std::min(r.row0, row);
                 r.row1 = std::max(r.row1, row);
                 r.col0 = std::min(r.col0, col);
@@ -546,7 +580,10 @@ inline TablePlaneResult detect_table_plane(const PointCloud& cloud, const TableP
         const int w = cloud.width(), h = cloud.height(), w2 = sample.cloud.width(), st = sample.stride;
         const auto& map = cloud.pixel_map();
         const auto& kept = sample.cloud.pixel_map();
-        inliers.reserve(std::size_t(best->support) * std::size_t(st * st));
+        // At most every pixel of the region's bounding box.
+        const Region& box = regions[best_cluster];
+        inliers.reserve(std::min(std::size_t(w) * std::size_t(h), std::size_t(box.row1 - box.row0 + 1) * std::size_t(st) *
+                                                                      std::size_t(box.col1 - box.col0 + 1) * std::size_t(st)));
         fit_points.reserve(std::size_t(best->support));
         // Only the rows and columns of the region's bounding box can hold its points.
         const Region& won = regions[best_cluster];
@@ -558,23 +595,57 @@ inline TablePlaneResult detect_table_plane(const PointCloud& cloud, const TableP
                                              won.col1, hypothesis.normal(), cos_normal)
                         : std::vector<char>(std::size_t(sample.cloud.size()), 1);
         // Per block (a kept pixel and the stride x stride pixels it stands for):
-        // the region and normal tests once, then the distance per pixel.
+        // the region and normal tests once per block row, then the distance per
+        // pixel over each run of passing blocks. Rows and runs go in pixel
+        // order, so the inliers come out ascending.
+        const std::int32_t won_id = std::int32_t(best_cluster);
+        std::vector<std::pair<int, int>> runs;  // [first, last) full-resolution columns of passing blocks
+        std::size_t found = 0;                  // inliers written so far
         const int r_end = std::min(h, (won.row1 + 1) * st);
-        for (int r = won.row0 * st; r < r_end; ++r) {
-            const std::size_t row = std::size_t(r) * std::size_t(w), row2 = std::size_t(r / st) * std::size_t(w2);
-            const bool kept_row = r % st == 0;
+        for (int r2 = won.row0; r2 <= won.row1; ++r2) {
+            const std::size_t row2 = std::size_t(r2) * std::size_t(w2);
+            runs.clear();
             for (int c2 = won.col0; c2 <= won.col1; ++c2) {
                 const std::int32_t s = kept[row2 + std::size_t(c2)];
-                if (s < 0 || !faces[std::size_t(s)] || region_of_sample[std::size_t(s)] != std::int32_t(best_cluster)) continue;
+                if (s < 0 || !faces[std::size_t(s)] || region_of_sample[std::size_t(s)] != won_id) continue;
+                // The sampled point itself: one of the refit's points when near the plane.
+                if (near_plane(sample.input_of[std::size_t(s)])) fit_points.push_back(sample.input_of[std::size_t(s)]);
                 const int c_begin = c2 * st, c_end = std::min(w, c_begin + st);
-                for (int c = c_begin; c < c_end; ++c) {
-                    const std::int32_t j = map.empty() ? std::int32_t(row + std::size_t(c)) : map[row + std::size_t(c)];
-                    if (j < 0 || !near_plane(Index(j))) continue;
-                    inliers.push_back(Index(j));
-                    if (kept_row && c == c_begin) fit_points.push_back(Index(j));
+                if (!runs.empty() && runs.back().second == c_begin)
+                    runs.back().second = c_end;
+                else
+                    runs.emplace_back(c_begin, c_end);
+            }
+            if (runs.empty()) continue;
+            std::size_t run_pixels = 0;
+            for (const auto& run : runs) run_pixels += std::size_t(run.second - run.first);
+            const int r_last = std::min(r_end, (r2 + 1) * st);
+            // Room for every pixel of these rows, then a branch-free append:
+            // the index is written always and kept when the pixel passes.
+            inliers.resize(found + run_pixels * std::size_t(r_last - r2 * st));
+            Index* to = inliers.data();
+            for (int r = r2 * st; r < r_last; ++r) {
+                const std::size_t row = std::size_t(r) * std::size_t(w);
+                for (const auto& [c_begin, c_end] : runs) {
+                    if (map.empty()) {
+                        for (int c = c_begin; c < c_end; ++c) {
+                            const Index j = Index(row + std::size_t(c));
+                            to[found] = j;
+                            found += std::size_t(near_plane(j));
+                        }
+                        continue;
+                    }
+                    const std::int32_t* m = map.data() + row;
+                    for (int c = c_begin; c < c_end; ++c) {
+                        const std::int32_t j = m[c];
+                        const Index safe = Index(std::max(j, 0));  // a hole reads point 0 and is dropped
+                        to[found] = safe;
+                        found += std::size_t((j >= 0) & near_plane(safe));
+                    }
                 }
             }
         }
+        inliers.resize(found);
         if (!std::is_sorted(inliers.begin(), inliers.end())) std::sort(inliers.begin(), inliers.end());
     } else {
         for (Index i = 0; i < cloud.size(); ++i) {

@@ -157,41 +157,119 @@ inline Clusters euclidean_clusters_organized(const PointCloud& cloud, const Clus
         for (Index i = 0; i < n; ++i) built[std::size_t(cloud.source_index(i))] = std::int32_t(i);
         pix_data = built.data();
     }
+    // Union-find over the pixels in pixel order, each linked to its earlier
+    // neighbours (left in the same row, and the window in the rows above): the
+    // same unordered pairs as linking forward, but the pixel's own set is then
+    // still the singleton it was made, and its root is carried along instead of
+    // found again per neighbour. Parents always point to a smaller index (union
+    // by smaller root, path halving), so one forward pass resolves every root.
     detail::DisjointSets sets(n);
-    auto link = [&](std::int32_t a, std::int32_t b) {
-        if (b < 0) return;
-        const float dx = X[a] - X[b], dy = Y[a] - Y[b], dz = Z[a] - Z[b];
-        if (dx * dx + dy * dy + dz * dz <= tol2) sets.unite(Index(a), Index(b));
+    std::vector<Index>& parent = sets.parent;
+    const auto unite_into = [&](Index& root_a, std::int32_t b) {
+        const Index root_b = sets.find(Index(b));
+        if (root_b == root_a) return;
+        if (root_b < root_a) {
+            parent[root_a] = root_b;
+            root_a = root_b;
+        } else {
+            parent[root_b] = root_a;
+        }
     };
-    // Each unordered pixel pair once: same row to the right, and the rows below.
-    for (int r = 0; r < h; ++r) {
-        const std::int32_t* row = pix_data + std::size_t(r) * std::size_t(w);
-        for (int c = 0; c < w; ++c) {
-            const std::int32_t a = row[c];
-            if (a < 0) continue;
-            for (int dc = 1; dc <= win && c + dc < w; ++dc) link(a, row[c + dc]);
-            for (int dr = 1; dr <= win && r + dr < h; ++dr) {
-                const std::int32_t* below = row + std::size_t(dr) * std::size_t(w);
-                const int c0 = std::max(0, c - win), c1 = std::min(w - 1, c + win);
-                for (int cc = c0; cc <= c1; ++cc) link(a, below[cc]);
+    const auto close = [&](float ax, float ay, float az, std::int32_t b) {
+        const float dx = ax - X[b], dy = ay - Y[b], dz = az - Z[b];
+        return dx * dx + dy * dy + dz * dz <= tol2;
+    };
+    if (win == 1) {
+        // The common window, in two steps per pixel: first which of the four
+        // earlier neighbours (left, upper left, up, upper right) are within
+        // the tolerance, as bits and without branches (a depth edge makes
+        // the test unpredictable), then the unions of the linked ones.
+        for (int r = 0; r < h; ++r) {
+            const std::int32_t* row = pix_data + std::size_t(r) * std::size_t(w);
+            const std::int32_t* above = r > 0 ? row - std::ptrdiff_t(w) : nullptr;
+            Index previous_root = 0;  // the root of the pixel to the left, when it is a point
+            for (int c = 0; c < w; ++c) {
+                const std::int32_t a = row[c];
+                if (a < 0) continue;
+                const float ax = X[a], ay = Y[a], az = Z[a];
+                std::int32_t nb[4] = {c > 0 ? row[c - 1] : -1, above && c > 0 ? above[c - 1] : -1, above ? above[c] : -1,
+                                      above && c + 1 < w ? above[c + 1] : -1};
+                unsigned bits = 0;
+                for (int k = 0; k < 4; ++k) {
+                    const std::int32_t b = nb[k] < 0 ? a : nb[k];  // a hole reads the point itself and is dropped
+                    bits |= unsigned(nb[k] >= 0 && close(ax, ay, az, b)) << k;
+                }
+                // The left neighbour is the pixel just processed: its root is
+                // the one that pixel ended with (no union happened since).
+                Index root_a = Index(a);
+                if (bits & 1u) {
+                    if (previous_root < root_a) {
+                        parent[root_a] = previous_root;
+                        root_a = previous_root;
+                    } else {
+                        parent[previous_root] = root_a;
+                    }
+                    bits &= ~1u;
+                }
+                while (bits) {
+                    const int k = __builtin_ctz(bits);
+                    bits &= bits - 1;
+                    // A neighbour that already points at the root is in the set.
+                    if (parent[Index(nb[k])] == root_a) continue;
+                    unite_into(root_a, nb[k]);
+                }
+                previous_root = root_a;
+            }
+        }
+    } else {
+        for (int r = 0; r < h; ++r) {
+            const std::int32_t* row = pix_data + std::size_t(r) * std::size_t(w);
+            for (int c = 0; c < w; ++c) {
+                const std::int32_t a = row[c];
+                if (a < 0) continue;
+                const float ax = X[a], ay = Y[a], az = Z[a];
+                Index root_a = Index(a);
+                const auto link = [&](std::int32_t b) {
+                    if (b >= 0 && close(ax, ay, az, b)) unite_into(root_a, b);
+                };
+                for (int dc = 1; dc <= win && c - dc >= 0; ++dc) link(row[c - dc]);
+                for (int dr = 1; dr <= win && r - dr >= 0; ++dr) {
+                    const std::int32_t* up = row - std::ptrdiff_t(dr) * std::ptrdiff_t(w);
+                    const int c0 = std::max(0, c - win), c1 = std::min(w - 1, c + win);
+                    for (int cc = c0; cc <= c1; ++cc) link(up[cc]);
+                }
             }
         }
     }
-    // Roots are the smallest member index; bucket members by root in index order.
+    // Roots are the smallest member index; bucket members by root in index
+    // order. Neighbouring indices mostly share a root, so sizes are added a
+    // run at a time (one counter bumped per point is a chain through memory).
     std::vector<Index> size(n, 0), root(n);
-    for (Index i = 0; i < n; ++i) ++size[root[i] = sets.find(i)];
-    std::vector<std::int32_t> slot(n, -1);
-    Clusters clusters;
+    Index run_root = 0, run = 0;
     for (Index i = 0; i < n; ++i) {
-        const Index rt = root[i];
-        if (size[rt] < options.min_size || size[rt] > options.max_size) continue;
-        if (slot[rt] < 0) {
-            slot[rt] = std::int32_t(clusters.size());
-            clusters.emplace_back();
-            clusters.back().reserve(size[rt]);
+        const Index rt = parent[i] == i ? i : root[parent[i]];  // parent[i] < i: already resolved
+        root[i] = rt;
+        if (rt == run_root) {
+            ++run;
+        } else {
+            size[run_root] += run;
+            run_root = rt;
+            run = 1;
         }
-        clusters[std::size_t(slot[rt])].push_back(i);
     }
+    if (n > 0) size[run_root] += run;
+    // Each kept cluster sized once, then filled through a write position per root.
+    std::vector<Index*> fill(n, nullptr);
+    Clusters clusters;
+    for (Index i = 0; i < n; ++i)
+        if (root[i] == i && size[i] >= options.min_size && size[i] <= options.max_size) clusters.emplace_back(size[i]);
+    for (Index i = 0, k = 0; i < n; ++i)
+        if (root[i] == i && size[i] >= options.min_size && size[i] <= options.max_size) fill[i] = clusters[k++].data();
+    for (Index i = 0; i < n; ++i)
+        if (Index* at = fill[root[i]]) {
+            *at = i;
+            fill[root[i]] = at + 1;
+        }
     return detail::finish_clusters(std::move(clusters), options);
 }
 
