@@ -28,6 +28,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <array>
 #include <limits>
 #include <cmath>
 #include <optional>
@@ -84,9 +85,54 @@ public:
             ny_.push_back(float(n.y()));
             c_.push_back(float(n.dot(a) + margin));
         }
+        // The margin (>= 0) only shrinks the polygon; 1 mm of slack covers the
+        // half-plane tests' rounding.
+        constexpr double kSlack = 1e-3;
+        double x0 = poly[0].x(), x1 = x0, y0 = poly[0].y(), y1 = y0;
+        for (const Eigen::Vector2d& v : poly) {
+            x0 = std::min(x0, v.x()), x1 = std::max(x1, v.x());
+            y0 = std::min(y0, v.y()), y1 = std::max(y1, v.y());
+        }
+        lo_x_ = float(x0 - kSlack), hi_x_ = float(x1 + kSlack), lo_y_ = float(y0 - kSlack), hi_y_ = float(y1 + kSlack);
+        if (nx_.size() < 3) return;
+        // Cells over the box, each known inside, outside or on the boundary:
+        // inside when its four corners pass every half-plane by kSure (a
+        // half-plane's test is linear, so the whole cell passes, and by more
+        // than float rounding), outside when they all fail one by kSure. Only
+        // a boundary cell's points take the test per edge.
+        constexpr double kSure = 1e-4;
+        cell_w_ = (double(hi_x_) - double(lo_x_)) / kCells, cell_h_ = (double(hi_y_) - double(lo_y_)) / kCells;
+        inv_w_ = float(1.0 / cell_w_), inv_h_ = float(1.0 / cell_h_);
+        const std::size_t e = nx_.size();
+        std::vector<double> corner(std::size_t(kCells + 1) * (kCells + 1) * e);  // n . corner - c per edge
+        for (int j = 0; j <= kCells; ++j)
+            for (int i = 0; i <= kCells; ++i) {
+                const double x = double(lo_x_) + i * cell_w_, y = double(lo_y_) + j * cell_h_;
+                for (std::size_t k = 0; k < e; ++k)
+                    corner[(std::size_t(j) * (kCells + 1) + std::size_t(i)) * e + k] = double(nx_[k]) * x + double(ny_[k]) * y - double(c_[k]);
+            }
+        for (int j = 0; j < kCells; ++j)
+            for (int i = 0; i < kCells; ++i) {
+                const double* at[4] = {&corner[(std::size_t(j) * (kCells + 1) + std::size_t(i)) * e],
+                                       &corner[(std::size_t(j) * (kCells + 1) + std::size_t(i + 1)) * e],
+                                       &corner[(std::size_t(j + 1) * (kCells + 1) + std::size_t(i)) * e],
+                                       &corner[(std::size_t(j + 1) * (kCells + 1) + std::size_t(i + 1)) * e]};
+                bool inside = true, outside = false;
+                for (std::size_t k = 0; k < e; ++k) {
+                    const double lo = std::min({at[0][k], at[1][k], at[2][k], at[3][k]});
+                    const double hi = std::max({at[0][k], at[1][k], at[2][k], at[3][k]});
+                    inside = inside && lo >= kSure;
+                    outside = outside || hi <= -kSure;
+                }
+                cell_[std::size_t(j) * kCells + std::size_t(i)] = outside ? kOutside : inside ? kInside : kBoundary;
+            }
     }
     bool contains(float x, float y) const noexcept {
-        if (nx_.size() < 3) return false;
+        if (nx_.size() < 3 || x < lo_x_ || x > hi_x_ || y < lo_y_ || y > hi_y_) return false;
+        const int i = std::min(kCells - 1, std::max(0, int((x - lo_x_) * inv_w_)));
+        const int j = std::min(kCells - 1, std::max(0, int((y - lo_y_) * inv_h_)));
+        const std::uint8_t state = cell_[std::size_t(j) * kCells + std::size_t(i)];
+        if (state != kBoundary) return state == kInside;
         for (std::size_t k = 0; k < nx_.size(); ++k)
             if (nx_[k] * x + ny_[k] * y < c_[k]) return false;
         return true;
@@ -94,6 +140,13 @@ public:
 
 private:
     std::vector<float> nx_, ny_, c_;
+    // The polygon's own box (the margin only shrinks the region); inverted: holds nothing.
+    float lo_x_ = 1.f, hi_x_ = -1.f, lo_y_ = 1.f, hi_y_ = -1.f;
+    static constexpr int kCells = 16;  // per side of the box
+    static constexpr std::uint8_t kOutside = 0, kInside = 1, kBoundary = 2;
+    double cell_w_ = 0, cell_h_ = 0;
+    float inv_w_ = 0, inv_h_ = 0;
+    std::array<std::uint8_t, std::size_t(kCells) * kCells> cell_{};
 };
 
 /// The convex hull (x, y in the table frame, counter-clockwise) of the
@@ -186,8 +239,9 @@ inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, co
     const tabletop::ConvexRegion on_table(tabletop::table_outline(cloud, outline_points, r, t), options.outline_margin);
 
     // Step 4: object points t < z < T above the outline (the band t grows with
-    // the depth noise). One pass over the frame, most points leave at the
-    // height test; no per-point temporaries.
+    // the depth noise). One pass over the frame a block at a time: the height
+    // test without branches (most points leave there: table, floor, walls
+    // below T), then the outline's box and the outline for the few left.
     const auto& P = cloud.points();
     const float* X = P.col(0).data();
     const float* Y = P.col(1).data();
@@ -196,12 +250,28 @@ inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, co
     const float band_floor = float(options.table_band), band_gain = float(options.band_sigmas * options.depth_noise);
     const Eigen::Vector3f hz = r.row(2).transpose(), hx = r.row(0).transpose(), hy = r.row(1).transpose();
     std::vector<Index> object_points;
-    for (Index i = 0; i < cloud.size(); ++i) {
-        const float x = X[i], y = Y[i], z = Z[i];
-        const float height = hz.x() * x + hz.y() * y + hz.z() * z + t.z();
-        if (!(height < ceiling && height > band_floor) || !(height > band_gain * z * z)) continue;
-        if (!on_table.contains(hx.x() * x + hx.y() * y + hx.z() * z + t.x(), hy.x() * x + hy.y() * y + hy.z() * z + t.y())) continue;
-        object_points.push_back(i);
+    constexpr Index kBlock = 1024;
+    std::array<std::uint32_t, kBlock> in_band;
+    for (Index begin = 0; begin < cloud.size(); begin += kBlock) {
+        const Index end = std::min(cloud.size(), begin + kBlock);
+        const std::size_t count = std::size_t(end - begin);
+        // Flags as wide as the floats, and the block through pointers with a
+        // size_t count (Index arithmetic may wrap: a gather per lane), so the
+        // compiler vectorises the test.
+        const float *xs = X + begin, *ys = Y + begin, *zs = Z + begin;
+        for (std::size_t k = 0; k < count; ++k) {
+            const float x = xs[k], y = ys[k], z = zs[k];
+            const float height = hz.x() * x + hz.y() * y + hz.z() * z + t.z();
+            in_band[k] = (height < ceiling) & (height > band_floor) & (height > band_gain * z * z);
+        }
+        for (std::size_t k = 0; k < count; ++k) {
+            if (!in_band[k]) continue;
+            const Index i = begin + Index(k);
+            const float x = X[i], y = Y[i], z = Z[i];
+            const float tx = hx.x() * x + hx.y() * y + hx.z() * z + t.x(), ty = hy.x() * x + hy.y() * y + hy.z() * z + t.y();
+            if (!on_table.contains(tx, ty)) continue;
+            object_points.push_back(i);
+        }
     }
     if (object_points.size() < options.min_cluster_points)
         return finish("no objects: " + std::to_string(object_points.size()) + " points above the table");

@@ -28,6 +28,7 @@
 #include <shapesac/spatial/kd_tree.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -81,6 +82,20 @@ inline Clusters finish_clusters(Clusters clusters, const ClusteringOptions& o) {
     return kept;
 }
 
+/// The position of the lowest set bit of a non-zero word.
+inline std::size_t lowest_bit(std::uint32_t bits) noexcept {
+#if defined(__GNUC__) || defined(__clang__)
+    return std::size_t(__builtin_ctz(bits));
+#else
+    std::size_t k = 0;
+    while (!(bits & 1u)) {
+        bits >>= 1;
+        ++k;
+    }
+    return k;
+#endif
+}
+
 /// Union-find with path halving; union by smaller root index keeps the
 /// representative deterministic.
 struct DisjointSets {
@@ -101,6 +116,103 @@ struct DisjointSets {
         parent[a] = b;
     }
 };
+
+/// Union-find links of an organized cloud (see euclidean_clusters_organized):
+/// every point, in pixel order, joined to its earlier neighbours within the
+/// tolerance. W > 0: the window, fixed at compile time; 0: `win` at run time.
+template <int W>
+void link_organized(const PointCloud& cloud, const std::int32_t* pix_data, int win, float tol2, std::vector<Index>& parent) {
+    if (W > 0) win = W;
+    const int w = cloud.width(), h = cloud.height();
+    const Index n = cloud.size();
+    const auto& P = cloud.points();
+    const float* X = P.data();
+    const float* Y = X + P.rows();
+    const float* Z = Y + P.rows();
+    const auto find = [&](Index a) {
+        while (parent[a] != a) {
+            parent[a] = parent[parent[a]];
+            a = parent[a];
+        }
+        return a;
+    };
+    // The earlier neighbours, the left one first: (rows up, columns right),
+    // and the same as pixel offsets.
+    constexpr std::size_t kFixed = W > 0 ? std::size_t(W + W * (2 * W + 1)) : 0;
+    const std::size_t m = std::size_t(win + win * (2 * win + 1));
+    std::vector<std::array<int, 2>> earlier;
+    for (int dc = 1; dc <= win; ++dc) earlier.push_back({0, -dc});
+    for (int dr = 1; dr <= win; ++dr)
+        for (int dc = -win; dc <= win; ++dc) earlier.push_back({dr, dc});
+    std::vector<std::ptrdiff_t> step(m);
+    for (std::size_t k = 0; k < m; ++k) step[k] = -std::ptrdiff_t(earlier[k][0]) * w + earlier[k][1];
+    std::array<std::int32_t, (kFixed > 0 ? kFixed : 1)> fixed_nb{};
+    std::vector<std::int32_t> runtime_nb(kFixed > 0 ? 0 : m);
+    std::int32_t* nb = kFixed > 0 ? fixed_nb.data() : runtime_nb.data();
+    const std::size_t count = kFixed > 0 ? kFixed : m;
+    Index previous = 0, previous_root = 0;  // the point processed last and its root
+    const auto link_point = [&](Index a, std::int64_t pixel, int r, int c) {
+        const float ax = X[a], ay = Y[a], az = Z[a];
+        // Neighbour points (-1: outside the image or a hole); the interior skips the bounds tests.
+        if (r >= win && c >= win && c + win < w) {
+            for (std::size_t k = 0; k < count; ++k) nb[k] = pix_data[pixel + step[k]];
+        } else {
+            for (std::size_t k = 0; k < count; ++k) {
+                const int rr = r - earlier[k][0], cc = c + earlier[k][1];
+                nb[k] = rr >= 0 && cc >= 0 && cc < w ? pix_data[pixel + step[k]] : -1;
+            }
+        }
+        Index root_a = a;  // a is still a singleton: only earlier points were linked
+        const auto close = [&](std::int32_t b) {
+            const float dx = ax - X[b], dy = ay - Y[b], dz = az - Z[b];
+            return dx * dx + dy * dy + dz * dz <= tol2;
+        };
+        const auto join = [&](Index root_b) {
+            if (root_b == root_a) return;
+            if (root_b < root_a) {
+                parent[root_a] = root_b;
+                root_a = root_b;
+            } else {
+                parent[root_b] = root_a;
+            }
+        };
+        // The left neighbour was the point just processed: its root is the one
+        // it ended with (no union happened since).
+        if (nb[0] >= 0 && close(nb[0])) join(Index(nb[0]) == previous ? previous_root : find(Index(nb[0])));
+        // A neighbour already in a's set needs no distance test: on a smooth
+        // surface the rows above were joined to the same root, so most
+        // neighbours end at one load and compare.
+        for (std::size_t k = 1; k < count; ++k) {
+            const std::int32_t b = nb[k];
+            if (b < 0 || parent[Index(b)] == root_a || Index(b) == root_a || !close(b)) continue;
+            join(find(Index(b)));
+        }
+        previous = a;
+        previous_root = root_a;
+    };
+    // The points in pixel order: their own order when they ascend with their
+    // pixels (a sparse cloud, such as the objects above a table, then costs
+    // its points, not its pixels), else listed from the pixel map.
+    bool pixel_order = true;
+    for (Index i = 1; i < n && pixel_order; ++i) pixel_order = cloud.source_index(i) > cloud.source_index(i - 1);
+    std::vector<Index> by_pixel;
+    if (!pixel_order) {
+        by_pixel.reserve(n);
+        for (std::int64_t p = 0; p < std::int64_t(w) * h; ++p)
+            if (pix_data[p] >= 0) by_pixel.push_back(Index(pix_data[p]));
+    }
+    int r = 0;
+    std::int64_t row_start = 0;
+    for (Index i = 0; i < n; ++i) {
+        const Index a = pixel_order ? i : by_pixel[i];
+        const std::int64_t pixel = cloud.source_index(a);
+        while (pixel >= row_start + w) {
+            ++r;
+            row_start += w;
+        }
+        link_point(a, pixel, r, int(pixel - row_start));
+    }
+}
 
 }  // namespace detail
 
@@ -143,10 +255,6 @@ inline Clusters euclidean_clusters_organized(const PointCloud& cloud, const Clus
     const int w = cloud.width(), h = cloud.height(), win = options.pixel_window;
     const Index n = cloud.size();
     const float tol2 = options.tolerance * options.tolerance;
-    const auto& P = cloud.points();
-    const float* X = P.data();
-    const float* Y = X + P.rows();
-    const float* Z = Y + P.rows();
     // Point index per pixel as one dense int32 image (index_at_pixel does a
     // bounds check per call, too slow for the inner loop): the cloud's own
     // pixel map where it has one (a frame with holes), else built here.
@@ -157,89 +265,19 @@ inline Clusters euclidean_clusters_organized(const PointCloud& cloud, const Clus
         for (Index i = 0; i < n; ++i) built[std::size_t(cloud.source_index(i))] = std::int32_t(i);
         pix_data = built.data();
     }
-    // Union-find over the pixels in pixel order, each linked to its earlier
+    // Union-find over the points in pixel order, each linked to its earlier
     // neighbours (left in the same row, and the window in the rows above): the
-    // same unordered pairs as linking forward, but the pixel's own set is then
+    // same unordered pairs as linking forward, but the point's own set is then
     // still the singleton it was made, and its root is carried along instead of
     // found again per neighbour. Parents always point to a smaller index (union
     // by smaller root, path halving), so one forward pass resolves every root.
     detail::DisjointSets sets(n);
     std::vector<Index>& parent = sets.parent;
-    const auto unite_into = [&](Index& root_a, std::int32_t b) {
-        const Index root_b = sets.find(Index(b));
-        if (root_b == root_a) return;
-        if (root_b < root_a) {
-            parent[root_a] = root_b;
-            root_a = root_b;
-        } else {
-            parent[root_b] = root_a;
-        }
-    };
-    const auto close = [&](float ax, float ay, float az, std::int32_t b) {
-        const float dx = ax - X[b], dy = ay - Y[b], dz = az - Z[b];
-        return dx * dx + dy * dy + dz * dz <= tol2;
-    };
-    if (win == 1) {
-        // The common window, in two steps per pixel: first which of the four
-        // earlier neighbours (left, upper left, up, upper right) are within
-        // the tolerance, as bits and without branches (a depth edge makes
-        // the test unpredictable), then the unions of the linked ones.
-        for (int r = 0; r < h; ++r) {
-            const std::int32_t* row = pix_data + std::size_t(r) * std::size_t(w);
-            const std::int32_t* above = r > 0 ? row - std::ptrdiff_t(w) : nullptr;
-            Index previous_root = 0;  // the root of the pixel to the left, when it is a point
-            for (int c = 0; c < w; ++c) {
-                const std::int32_t a = row[c];
-                if (a < 0) continue;
-                const float ax = X[a], ay = Y[a], az = Z[a];
-                std::int32_t nb[4] = {c > 0 ? row[c - 1] : -1, above && c > 0 ? above[c - 1] : -1, above ? above[c] : -1,
-                                      above && c + 1 < w ? above[c + 1] : -1};
-                unsigned bits = 0;
-                for (int k = 0; k < 4; ++k) {
-                    const std::int32_t b = nb[k] < 0 ? a : nb[k];  // a hole reads the point itself and is dropped
-                    bits |= unsigned(nb[k] >= 0 && close(ax, ay, az, b)) << k;
-                }
-                // The left neighbour is the pixel just processed: its root is
-                // the one that pixel ended with (no union happened since).
-                Index root_a = Index(a);
-                if (bits & 1u) {
-                    if (previous_root < root_a) {
-                        parent[root_a] = previous_root;
-                        root_a = previous_root;
-                    } else {
-                        parent[previous_root] = root_a;
-                    }
-                    bits &= ~1u;
-                }
-                while (bits) {
-                    const int k = __builtin_ctz(bits);
-                    bits &= bits - 1;
-                    // A neighbour that already points at the root is in the set.
-                    if (parent[Index(nb[k])] == root_a) continue;
-                    unite_into(root_a, nb[k]);
-                }
-                previous_root = root_a;
-            }
-        }
-    } else {
-        for (int r = 0; r < h; ++r) {
-            const std::int32_t* row = pix_data + std::size_t(r) * std::size_t(w);
-            for (int c = 0; c < w; ++c) {
-                const std::int32_t a = row[c];
-                if (a < 0) continue;
-                const float ax = X[a], ay = Y[a], az = Z[a];
-                Index root_a = Index(a);
-                const auto link = [&](std::int32_t b) {
-                    if (b >= 0 && close(ax, ay, az, b)) unite_into(root_a, b);
-                };
-                for (int dc = 1; dc <= win && c - dc >= 0; ++dc) link(row[c - dc]);
-                for (int dr = 1; dr <= win && r - dr >= 0; ++dr) {
-                    const std::int32_t* up = row - std::ptrdiff_t(dr) * std::ptrdiff_t(w);
-                    const int c0 = std::max(0, c - win), c1 = std::min(w - 1, c + win);
-                    for (int cc = c0; cc <= c1; ++cc) link(up[cc]);
-                }
-            }
-        }
+    switch (win) {  // the common windows with their neighbour count fixed at compile time
+        case 1: detail::link_organized<1>(cloud, pix_data, win, tol2, parent); break;
+        case 2: detail::link_organized<2>(cloud, pix_data, win, tol2, parent); break;
+        case 3: detail::link_organized<3>(cloud, pix_data, win, tol2, parent); break;
+        default: detail::link_organized<0>(cloud, pix_data, win, tol2, parent); break;
     }
     // Roots are the smallest member index; bucket members by root in index
     // order. Neighbouring indices mostly share a root, so sizes are added a
