@@ -919,7 +919,8 @@ std::set<Index> brute_hull(const std::vector<Eigen::Vector2d>& q) {
 
 TEST_CASE("plane hull: equals a brute-force hull of points on a tilted plane") {
     SHAPESAC_PROPERTY("monotone chain == brute force", [] {
-        const int n = *rc::gen::inRange(3, 120);
+        // Past 32 points the eight-extremes filter runs before the sort.
+        const int n = *rc::gen::inRange(3, 400);
         const auto seed = *rc::gen::arbitrary<std::uint32_t>();
         Random rng(seed);
         Eigen::Vector3f nrm(float(rng.normal()), float(rng.normal()), float(rng.normal()));

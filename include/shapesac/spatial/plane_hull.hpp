@@ -78,9 +78,41 @@ inline PlaneHull plane_hull(const CloudView& cloud, const std::vector<Index>& su
         const Eigen::Vector3d r = p - hull.origin;
         q[k] = {r.dot(hull.u), r.dot(hull.v)};
     }
+    // Points strictly inside the polygon of the extremes in eight directions
+    // (Akl & Toussaint 1978) are no hull vertices: a dense face (a box top of
+    // thousands of points) leaves few to sort. The margin keeps every point
+    // within rounding of that polygon's edges.
+    std::vector<std::size_t> ord;
+    ord.reserve(m);
+    if (m > 32) {
+        std::size_t ext[8] = {0, 0, 0, 0, 0, 0, 0, 0};  // counter-clockwise: -y, (1,-1), +x, (1,1), +y, (-1,1), -x, (-1,-1)
+        const auto along = [&](int e, std::size_t k) {
+            static constexpr double kDir[8][2] = {{0, -1}, {1, -1}, {1, 0}, {1, 1}, {0, 1}, {-1, 1}, {-1, 0}, {-1, -1}};
+            return kDir[e][0] * q[k].x() + kDir[e][1] * q[k].y();
+        };
+        double lo_x = q[0].x(), hi_x = lo_x, lo_y = q[0].y(), hi_y = lo_y;
+        for (std::size_t k = 1; k < m; ++k) {
+            for (int e = 0; e < 8; ++e)
+                if (along(e, k) > along(e, ext[e])) ext[e] = k;
+            lo_x = std::min(lo_x, q[k].x()), hi_x = std::max(hi_x, q[k].x());
+            lo_y = std::min(lo_y, q[k].y()), hi_y = std::max(hi_y, q[k].y());
+        }
+        std::vector<std::size_t> poly;
+        for (const std::size_t e : ext)
+            if (poly.empty() || q[e] != q[poly.back()]) poly.push_back(e);
+        while (poly.size() > 1 && q[poly.front()] == q[poly.back()]) poly.pop_back();
+        const double extent = std::max(hi_x - lo_x, hi_y - lo_y);
+        const double margin = 1e-9 * extent * extent;
+        for (std::size_t k = 0; k < m; ++k) {
+            bool inside = poly.size() >= 3;
+            for (std::size_t j = 0; j < poly.size() && inside; ++j)
+                inside = detail::cross2(q[poly[j]], q[poly[(j + 1) % poly.size()]], q[k]) > margin;
+            if (!inside) ord.push_back(k);
+        }
+    } else {
+        for (std::size_t k = 0; k < m; ++k) ord.push_back(k);
+    }
     // Sort by (a, b, index): duplicates keep the smallest index, deterministically.
-    std::vector<std::size_t> ord(m);
-    std::iota(ord.begin(), ord.end(), std::size_t(0));
     std::sort(ord.begin(), ord.end(), [&](std::size_t a, std::size_t b) {
         if (q[a].x() != q[b].x()) return q[a].x() < q[b].x();
         if (q[a].y() != q[b].y()) return q[a].y() < q[b].y();
