@@ -296,8 +296,10 @@ inline std::vector<char> faces_like(const PointCloud& image, const std::vector<s
         Eigen::Vector3f dx, dy;
         const std::ptrdiff_t up = std::ptrdiff_t(k) * pw;
         if (!difference(p, q[-k], q[k], dx) || !difference(p, q[-up], q[up], dy)) return -1;
+        // |n . normal| >= cos_max |n|, squared (both sides >= 0): no root per test.
         const Eigen::Vector3f n = dx.cross(dy);
-        return int(std::abs(n.dot(normal)) >= cos_max * n.norm());
+        const float along = n.dot(normal);
+        return int(along * along >= cos_max * cos_max * n.squaredNorm());
     };
     // Two spans, and a point must not fail either: the Kinect's depth is
     // quantised (about 2 cm steps at 2.5 m), so across one strided pixel a wall

@@ -70,12 +70,15 @@ inline std::optional<CupFit> check_cup(const PointMatrix& q, double height, doub
     const double cx = circle.center().x(), cy = circle.center().y(), rad = circle.radius();
     std::size_t on_surface = 0;
     double cost = 0;
+    // sqrt(a^2 + b^2), not std::hypot: metre-scale values neither overflow nor
+    // underflow, and hypot's care costs more than the rest of the loop.
+    const auto length = [](double a, double b) { return std::sqrt(a * a + b * b); };
     for (Eigen::Index i = 0; i < q.rows(); ++i) {
-        const double rho = std::hypot(double(q(i, 0)) - cx, double(q(i, 1)) - cy);
+        const double rho = length(double(q(i, 0)) - cx, double(q(i, 1)) - cy);
         const double z = double(q(i, 2));
         // Distance to the closed surface: the wall up to the rim, the disc at the top.
-        const double to_wall = std::hypot(rho - rad, std::max(0.0, z - height));
-        const double to_top = std::hypot(std::max(0.0, rho - rad), z - height);
+        const double to_wall = length(rho - rad, std::max(0.0, z - height));
+        const double to_top = length(std::max(0.0, rho - rad), z - height);
         const double d = std::min(to_wall, to_top);
         if (d <= threshold) ++on_surface;
         cost += std::min(d * d, threshold * threshold);
@@ -88,7 +91,7 @@ inline std::optional<CupFit> check_cup(const PointMatrix& q, double height, doub
     bool bin_seen[kBins] = {};
     for (Eigen::Index i = 0; i < q.rows(); ++i) {
         const double dx = double(q(i, 0)) - cx, dy = double(q(i, 1)) - cy;
-        if (std::abs(std::hypot(dx, dy) - rad) > threshold || double(q(i, 2)) > height - threshold) continue;
+        if (std::abs(length(dx, dy) - rad) > threshold || double(q(i, 2)) > height - threshold) continue;
         constexpr double kTwoPi = 6.283185307179586;
         const int b = int((std::atan2(dy, dx) / kTwoPi + 0.5) * kBins);
         bin_seen[std::min(kBins - 1, std::max(0, b))] = true;
