@@ -245,3 +245,24 @@ TEST_CASE("paper 003 pipeline: deterministic for the same input and seed") {
     CHECK(pipelines::to_string(ObjectLabel::Cup) == std::string("cup"));
     CHECK(pipelines::to_string(ObjectLabel::Box) == std::string("box"));
 }
+
+TEST_CASE("paper 003 pipeline: the heap quantiles equal the selection's, duplicates and all") {
+    Random rng(17);
+    for (int trial = 0; trial < 300; ++trial) {
+        const std::size_t n = 1 + rng.uniform_index(Index(trial < 100 ? 12 : 3000));
+        std::vector<double> v(n);
+        // Few distinct values in a third of the trials: ties at the quantile.
+        const bool coarse = trial % 3 == 0;
+        for (double& x : v) x = coarse ? double(rng.uniform_index(7)) : rng.uniform(-1.0, 1.0);
+        const std::vector<double> before = v;
+        for (const auto [lo, hi] : {std::pair<double, double>{0.01, 0.99}, {0.0, 0.99}, {0.05, 0.95}, {0.3, 0.7}, {0.0, 1.0}}) {
+            std::vector<double> w = v;
+            const double want_lo = pipelines::tabletop::quantile(w, lo);
+            const double want_hi = pipelines::tabletop::quantile(w, hi);
+            const auto got = pipelines::tabletop::quantile_pair(v, lo, hi);
+            REQUIRE(got.first == want_lo);
+            REQUIRE(got.second == want_hi);
+        }
+        REQUIRE(v == before);  // the input is left as it is
+    }
+}

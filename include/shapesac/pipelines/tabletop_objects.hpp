@@ -298,7 +298,7 @@ inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, co
         depth /= double(region.size());
         std::vector<double> zs(region.size());
         for (std::size_t k = 0; k < region.size(); ++k) zs[k] = double(q(Eigen::Index(k), 2));
-        const double height = tabletop::quantile(zs, 0.99);
+        const double height = tabletop::quantile_pair(zs, 0.0, 0.99).second;
         // Line 3: HeighObject <= ThreHeObject (a region reaching the crop is taller).
         if (height > options.object_height_max + 0.5 * options.height_slack) {
             reason = "region taller than T";

@@ -212,8 +212,8 @@ inline std::optional<BoxFit> check_box(const PointMatrix& q, double height, doub
             au.push_back(p.dot(u));
             av.push_back(p.dot(v));
         }
-    const double u0 = quantile(au, 0.01), u1 = quantile(au, 0.99);
-    const double v0 = quantile(av, 0.01), v1 = quantile(av, 0.99);
+    const auto [u0, u1] = quantile_pair(au, 0.01, 0.99);
+    const auto [v0, v1] = quantile_pair(av, 0.01, 0.99);
     double su = u1 - u0, sv = v1 - v0;
     // One side face seen alone shows no depth: paper 003 takes a (b_w, b_h, b_w) box.
     if (faces.size() == 1 && side) su = sv;
