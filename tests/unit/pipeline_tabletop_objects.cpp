@@ -255,7 +255,7 @@ TEST_CASE("paper 003 pipeline: the heap quantiles equal the selection's, duplica
         const bool coarse = trial % 3 == 0;
         for (double& x : v) x = coarse ? double(rng.uniform_index(7)) : rng.uniform(-1.0, 1.0);
         const std::vector<double> before = v;
-        for (const auto [lo, hi] : {std::pair<double, double>{0.01, 0.99}, {0.0, 0.99}, {0.05, 0.95}, {0.3, 0.7}, {0.0, 1.0}}) {
+        for (const auto& [lo, hi] : {std::pair<double, double>{0.01, 0.99}, {0.0, 0.99}, {0.05, 0.95}, {0.3, 0.7}, {0.0, 1.0}}) {
             std::vector<double> w = v;
             const double want_lo = pipelines::tabletop::quantile(w, lo);
             const double want_hi = pipelines::tabletop::quantile(w, hi);
