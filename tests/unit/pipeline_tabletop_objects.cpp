@@ -10,6 +10,7 @@
 #include <shapesac/sim/tabletop_scene.hpp>
 
 #include <algorithm>
+#include <functional>
 #include <vector>
 
 using namespace shapesac;
@@ -246,7 +247,7 @@ TEST_CASE("paper 003 pipeline: deterministic for the same input and seed") {
     CHECK(pipelines::to_string(ObjectLabel::Box) == std::string("box"));
 }
 
-TEST_CASE("paper 003 pipeline: the heap quantiles equal the selection's, duplicates and all") {
+TEST_CASE("paper 003 pipeline: the buffered quantiles equal the selection's, duplicates, sorted input and all") {
     Random rng(17);
     for (int trial = 0; trial < 300; ++trial) {
         const std::size_t n = 1 + rng.uniform_index(Index(trial < 100 ? 12 : 3000));
@@ -254,6 +255,9 @@ TEST_CASE("paper 003 pipeline: the heap quantiles equal the selection's, duplica
         // Few distinct values in a third of the trials: ties at the quantile.
         const bool coarse = trial % 3 == 0;
         for (double& x : v) x = coarse ? double(rng.uniform_index(7)) : rng.uniform(-1.0, 1.0);
+        // Sorted either way in some trials: the candidate buffers' worst case.
+        if (trial % 5 == 1) std::sort(v.begin(), v.end());
+        if (trial % 5 == 2) std::sort(v.begin(), v.end(), std::greater<double>());
         const std::vector<double> before = v;
         for (const auto& [lo, hi] : {std::pair<double, double>{0.01, 0.99}, {0.0, 0.99}, {0.05, 0.95}, {0.3, 0.7}, {0.0, 1.0}}) {
             std::vector<double> w = v;

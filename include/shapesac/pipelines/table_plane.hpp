@@ -32,6 +32,7 @@
 #pragma once
 
 #include <shapesac/consensus/estimators.hpp>
+#include <shapesac/consensus/stopping.hpp>
 #include <shapesac/constraints/axis_angle.hpp>
 #include <shapesac/constraints/constraint.hpp>
 #include <shapesac/constraints/inlier_support.hpp>
@@ -318,6 +319,39 @@ inline std::vector<char> faces_like(const PointCloud& image, const std::vector<s
     return ok;
 }
 
+/// The most hypotheses a uniform sampler needs on a region of voxels with
+/// these weights (points per voxel) when the table must hold at least
+/// `min_support` points. Such a table covers at least v voxels, v the fewest
+/// heaviest voxels that reach min_support, so its inlier share is at least
+/// v / n, and any plane the constraints accept has at least that share: the
+/// adaptive rule (consensus/stopping.hpp, Fischler & Bolles 1981) would stop
+/// it by k(v / n) anyway. A region where no hypothesis passes (a wall, the
+/// floor) stops there instead of at max_iterations: with probability
+/// `confidence` it would have drawn an all-table sample by then. The result
+/// is the same whenever an acceptable plane is found within the cap.
+inline std::size_t table_iteration_cap(const std::vector<Index>& weight, double min_support, std::size_t sample_size,
+                                       double confidence, std::size_t max_iterations) {
+    if (weight.empty()) return max_iterations;
+    // The heaviest voxels first, by a count per weight (weights are small integers).
+    const Index heaviest = *std::max_element(weight.begin(), weight.end());
+    std::vector<std::size_t> voxels_of_weight(std::size_t(heaviest) + 1, 0);
+    for (const Index w : weight) ++voxels_of_weight[w];
+    double support = 0;
+    std::size_t fewest = 0;
+    for (Index w = heaviest; w > 0 && support < min_support; --w) {
+        const std::size_t c = voxels_of_weight[w];
+        if (c == 0) continue;
+        // Only as many of this weight as still needed.
+        const std::size_t needed = std::size_t(std::ceil((min_support - support) / double(w)));
+        const std::size_t taken = std::min(c, needed);
+        fewest += taken;
+        support += double(taken) * double(w);
+    }
+    if (support < min_support) return max_iterations;  // no table fits here: the constraint refuses every plane anyway
+    const std::size_t k = shapesac::detail::required_samples(double(fewest) / double(weight.size()), sample_size, confidence);
+    return std::max<std::size_t>(1, std::min(max_iterations, k));
+}
+
 /// A region's plane candidate: the plane and its inliers (indices into the region).
 struct TableCandidate {
     Plane<float> plane;
@@ -377,9 +411,23 @@ inline TablePlaneResult detect_table_plane(const PointCloud& cloud, const TableP
         const auto pixel_clusters = spatial::euclidean_clusters(sample.cloud, co);
         region_of_sample.assign(std::size_t(sample.cloud.size()), -1);
         spatial::VoxelGrid grid(vg);
+        PointMatrix member_points;  // one region's points, the voxel grid's input
+        const float* SX = sample.cloud.points().col(0).data();
+        const float* SY = sample.cloud.points().col(1).data();
+        const float* SZ = sample.cloud.points().col(2).data();
         for (const auto& members : pixel_clusters) {
             if (double(members.size()) < min_points) break;  // largest first
-            auto g = grid.apply(sample.cloud.select(members));
+            // The members' coordinates only: the grid needs no pixel maps.
+            const Eigen::Index m = Eigen::Index(members.size());
+            member_points.resize(m, 3);
+            float *to_x = member_points.col(0).data(), *to_y = member_points.col(1).data(), *to_z = member_points.col(2).data();
+            for (Eigen::Index k = 0; k < m; ++k) {
+                const Index i = members[std::size_t(k)];
+                to_x[k] = SX[i];
+                to_y[k] = SY[i];
+                to_z[k] = SZ[i];
+            }
+            auto g = grid.apply(CloudView(PointsMap(member_points.data(), m, 3, Eigen::OuterStride<>(m)), std::nullopt, true));
             Region r{std::move(g.cloud), std::move(g.counts), double(members.size())};
             // The bounding box: members ascend, and so do their pixels (the
             // sample is in pixel order), so the row advances without a division.
@@ -536,7 +584,13 @@ inline TablePlaneResult detect_table_plane(const PointCloud& cloud, const TableP
                                     : approach == TableApproach::lmeds  ? Estimator::Lmeds
                                                                         : Estimator::Msac;
                 ++out.fits;
-                const auto r = fit_with<Plane<float>, LocalOptimization>(e, region, consensus, seed, geometry && enough,
+                // Uniform samplers: no more hypotheses than the table's least
+                // share of this region needs (detail::table_iteration_cap).
+                ConsensusOptions region_consensus = consensus;
+                if (e == Estimator::Ransac || e == Estimator::Msac || e == Estimator::Mlesac)
+                    region_consensus.max_iterations =
+                        detail::table_iteration_cap(weight, min_points, Plane<float>::kSampleSize, options.confidence, consensus.max_iterations);
+                const auto r = fit_with<Plane<float>, LocalOptimization>(e, region, region_consensus, seed, geometry && enough,
                                                                          EstimatorInputs{&quality});
                 if (r.found()) candidate = detail::TableCandidate{*r.model, support_of(r.inliers)};
                 break;

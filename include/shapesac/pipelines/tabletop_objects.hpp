@@ -207,6 +207,61 @@ inline std::vector<Eigen::Vector2d> table_outline(const PointCloud& cloud, const
     return outline;
 }
 
+/// Points picked from a cloud, with their coordinates copied as they were
+/// read (a later gather of a sparse subset of a VGA frame misses the cache
+/// at every point).
+struct PickedPoints {
+    std::vector<Index> index;  ///< ascending indices into the cloud
+    std::vector<float> x, y, z;
+    void push(Index i, float px, float py, float pz) {
+        index.push_back(i);
+        x.push_back(px);
+        y.push_back(py);
+        z.push_back(pz);
+    }
+};
+
+/// The picked points as a cloud. A depth frame's subset stays organized, as
+/// an image cropped to the subset's pixel box: the clustering's pixel
+/// neighbours are the same, and the pixel map covers the few objects instead
+/// of the whole frame (a VGA frame's map is 1.2 MB to fill).
+inline PointCloud picked_cloud(const PointCloud& cloud, const PickedPoints& picked) {
+    const std::vector<Index>& indices = picked.index;
+    const std::size_t n = indices.size();
+    PointMatrix points(Eigen::Index(n), 3);
+    std::copy(picked.x.begin(), picked.x.end(), points.col(0).data());
+    std::copy(picked.y.begin(), picked.y.end(), points.col(1).data());
+    std::copy(picked.z.begin(), picked.z.end(), points.col(2).data());
+    if (!cloud.is_organized() || n == 0) return PointCloud(std::move(points));
+    const std::int64_t w = cloud.width();
+    // Rows and columns of the points, in pixel order (ascending indices, so
+    // ascending pixels: the row advances without a division).
+    std::vector<std::int32_t> rows(n), cols(n);
+    int row0 = std::numeric_limits<int>::max(), row1 = -1, col0 = row0, col1 = -1;
+    int row = 0;
+    std::int64_t row_start = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+        const std::int64_t p = cloud.source_index(indices[k]);
+        while (p >= row_start + w) {
+            ++row;
+            row_start += w;
+        }
+        rows[k] = row;
+        cols[k] = std::int32_t(p - row_start);
+        row0 = std::min(row0, row), row1 = std::max(row1, row);
+        col0 = std::min(col0, cols[k]), col1 = std::max(col1, cols[k]);
+    }
+    const int cw = col1 - col0 + 1, ch = row1 - row0 + 1;
+    std::vector<std::int32_t> pixel_to_point(std::size_t(cw) * std::size_t(ch), -1);
+    std::vector<std::uint32_t> pixels(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        const std::uint32_t q = std::uint32_t(rows[k] - row0) * std::uint32_t(cw) + std::uint32_t(cols[k] - col0);
+        pixels[k] = q;
+        pixel_to_point[q] = std::int32_t(k);
+    }
+    return shapesac::detail::OrganizedCloudAssembly::adopt(cw, ch, std::move(points), std::move(pixels), std::move(pixel_to_point));
+}
+
 }  // namespace tabletop
 
 /// Paper 003, Steps 2-5.
@@ -249,7 +304,7 @@ inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, co
     const float ceiling = float(options.object_height_max + options.height_slack);
     const float band_floor = float(options.table_band), band_gain = float(options.band_sigmas * options.depth_noise);
     const Eigen::Vector3f hz = r.row(2).transpose(), hx = r.row(0).transpose(), hy = r.row(1).transpose();
-    std::vector<Index> object_points;
+    tabletop::PickedPoints picked;
     constexpr Index kBlock = 1024;
     std::array<std::uint32_t, kBlock> in_band;
     for (Index begin = 0; begin < cloud.size(); begin += kBlock) {
@@ -259,25 +314,29 @@ inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, co
         // size_t count (Index arithmetic may wrap: a gather per lane), so the
         // compiler vectorises the test.
         const float *xs = X + begin, *ys = Y + begin, *zs = Z + begin;
+        std::uint32_t any = 0;
         for (std::size_t k = 0; k < count; ++k) {
             const float x = xs[k], y = ys[k], z = zs[k];
             const float height = hz.x() * x + hz.y() * y + hz.z() * z + t.z();
             in_band[k] = (height < ceiling) & (height > band_floor) & (height > band_gain * z * z);
+            any |= in_band[k];
         }
+        if (!any) continue;  // most blocks: floor, walls, the table itself
         for (std::size_t k = 0; k < count; ++k) {
             if (!in_band[k]) continue;
             const Index i = begin + Index(k);
             const float x = X[i], y = Y[i], z = Z[i];
             const float tx = hx.x() * x + hx.y() * y + hx.z() * z + t.x(), ty = hy.x() * x + hy.y() * y + hy.z() * z + t.y();
             if (!on_table.contains(tx, ty)) continue;
-            object_points.push_back(i);
+            picked.push(i, x, y, z);
         }
     }
+    const std::vector<Index>& object_points = picked.index;
     if (object_points.size() < options.min_cluster_points)
         return finish("no objects: " + std::to_string(object_points.size()) + " points above the table");
 
     // Algorithm 1: Euclidean regions of the object points.
-    const PointCloud objects_cloud = cloud.select(object_points);
+    const PointCloud objects_cloud = tabletop::picked_cloud(cloud, picked);
     spatial::ClusteringOptions co;
     co.tolerance = options.cluster_tolerance;
     co.min_size = Index(options.min_cluster_points);

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <functional>
 #include <utility>
 #include <vector>
 
@@ -18,10 +19,36 @@ inline double quantile(std::vector<double>& v, double p) {
     return v[k];
 }
 
+/// The k-th value (1-based) of `v` in the order `before` (std::less: the
+/// k-th smallest), k <= v.size(), leaving v as it is. Candidates go into a
+/// buffer of 2k; when it is full, a selection keeps its k best, and the k-th
+/// of them is a bar no later value has to beat. Linear whatever the input
+/// order: a region's points come in pixel order, nearly sorted along the
+/// table, which a heap of the k best would pay log k for at every point.
+template <class Before>
+double kth_value(const std::vector<double>& v, std::size_t k, Before before) {
+    std::vector<double> kept;
+    kept.reserve(2 * k);
+    bool barred = false;
+    double bar = 0;
+    for (const double x : v) {
+        if (barred && !before(x, bar)) continue;  // k values at least as good are kept
+        kept.push_back(x);
+        if (kept.size() == 2 * k) {
+            std::nth_element(kept.begin(), kept.begin() + std::ptrdiff_t(k - 1), kept.end(), before);
+            kept.resize(k);
+            bar = kept[k - 1];  // the worst of the k best: nothing before it is after it
+            barred = true;
+        }
+    }
+    std::nth_element(kept.begin(), kept.begin() + std::ptrdiff_t(k - 1), kept.end(), before);
+    return kept[k - 1];
+}
+
 /// The values at quantiles p_lo and p_hi of `v` (non-empty), exactly as
-/// quantile() gives them, in one pass that leaves v as it is: the k smallest
-/// and the n - k' largest values are kept in small heaps (the 1 % and 99 % of
-/// a region: a few dozen values each, against two selections over all of it).
+/// quantile() gives them, leaving v as it is: the 1 % and 99 % of a region
+/// from a few dozen candidates each (kth_value), against two selections over
+/// all of it.
 inline std::pair<double, double> quantile_pair(const std::vector<double>& v, double p_lo, double p_hi) {
     const std::size_t n = v.size();
     const auto rank = [n](double p) { return std::min(n - 1, std::size_t(p * double(n - 1) + 0.5)); };
@@ -31,29 +58,7 @@ inline std::pair<double, double> quantile_pair(const std::vector<double>& v, dou
         const double lo = quantile(w, p_lo);
         return {lo, quantile(w, p_hi)};
     }
-    std::vector<double> small, large;  // a max-heap of the keep_lo smallest, a min-heap of the keep_hi largest
-    small.reserve(keep_lo);
-    large.reserve(keep_hi);
-    const auto greater = [](double a, double b) { return a > b; };
-    for (const double x : v) {
-        if (small.size() < keep_lo) {
-            small.push_back(x);
-            std::push_heap(small.begin(), small.end());
-        } else if (x < small.front()) {
-            std::pop_heap(small.begin(), small.end());
-            small.back() = x;
-            std::push_heap(small.begin(), small.end());
-        }
-        if (large.size() < keep_hi) {
-            large.push_back(x);
-            std::push_heap(large.begin(), large.end(), greater);
-        } else if (x > large.front()) {
-            std::pop_heap(large.begin(), large.end(), greater);
-            large.back() = x;
-            std::push_heap(large.begin(), large.end(), greater);
-        }
-    }
-    return {small.front(), large.front()};
+    return {kth_value(v, keep_lo, std::less<double>()), kth_value(v, keep_hi, std::greater<double>())};
 }
 
 /// At most `limit` rows of `q`, an even stride through it (all rows when fewer):
