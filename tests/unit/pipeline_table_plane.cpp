@@ -10,6 +10,8 @@
 #include <shapesac/sim/tabletop_scene.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <vector>
 
 using namespace shapesac;
@@ -289,4 +291,48 @@ TEST_CASE("paper 000 pipeline: option defects are named") {
     bad = {};
     bad.max_repeats = 0;
     CHECK_THROWS_AS(pipelines::detect_table_plane(PointCloud(), bad), InvalidArgument);
+}
+
+TEST_CASE("paper 000 pipeline: the 4-wide normal test equals the scalar one, gaps and depth edges included") {
+#if defined(__SSE2__)
+    // Padded coordinate images with NaN gaps, depth edges (one neighbour far
+    // away) and noise: every lane of faces_at4 must match faces_at.
+    Random rng(2026);
+    constexpr std::size_t pw = 40, ph = 12;
+    std::vector<float> coords(3 * pw * ph);
+    std::size_t mismatches = 0, passed = 0, judged = 0;
+    for (int trial = 0; trial < 60; ++trial) {
+        for (std::size_t i = 0; i < pw * ph; ++i) {
+            const double gap = rng.uniform(0.0, 1.0), edge = rng.uniform(0.0, 1.0);
+            const float depth = float(1.0 + 0.002 * double(i % pw) + (edge < 0.1 ? 0.5 : 0.0));
+            const bool none = gap < 0.15;
+            coords[i] = none ? std::numeric_limits<float>::quiet_NaN() : float(0.01 * double(i % pw) + rng.normal(0.0, 0.002));
+            coords[pw * ph + i] = none ? std::numeric_limits<float>::quiet_NaN() : float(0.01 * double(i / pw) + rng.normal(0.0, 0.002));
+            coords[2 * pw * ph + i] = none ? std::numeric_limits<float>::quiet_NaN() : depth + float(rng.normal(0.0, 0.003));
+        }
+        const Eigen::Vector3f normal = Eigen::Vector3f(float(rng.normal(0, 1)), float(rng.normal(0, 1)), float(rng.normal(0, 1))).normalized();
+        const float cos_max = float(std::cos(rng.uniform(0.1, 1.4)));
+        const pipelines::detail::faces::Images im{coords.data(), coords.data() + pw * ph, coords.data() + 2 * pw * ph,
+                                                  normal.x(), normal.y(), normal.z(), cos_max * cos_max};
+        for (std::size_t r = 2; r + 2 < ph; ++r)
+            for (std::size_t c = 2; c + 4 + 2 <= pw; ++c) {
+                const std::size_t i = r * pw + c;
+                for (const std::size_t k : {std::size_t(1), std::size_t(2)}) {
+                    const int bits = pipelines::detail::faces::faces_at4(im, i, k, k * pw);
+                    for (int lane = 0; lane < 4; ++lane) {
+                        const bool scalar = pipelines::detail::faces::faces_at(im, i + std::size_t(lane), k, k * pw);
+                        mismatches += std::size_t(bool((bits >> lane) & 1) != scalar);
+                        passed += std::size_t(scalar);
+                        ++judged;
+                    }
+                }
+            }
+    }
+    CHECK(mismatches == 0);
+    // Both outcomes occur, or the comparison proves nothing.
+    CHECK(passed > judged / 10);
+    CHECK(passed < judged - judged / 10);
+#else
+    MESSAGE("no SSE2: the scalar test is the only one");
+#endif
 }
