@@ -27,6 +27,10 @@
 
 #include <Eigen/Geometry>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
 #include <array>
 #include <limits>
@@ -295,8 +299,8 @@ inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, co
 
     // Step 4: object points t < z < T above the outline (the band t grows with
     // the depth noise). One pass over the frame a block at a time: the height
-    // test without branches (most points leave there: table, floor, walls
-    // below T), then the outline's box and the outline for the few left.
+    // test four points a step into a bit per point (most points leave there:
+    // table, floor, walls below T), then the outline for the set bits only.
     const auto& P = cloud.points();
     const float* X = P.col(0).data();
     const float* Y = P.col(1).data();
@@ -305,31 +309,41 @@ inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, co
     const float band_floor = float(options.table_band), band_gain = float(options.band_sigmas * options.depth_noise);
     const Eigen::Vector3f hz = r.row(2).transpose(), hx = r.row(0).transpose(), hy = r.row(1).transpose();
     tabletop::PickedPoints picked;
-    constexpr Index kBlock = 1024;
-    std::array<std::uint32_t, kBlock> in_band;
-    for (Index begin = 0; begin < cloud.size(); begin += kBlock) {
-        const Index end = std::min(cloud.size(), begin + kBlock);
-        const std::size_t count = std::size_t(end - begin);
-        // Flags as wide as the floats, and the block through pointers with a
-        // size_t count (Index arithmetic may wrap: a gather per lane), so the
-        // compiler vectorises the test.
+    constexpr std::size_t kBlock = 1024;
+    std::array<std::uint32_t, kBlock / 32> in_band;  // bit k % 32 of word k / 32: point k of the block
+    const std::size_t n = std::size_t(cloud.size());
+#if defined(__SSE2__)
+    const __m128 hz_x = _mm_set1_ps(hz.x()), hz_y = _mm_set1_ps(hz.y()), hz_z = _mm_set1_ps(hz.z()), t_z = _mm_set1_ps(t.z());
+    const __m128 v_ceiling = _mm_set1_ps(ceiling), v_floor = _mm_set1_ps(band_floor), v_gain = _mm_set1_ps(band_gain);
+#endif
+    for (std::size_t begin = 0; begin < n; begin += kBlock) {
+        const std::size_t count = std::min(n - begin, kBlock);
         const float *xs = X + begin, *ys = Y + begin, *zs = Z + begin;
-        std::uint32_t any = 0;
-        for (std::size_t k = 0; k < count; ++k) {
+        in_band.fill(0);
+        std::size_t k = 0;
+        // The scalar and SSE2 tests do the same operations in the same order.
+#if defined(__SSE2__)
+        for (; k + 4 <= count; k += 4) {
+            const __m128 x = _mm_loadu_ps(xs + k), y = _mm_loadu_ps(ys + k), z = _mm_loadu_ps(zs + k);
+            const __m128 height = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(hz_x, x), _mm_mul_ps(hz_y, y)), _mm_mul_ps(hz_z, z)), t_z);
+            const __m128 in = _mm_and_ps(_mm_and_ps(_mm_cmplt_ps(height, v_ceiling), _mm_cmpgt_ps(height, v_floor)),
+                                         _mm_cmpgt_ps(height, _mm_mul_ps(_mm_mul_ps(v_gain, z), z)));
+            in_band[k >> 5] |= std::uint32_t(_mm_movemask_ps(in)) << (k & 31);
+        }
+#endif
+        for (; k < count; ++k) {
             const float x = xs[k], y = ys[k], z = zs[k];
             const float height = hz.x() * x + hz.y() * y + hz.z() * z + t.z();
-            in_band[k] = (height < ceiling) & (height > band_floor) & (height > band_gain * z * z);
-            any |= in_band[k];
+            const bool in = (height < ceiling) & (height > band_floor) & (height > band_gain * z * z);
+            in_band[k >> 5] |= std::uint32_t(in) << (k & 31);
         }
-        if (!any) continue;  // most blocks: floor, walls, the table itself
-        for (std::size_t k = 0; k < count; ++k) {
-            if (!in_band[k]) continue;
-            const Index i = begin + Index(k);
-            const float x = X[i], y = Y[i], z = Z[i];
-            const float tx = hx.x() * x + hx.y() * y + hx.z() * z + t.x(), ty = hy.x() * x + hy.y() * y + hy.z() * z + t.y();
-            if (!on_table.contains(tx, ty)) continue;
-            picked.push(i, x, y, z);
-        }
+        for (std::size_t word = 0; word < (count + 31) / 32; ++word)
+            for (std::uint32_t bits = in_band[word]; bits != 0; bits &= bits - 1) {
+                const std::size_t i = begin + 32 * word + spatial::detail::lowest_bit(bits);
+                const float x = X[i], y = Y[i], z = Z[i];
+                const float tx = hx.x() * x + hx.y() * y + hx.z() * z + t.x(), ty = hy.x() * x + hy.y() * y + hy.z() * z + t.y();
+                if (on_table.contains(tx, ty)) picked.push(Index(i), x, y, z);
+            }
     }
     const std::vector<Index>& object_points = picked.index;
     if (object_points.size() < options.min_cluster_points)
