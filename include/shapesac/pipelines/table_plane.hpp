@@ -394,7 +394,8 @@ inline std::vector<char> faces_like(const PointCloud& image, const std::vector<s
             const std::int32_t* s = q + c;
             if ((s[0] & s[1] & s[2] & s[3]) < 0) continue;  // none of the four is the region's
             const int pass = faces::faces_at4(im, first + c, 1, pw) & faces::faces_at4(im, first + c, 2, 2 * pw);
-            for (int lane = 0; lane < 4; ++lane)
+            // Lanes past the box's last column (its margin) are not judged.
+            for (std::size_t lane = 0; lane < 4 && c + lane < cols; ++lane)
                 if (s[lane] >= 0) ok[std::size_t(s[lane])] = char((pass >> lane) & 1);
         }
 #endif
