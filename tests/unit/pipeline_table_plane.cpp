@@ -336,3 +336,45 @@ TEST_CASE("paper 000 pipeline: the 4-wide normal test equals the scalar one, gap
     MESSAGE("no SSE2: the scalar test is the only one");
 #endif
 }
+
+TEST_CASE("paper 000 pipeline: the 4-wide inlier pass keeps exactly the points the scalar test keeps") {
+    // Points near and off a plane; pixel maps with holes, with points in pixel
+    // order (the 4-wide path) and shuffled (the scalar fallback), runs of every
+    // length and start.
+    Random rng(2027);
+    constexpr int cols = 37;
+    const Eigen::Index n = 4 * cols;
+    PointMatrix p(n, 3);
+    for (Eigen::Index i = 0; i < n; ++i)
+        p.row(i) << float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)), float(0.5 * rng.uniform(-1, 1) * (i % 3 == 0 ? 0.01 : 1.0));
+    const Eigen::Vector3f normal = Eigen::Vector3f(0.05f, -0.02f, 1.0f).normalized();
+    const pipelines::detail::PlaneBand band(p.col(0).data(), p.col(1).data(), p.col(2).data(), normal.x(), normal.y(), normal.z(), 0.001f,
+                                            0.02f);
+    std::size_t kept = 0, tested = 0, mismatches = 0;
+    for (int trial = 0; trial < 40; ++trial) {
+        std::vector<std::int32_t> map(cols);
+        std::int32_t next = std::int32_t(rng.uniform(0, double(n - cols - 1)));
+        for (int c = 0; c < cols; ++c) map[std::size_t(c)] = rng.uniform(0, 1) < 0.15 ? -1 : next++;
+        if (trial % 4 == 3) std::reverse(map.begin(), map.end());  // not in pixel order
+        const int c_begin = int(rng.uniform(0, 8)), c_end = c_begin + int(rng.uniform(0, double(cols - c_begin)));
+        std::vector<Index> out(std::size_t(cols) + 4, 0), dense(std::size_t(cols) + 4, 0);
+        std::size_t found = 0, found_dense = 0;
+        band.append_mapped(map.data(), c_begin, c_end, out.data(), found);
+        band.append_dense(Index(next % 7), c_begin, c_end, dense.data(), found_dense);
+        std::vector<Index> want, want_dense;
+        for (int c = c_begin; c < c_end; ++c) {
+            const std::int32_t j = map[std::size_t(c)];
+            if (j >= 0 && band.near(Index(j))) want.push_back(Index(j));
+            if (band.near(Index(next % 7 + c))) want_dense.push_back(Index(next % 7 + c));
+            tested += std::size_t(j >= 0);
+        }
+        out.resize(found);
+        dense.resize(found_dense);
+        mismatches += std::size_t(out != want) + std::size_t(dense != want_dense);
+        kept += want.size();
+    }
+    CHECK(mismatches == 0);
+    // Both outcomes occur, or the comparison proves nothing.
+    CHECK(kept > tested / 10);
+    CHECK(kept < tested - tested / 10);
+}

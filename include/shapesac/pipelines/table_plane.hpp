@@ -40,6 +40,7 @@
 #include <shapesac/hough/standard_hough.hpp>
 #include <shapesac/models/plane.hpp>
 #include <shapesac/pipelines/table_plane/approach.hpp>
+#include <shapesac/pipelines/table_plane/plane_band.hpp>
 #include <shapesac/spatial/euclidean_clustering.hpp>
 #include <shapesac/spatial/voxel_grid.hpp>
 
@@ -200,6 +201,22 @@ struct TableSceneSample {
     bool organized = false;
 };
 
+/// A hint that `p` will be read soon (no effect where the compiler has none).
+inline void prefetch(const void* p) noexcept {
+#if defined(__GNUC__) || defined(__clang__)
+    __builtin_prefetch(p);
+#else
+    (void)p;
+#endif
+}
+
+/// The same for every cache line of `count` consecutive values.
+template <typename T>
+void prefetch_span(const T* first, std::size_t count) noexcept {
+    constexpr std::size_t kLine = 64 / sizeof(T);
+    for (std::size_t k = 0; k < count; k += kLine) prefetch(first + k);
+}
+
 inline TableSceneSample sample_table_scene(const PointCloud& cloud, int stride) {
     TableSceneSample s;
     if (!cloud.is_organized()) {
@@ -220,6 +237,9 @@ inline TableSceneSample sample_table_scene(const PointCloud& cloud, int stride) 
     s.input_of.reserve(pixels.capacity());
     for (int r2 = 0; r2 < h2; ++r2) {
         const std::size_t row = std::size_t(r2) * std::size_t(s.stride) * std::size_t(w);
+        // The rows read are `stride` apart, so the hardware prefetcher starts
+        // over on each: ask for the next kept row while this one is read.
+        if (!map.empty() && r2 + 1 < h2) prefetch_span(map.data() + row + std::size_t(s.stride) * std::size_t(w), std::size_t(w));
         for (int c2 = 0; c2 < w2; ++c2) {
             const std::size_t p = row + std::size_t(c2) * std::size_t(s.stride);
             const std::int32_t j = map.empty() ? std::int32_t(p) : map[p];
@@ -236,8 +256,15 @@ inline TableSceneSample sample_table_scene(const PointCloud& cloud, int stride) 
     // The three columns in one pass: three independent gathers in flight.
     const float *from_x = P.col(0).data(), *from_y = P.col(1).data(), *from_z = P.col(2).data();
     float *to_x = points.col(0).data(), *to_y = points.col(1).data(), *to_z = points.col(2).data();
+    constexpr Eigen::Index kAhead = 64;  // points: a few rows of the strided image
     for (Eigen::Index k = 0; k < n; ++k) {
         const Index j = s.input_of[std::size_t(k)];
+        if (k + kAhead < n && (k & 3) == 0) {  // a cache line holds about five kept points of a column
+            const Index ahead = s.input_of[std::size_t(k + kAhead)];
+            prefetch(from_x + ahead);
+            prefetch(from_y + ahead);
+            prefetch(from_z + ahead);
+        }
         to_x[k] = from_x[j];
         to_y[k] = from_y[j];
         to_z[k] = from_z[j];
@@ -517,23 +544,30 @@ inline TablePlaneResult detect_table_plane(const PointCloud& cloud, const TableP
             Region r{std::move(g.cloud), std::move(g.counts), double(members.size())};
             // The bounding box: members ascend, and so do their pixels (the
             // sample is in pixel order), so the row advances without a division.
+            // The extremes are locals: stores into region_of_sample (int32)
+            // could alias the Region's int fields and force them through memory.
             const std::int64_t w2 = sample.cloud.width();
-            r.row0 = r.col0 = std::numeric_limits<int>::max();
+            const std::int32_t region_id = std::int32_t(regions.size());
+            int row0 = std::numeric_limits<int>::max(), row1 = 0, col0 = std::numeric_limits<int>::max(), col1 = 0;
             int row = 0;
             std::int64_t row_start = 0;
             for (const Index m : members) {
-                region_of_sample[m] = std::int32_t(regions.size());
+                region_of_sample[m] = region_id;
                 const std::int64_t p = sample.cloud.source_index(m);
                 while (p >= row_start + w2) {
                     ++row;
                     row_start += w2;
                 }
                 const int col = int(p - row_start);
-                r.row0 = std::min(r.row0, row);
-                r.row1 = std::max(r.row1, row);
-                r.col0 = std::min(r.col0, col);
-                r.col1 = std::max(r.col1, col);
+                row0 = std::min(row0, row);
+                row1 = std::max(row1, row);
+                col0 = std::min(col0, col);
+                col1 = std::max(col1, col);
             }
+            r.row0 = row0;
+            r.row1 = row1;
+            r.col0 = col0;
+            r.col1 = col1;
             out.scene_points += std::size_t(r.cloud.size());
             regions.push_back(std::move(r));
         }
@@ -714,7 +748,8 @@ inline TablePlaneResult detect_table_plane(const PointCloud& cloud, const TableP
     const float* PY = cloud.points().col(1).data();
     const float* PZ = cloud.points().col(2).data();
     const float hn_x = hypothesis.normal().x(), hn_y = hypothesis.normal().y(), hn_z = hypothesis.normal().z(), hd = hypothesis.offset();
-    const auto near_plane = [&](Index i) { return std::abs(hn_x * PX[i] + hn_y * PY[i] + hn_z * PZ[i] + hd) < threshold; };
+    const detail::PlaneBand band(PX, PY, PZ, hn_x, hn_y, hn_z, hd, threshold);
+    const auto near_plane = [&](Index i) { return band.near(i); };
     const bool normal_test = options.inlier_normal_max_deg < 90.0;
     const float cos_normal = float(std::cos(deg_to_rad(options.inlier_normal_max_deg)));
     if (sample.organized) {
@@ -769,21 +804,10 @@ inline TablePlaneResult detect_table_plane(const PointCloud& cloud, const TableP
             for (int r = r2 * st; r < r_last; ++r) {
                 const std::size_t row = std::size_t(r) * std::size_t(w);
                 for (const auto& [c_begin, c_end] : runs) {
-                    if (map.empty()) {
-                        for (int c = c_begin; c < c_end; ++c) {
-                            const Index j = Index(row + std::size_t(c));
-                            to[found] = j;
-                            found += std::size_t(near_plane(j));
-                        }
-                        continue;
-                    }
-                    const std::int32_t* m = map.data() + row;
-                    for (int c = c_begin; c < c_end; ++c) {
-                        const std::int32_t j = m[c];
-                        const Index safe = Index(std::max(j, 0));  // a hole reads point 0 and is dropped
-                        to[found] = safe;
-                        found += std::size_t((j >= 0) & near_plane(safe));
-                    }
+                    if (map.empty())
+                        band.append_dense(Index(row), c_begin, c_end, to, found);
+                    else
+                        band.append_mapped(map.data() + row, c_begin, c_end, to, found);
                 }
             }
         }
