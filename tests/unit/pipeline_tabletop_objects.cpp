@@ -247,7 +247,7 @@ TEST_CASE("paper 003 pipeline: deterministic for the same input and seed") {
     CHECK(pipelines::to_string(ObjectLabel::Box) == std::string("box"));
 }
 
-TEST_CASE("paper 003 pipeline: the buffered quantiles equal the selection's, duplicates, sorted input and all") {
+TEST_CASE("paper 003 pipeline: the sampled quantiles equal the selection's, duplicates, sorted input and all") {
     Random rng(17);
     for (int trial = 0; trial < 300; ++trial) {
         const std::size_t n = 1 + rng.uniform_index(Index(trial < 100 ? 12 : 3000));
@@ -258,6 +258,10 @@ TEST_CASE("paper 003 pipeline: the buffered quantiles equal the selection's, dup
         // Sorted either way in some trials: the candidate buffers' worst case.
         if (trial % 5 == 1) std::sort(v.begin(), v.end());
         if (trial % 5 == 2) std::sort(v.begin(), v.end(), std::greater<double>());
+        // The values kth_value samples (every n/128-th) far below the rest:
+        // its bar then passes fewer than k values and it must select over all.
+        if (trial % 5 == 3)
+            for (std::size_t i = 0; i < n; i += std::max<std::size_t>(1, n / 128)) v[i] = -5.0 - rng.uniform(0.0, 1.0);
         const std::vector<double> before = v;
         for (const auto& [lo, hi] : {std::pair<double, double>{0.01, 0.99}, {0.0, 0.99}, {0.05, 0.95}, {0.3, 0.7}, {0.0, 1.0}}) {
             std::vector<double> w = v;
@@ -266,6 +270,7 @@ TEST_CASE("paper 003 pipeline: the buffered quantiles equal the selection's, dup
             const auto got = pipelines::tabletop::quantile_pair(v, lo, hi);
             REQUIRE(got.first == want_lo);
             REQUIRE(got.second == want_hi);
+            REQUIRE(pipelines::tabletop::upper_quantile(v, hi) == want_hi);
         }
         REQUIRE(v == before);  // the input is left as it is
     }

@@ -131,8 +131,21 @@ public:
                 cell_[std::size_t(j) * kCells + std::size_t(i)] = outside ? kOutside : inside ? kInside : kBoundary;
             }
     }
+    /// The polygon's own box; every point inside the region is inside it.
+    struct Box {
+        float lo_x, hi_x, lo_y, hi_y;
+    };
+    /// An empty region has an inverted box (lo > hi): it holds nothing.
+    Box box() const noexcept { return nx_.size() < 3 ? Box{1.f, -1.f, 1.f, -1.f} : Box{lo_x_, hi_x_, lo_y_, hi_y_}; }
+
     bool contains(float x, float y) const noexcept {
         if (nx_.size() < 3 || x < lo_x_ || x > hi_x_ || y < lo_y_ || y > hi_y_) return false;
+        return contains_within_box(x, y);
+    }
+
+    /// contains() for a point already known inside box() (the caller tested
+    /// lo <= x <= hi, 4 points at a time).
+    bool contains_within_box(float x, float y) const noexcept {
         const int i = std::min(kCells - 1, std::max(0, int((x - lo_x_) * inv_w_)));
         const int j = std::min(kCells - 1, std::max(0, int((y - lo_y_) * inv_h_)));
         const std::uint8_t state = cell_[std::size_t(j) * kCells + std::size_t(i)];
@@ -298,9 +311,10 @@ inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, co
     const tabletop::ConvexRegion on_table(tabletop::table_outline(cloud, outline_points, r, t), options.outline_margin);
 
     // Step 4: object points t < z < T above the outline (the band t grows with
-    // the depth noise). One pass over the frame a block at a time: the height
-    // test four points a step into a bit per point (most points leave there:
-    // table, floor, walls below T), then the outline for the set bits only.
+    // the depth noise). One pass over the frame, four points a step: the
+    // height test first (most points leave there: table, floor, walls below
+    // T), then for a step with a point in the band the outline's box, and the
+    // outline itself for the points left.
     const auto& P = cloud.points();
     const float* X = P.col(0).data();
     const float* Y = P.col(1).data();
@@ -309,41 +323,45 @@ inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, co
     const float band_floor = float(options.table_band), band_gain = float(options.band_sigmas * options.depth_noise);
     const Eigen::Vector3f hz = r.row(2).transpose(), hx = r.row(0).transpose(), hy = r.row(1).transpose();
     tabletop::PickedPoints picked;
-    constexpr std::size_t kBlock = 1024;
-    std::array<std::uint32_t, kBlock / 32> in_band;  // bit k % 32 of word k / 32: point k of the block
     const std::size_t n = std::size_t(cloud.size());
+    std::size_t k = 0;
+    // The scalar and SSE2 tests do the same operations in the same order.
 #if defined(__SSE2__)
-    const __m128 hz_x = _mm_set1_ps(hz.x()), hz_y = _mm_set1_ps(hz.y()), hz_z = _mm_set1_ps(hz.z()), t_z = _mm_set1_ps(t.z());
-    const __m128 v_ceiling = _mm_set1_ps(ceiling), v_floor = _mm_set1_ps(band_floor), v_gain = _mm_set1_ps(band_gain);
-#endif
-    for (std::size_t begin = 0; begin < n; begin += kBlock) {
-        const std::size_t count = std::min(n - begin, kBlock);
-        const float *xs = X + begin, *ys = Y + begin, *zs = Z + begin;
-        in_band.fill(0);
-        std::size_t k = 0;
-        // The scalar and SSE2 tests do the same operations in the same order.
-#if defined(__SSE2__)
-        for (; k + 4 <= count; k += 4) {
-            const __m128 x = _mm_loadu_ps(xs + k), y = _mm_loadu_ps(ys + k), z = _mm_loadu_ps(zs + k);
+    {
+        const __m128 hz_x = _mm_set1_ps(hz.x()), hz_y = _mm_set1_ps(hz.y()), hz_z = _mm_set1_ps(hz.z()), t_z = _mm_set1_ps(t.z());
+        const __m128 hx_x = _mm_set1_ps(hx.x()), hx_y = _mm_set1_ps(hx.y()), hx_z = _mm_set1_ps(hx.z()), t_x = _mm_set1_ps(t.x());
+        const __m128 hy_x = _mm_set1_ps(hy.x()), hy_y = _mm_set1_ps(hy.y()), hy_z = _mm_set1_ps(hy.z()), t_y = _mm_set1_ps(t.y());
+        const __m128 v_ceiling = _mm_set1_ps(ceiling), v_floor = _mm_set1_ps(band_floor), v_gain = _mm_set1_ps(band_gain);
+        const tabletop::ConvexRegion::Box box = on_table.box();
+        const __m128 lo_x = _mm_set1_ps(box.lo_x), hi_x = _mm_set1_ps(box.hi_x), lo_y = _mm_set1_ps(box.lo_y), hi_y = _mm_set1_ps(box.hi_y);
+        alignas(16) float txs[4], tys[4];
+        for (; k + 4 <= n; k += 4) {
+            const __m128 x = _mm_loadu_ps(X + k), y = _mm_loadu_ps(Y + k), z = _mm_loadu_ps(Z + k);
             const __m128 height = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(hz_x, x), _mm_mul_ps(hz_y, y)), _mm_mul_ps(hz_z, z)), t_z);
             const __m128 in = _mm_and_ps(_mm_and_ps(_mm_cmplt_ps(height, v_ceiling), _mm_cmpgt_ps(height, v_floor)),
                                          _mm_cmpgt_ps(height, _mm_mul_ps(_mm_mul_ps(v_gain, z), z)));
-            in_band[k >> 5] |= std::uint32_t(_mm_movemask_ps(in)) << (k & 31);
-        }
-#endif
-        for (; k < count; ++k) {
-            const float x = xs[k], y = ys[k], z = zs[k];
-            const float height = hz.x() * x + hz.y() * y + hz.z() * z + t.z();
-            const bool in = (height < ceiling) & (height > band_floor) & (height > band_gain * z * z);
-            in_band[k >> 5] |= std::uint32_t(in) << (k & 31);
-        }
-        for (std::size_t word = 0; word < (count + 31) / 32; ++word)
-            for (std::uint32_t bits = in_band[word]; bits != 0; bits &= bits - 1) {
-                const std::size_t i = begin + 32 * word + spatial::detail::lowest_bit(bits);
-                const float x = X[i], y = Y[i], z = Z[i];
-                const float tx = hx.x() * x + hx.y() * y + hx.z() * z + t.x(), ty = hy.x() * x + hy.y() * y + hy.z() * z + t.y();
-                if (on_table.contains(tx, ty)) picked.push(Index(i), x, y, z);
+            int bits = _mm_movemask_ps(in);
+            if (bits == 0) continue;
+            const __m128 tx = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(hx_x, x), _mm_mul_ps(hx_y, y)), _mm_mul_ps(hx_z, z)), t_x);
+            const __m128 ty = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(hy_x, x), _mm_mul_ps(hy_y, y)), _mm_mul_ps(hy_z, z)), t_y);
+            bits &= _mm_movemask_ps(_mm_and_ps(_mm_and_ps(_mm_cmpge_ps(tx, lo_x), _mm_cmple_ps(tx, hi_x)),
+                                               _mm_and_ps(_mm_cmpge_ps(ty, lo_y), _mm_cmple_ps(ty, hi_y))));
+            if (bits == 0) continue;
+            _mm_store_ps(txs, tx);
+            _mm_store_ps(tys, ty);
+            for (; bits != 0; bits &= bits - 1) {
+                const std::size_t lane = spatial::detail::lowest_bit(std::uint32_t(bits)), i = k + lane;
+                if (on_table.contains_within_box(txs[lane], tys[lane])) picked.push(Index(i), X[i], Y[i], Z[i]);
             }
+        }
+    }
+#endif
+    for (; k < n; ++k) {
+        const float x = X[k], y = Y[k], z = Z[k];
+        const float height = hz.x() * x + hz.y() * y + hz.z() * z + t.z();
+        if (!((height < ceiling) & (height > band_floor) & (height > band_gain * z * z))) continue;
+        const float tx = hx.x() * x + hx.y() * y + hx.z() * z + t.x(), ty = hy.x() * x + hy.y() * y + hy.z() * z + t.y();
+        if (on_table.contains(tx, ty)) picked.push(Index(k), x, y, z);
     }
     const std::vector<Index>& object_points = picked.index;
     if (object_points.size() < options.min_cluster_points)
@@ -371,7 +389,7 @@ inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, co
         depth /= double(region.size());
         std::vector<double> zs(region.size());
         for (std::size_t k = 0; k < region.size(); ++k) zs[k] = double(q(Eigen::Index(k), 2));
-        const double height = tabletop::quantile_pair(zs, 0.0, 0.99).second;
+        const double height = tabletop::upper_quantile(zs, 0.99);
         // Line 3: HeighObject <= ThreHeObject (a region reaching the crop is taller).
         if (height > options.object_height_max + 0.5 * options.height_slack) {
             reason = "region taller than T";
@@ -415,9 +433,11 @@ inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, co
             reason = "not a cup: " + why_cup + "; not a box: " + why_box;
             return std::nullopt;
         }
-        obj.indices.reserve(region.size());
-        for (const Index k : region) obj.indices.push_back(object_points[k]);
-        std::sort(obj.indices.begin(), obj.indices.end());
+        // Regions ascend (euclidean_clusters sorts them), and so do the
+        // object points: the input indices come out ascending.
+        obj.indices.resize(region.size());
+        for (std::size_t k = 0; k < region.size(); ++k) obj.indices[k] = object_points[region[k]];
+        if (!std::is_sorted(obj.indices.begin(), obj.indices.end())) std::sort(obj.indices.begin(), obj.indices.end());
         return obj;
     };
 

@@ -206,6 +206,8 @@ inline std::optional<BoxFit> check_box(const PointMatrix& q, double height, doub
     const Eigen::Vector2d u(std::cos(yaw), std::sin(yaw)), v(-std::sin(yaw), std::cos(yaw));
     // Extents: the faces' points projected on the axes, trimmed by 1 % at each end against noise.
     std::vector<double> au, av;
+    au.reserve(on_faces);
+    av.reserve(on_faces);
     for (const Face& f : faces)
         for (const Index i : f.members) {
             const Eigen::Vector2d p(double(q(i, 0)), double(q(i, 1)));
