@@ -187,20 +187,28 @@ inline std::vector<Eigen::Vector2d> table_outline(const PointCloud& cloud, const
     const float strip = std::max({0.01f, (x1 - x0) / 1000.f, (y1 - y0) / 1000.f});
     const std::size_t nx = std::size_t((x1 - x0) / strip) + 1, ny = std::size_t((y1 - y0) / strip) + 1;
     constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
-    // Per x strip the lowest and highest y, per y strip the lowest and highest x.
-    std::vector<std::size_t> lo_y(nx, kNone), hi_y(nx, kNone), lo_x(ny, kNone), hi_x(ny, kNone);
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    // Per x strip the lowest and highest y, per y strip the lowest and highest
+    // x: the first point reaching each, its value kept beside its index (a
+    // compare against ys[lo_y[bx]] would wait for a load through the index).
+    struct Extreme {
+        float value;
+        std::size_t at;
+    };
+    std::vector<Extreme> lo_y(nx, {kInf, kNone}), hi_y(nx, {-kInf, kNone}), lo_x(ny, {kInf, kNone}), hi_x(ny, {-kInf, kNone});
     for (std::size_t k = 0; k < inliers.size(); ++k) {
-        const std::size_t bx = std::min(nx - 1, std::size_t((xs[k] - x0) / strip));
-        const std::size_t by = std::min(ny - 1, std::size_t((ys[k] - y0) / strip));
-        if (lo_y[bx] == kNone || ys[k] < ys[lo_y[bx]]) lo_y[bx] = k;
-        if (hi_y[bx] == kNone || ys[k] > ys[hi_y[bx]]) hi_y[bx] = k;
-        if (lo_x[by] == kNone || xs[k] < xs[lo_x[by]]) lo_x[by] = k;
-        if (hi_x[by] == kNone || xs[k] > xs[hi_x[by]]) hi_x[by] = k;
+        const float x = xs[k], y = ys[k];  // finite: the cloud's points are
+        const std::size_t bx = std::min(nx - 1, std::size_t((x - x0) / strip));
+        const std::size_t by = std::min(ny - 1, std::size_t((y - y0) / strip));
+        if (y < lo_y[bx].value) lo_y[bx] = {y, k};
+        if (y > hi_y[bx].value) hi_y[bx] = {y, k};
+        if (x < lo_x[by].value) lo_x[by] = {x, k};
+        if (x > hi_x[by].value) hi_x[by] = {x, k};
     }
     std::vector<Index> candidates;
     for (const auto* v : {&lo_y, &hi_y, &lo_x, &hi_x})
-        for (const std::size_t k : *v)
-            if (k != kNone) candidates.push_back(inliers[k]);
+        for (const Extreme& e : *v)
+            if (e.at != kNone) candidates.push_back(inliers[e.at]);
     std::sort(candidates.begin(), candidates.end());
     candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
     // The hull in the table plane z = 0 of the table frame: project the candidates there.

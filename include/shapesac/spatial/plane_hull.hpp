@@ -90,10 +90,17 @@ inline PlaneHull plane_hull(const CloudView& cloud, const std::vector<Index>& su
             static constexpr double kDir[8][2] = {{0, -1}, {1, -1}, {1, 0}, {1, 1}, {0, 1}, {-1, 1}, {-1, 0}, {-1, -1}};
             return kDir[e][0] * q[k].x() + kDir[e][1] * q[k].y();
         };
+        double best[8];  // along(e, ext[e]), kept instead of recomputed through the index
+        for (int e = 0; e < 8; ++e) best[e] = along(e, 0);
         double lo_x = q[0].x(), hi_x = lo_x, lo_y = q[0].y(), hi_y = lo_y;
         for (std::size_t k = 1; k < m; ++k) {
-            for (int e = 0; e < 8; ++e)
-                if (along(e, k) > along(e, ext[e])) ext[e] = k;
+            for (int e = 0; e < 8; ++e) {
+                const double a = along(e, k);
+                if (a > best[e]) {
+                    best[e] = a;
+                    ext[e] = k;
+                }
+            }
             lo_x = std::min(lo_x, q[k].x()), hi_x = std::max(hi_x, q[k].x());
             lo_y = std::min(lo_y, q[k].y()), hi_y = std::max(hi_y, q[k].y());
         }
@@ -103,10 +110,24 @@ inline PlaneHull plane_hull(const CloudView& cloud, const std::vector<Index>& su
         while (poly.size() > 1 && q[poly.front()] == q[poly.back()]) poly.pop_back();
         const double extent = std::max(hi_x - lo_x, hi_y - lo_y);
         const double margin = 1e-9 * extent * extent;
+        // Each edge a -> b as the line ex * y - ey * x > c: the same test as
+        // cross2(a, b, p) > margin up to rounding far below the margin, which
+        // only decides whether a point is sorted, not whether it is a vertex.
+        struct Edge {
+            double ex, ey, c;
+        };
+        std::vector<Edge> edges;
+        if (poly.size() >= 3)
+            for (std::size_t j = 0; j < poly.size(); ++j) {
+                const Eigen::Vector2d& a = q[poly[j]];
+                const Eigen::Vector2d& b = q[poly[(j + 1) % poly.size()]];
+                const double ex = b.x() - a.x(), ey = b.y() - a.y();
+                edges.push_back({ex, ey, ex * a.y() - ey * a.x() + margin});
+            }
         for (std::size_t k = 0; k < m; ++k) {
-            bool inside = poly.size() >= 3;
-            for (std::size_t j = 0; j < poly.size() && inside; ++j)
-                inside = detail::cross2(q[poly[j]], q[poly[(j + 1) % poly.size()]], q[k]) > margin;
+            bool inside = !edges.empty();
+            for (std::size_t j = 0; j < edges.size() && inside; ++j)
+                inside = edges[j].ex * q[k].y() - edges[j].ey * q[k].x() > edges[j].c;
             if (!inside) ord.push_back(k);
         }
     } else {
