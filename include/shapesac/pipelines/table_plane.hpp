@@ -513,6 +513,7 @@ inline TablePlaneResult detect_table_plane(const PointCloud& cloud, const TableP
         int row0 = 0, row1 = -1, col0 = 0, col1 = -1;  // organized path: pixel bounding box in the strided image
     };
     std::vector<Region> regions;
+    spatial::Clusters pixel_clusters;            // the organized path's regions, largest first
     std::vector<std::int32_t> region_of_sample;  // sampled point -> region, -1 when in none (organized path)
     spatial::VoxelGridResult whole;              // the unorganized path's grid
     spatial::Clusters clusters;                  // the unorganized path's voxel clusters
@@ -521,55 +522,13 @@ inline TablePlaneResult detect_table_plane(const PointCloud& cloud, const TableP
         // Only regions that may hold the table are examined: smaller ones are
         // not collected at all.
         co.min_size = Index(std::ceil(min_points));
-        const auto pixel_clusters = spatial::euclidean_clusters(sample.cloud, co);
+        pixel_clusters = spatial::euclidean_clusters(sample.cloud, co);
         region_of_sample.assign(std::size_t(sample.cloud.size()), -1);
-        spatial::VoxelGrid grid(vg);
-        PointMatrix member_points;  // one region's points, the voxel grid's input
-        const float* SX = sample.cloud.points().col(0).data();
-        const float* SY = sample.cloud.points().col(1).data();
-        const float* SZ = sample.cloud.points().col(2).data();
+        // Each region's voxel grid waits until the region is examined (see
+        // `examine` below): one that cannot beat the best plane so far is not.
         for (const auto& members : pixel_clusters) {
             if (double(members.size()) < min_points) break;  // largest first
-            // The members' coordinates only: the grid needs no pixel maps.
-            const Eigen::Index m = Eigen::Index(members.size());
-            member_points.resize(m, 3);
-            float *to_x = member_points.col(0).data(), *to_y = member_points.col(1).data(), *to_z = member_points.col(2).data();
-            for (Eigen::Index k = 0; k < m; ++k) {
-                const Index i = members[std::size_t(k)];
-                to_x[k] = SX[i];
-                to_y[k] = SY[i];
-                to_z[k] = SZ[i];
-            }
-            auto g = grid.apply(CloudView(PointsMap(member_points.data(), m, 3, Eigen::OuterStride<>(m)), std::nullopt, true));
-            Region r{std::move(g.cloud), std::move(g.counts), double(members.size())};
-            // The bounding box: members ascend, and so do their pixels (the
-            // sample is in pixel order), so the row advances without a division.
-            // The extremes are locals: stores into region_of_sample (int32)
-            // could alias the Region's int fields and force them through memory.
-            const std::int64_t w2 = sample.cloud.width();
-            const std::int32_t region_id = std::int32_t(regions.size());
-            int row0 = std::numeric_limits<int>::max(), row1 = 0, col0 = std::numeric_limits<int>::max(), col1 = 0;
-            int row = 0;
-            std::int64_t row_start = 0;
-            for (const Index m : members) {
-                region_of_sample[m] = region_id;
-                const std::int64_t p = sample.cloud.source_index(m);
-                while (p >= row_start + w2) {
-                    ++row;
-                    row_start += w2;
-                }
-                const int col = int(p - row_start);
-                row0 = std::min(row0, row);
-                row1 = std::max(row1, row);
-                col0 = std::min(col0, col);
-                col1 = std::max(col1, col);
-            }
-            r.row0 = row0;
-            r.row1 = row1;
-            r.col0 = col0;
-            r.col1 = col1;
-            out.scene_points += std::size_t(r.cloud.size());
-            regions.push_back(std::move(r));
+            regions.push_back(Region{PointCloud(), {}, double(members.size())});
         }
     } else {
         whole = spatial::voxel_grid(sample.cloud, vg);
@@ -587,6 +546,58 @@ inline TablePlaneResult detect_table_plane(const PointCloud& cloud, const TableP
         }
     }
 
+    // The organized path's region c: its voxel grid, its pixel bounding box,
+    // and its points labelled c in region_of_sample.
+    spatial::VoxelGrid grid(vg);
+    PointMatrix member_points;  // one region's points, the voxel grid's input
+    const auto examine = [&](std::size_t c) {
+        const std::vector<Index>& members = pixel_clusters[c];
+        const float* SX = sample.cloud.points().col(0).data();
+        const float* SY = sample.cloud.points().col(1).data();
+        const float* SZ = sample.cloud.points().col(2).data();
+        // The members' coordinates only: the grid needs no pixel maps.
+        const Eigen::Index m = Eigen::Index(members.size());
+        member_points.resize(m, 3);
+        float *to_x = member_points.col(0).data(), *to_y = member_points.col(1).data(), *to_z = member_points.col(2).data();
+        for (Eigen::Index k = 0; k < m; ++k) {
+            const Index i = members[std::size_t(k)];
+            to_x[k] = SX[i];
+            to_y[k] = SY[i];
+            to_z[k] = SZ[i];
+        }
+        auto g = grid.apply(CloudView(PointsMap(member_points.data(), m, 3, Eigen::OuterStride<>(m)), std::nullopt, true));
+        Region& r = regions[c];
+        r.cloud = std::move(g.cloud);
+        r.weight = std::move(g.counts);
+        // The bounding box: members ascend, and so do their pixels (the
+        // sample is in pixel order), so the row advances without a division.
+        // The extremes are locals: stores into region_of_sample (int32)
+        // could alias the Region's int fields and force them through memory.
+        const std::int64_t w2 = sample.cloud.width();
+        const std::int32_t region_id = std::int32_t(c);
+        int row0 = std::numeric_limits<int>::max(), row1 = 0, col0 = std::numeric_limits<int>::max(), col1 = 0;
+        int row = 0;
+        std::int64_t row_start = 0;
+        for (const Index i : members) {
+            region_of_sample[i] = region_id;
+            const std::int64_t p = sample.cloud.source_index(i);
+            while (p >= row_start + w2) {
+                ++row;
+                row_start += w2;
+            }
+            const int col = int(p - row_start);
+            row0 = std::min(row0, row);
+            row1 = std::max(row1, row);
+            col0 = std::min(col0, col);
+            col1 = std::max(col1, col);
+        }
+        r.row0 = row0;
+        r.row1 = row1;
+        r.col0 = col0;
+        r.col1 = col1;
+        out.scene_points += std::size_t(r.cloud.size());
+    };
+
     const TableGeometry geometry(options);
     const ConsensusOptions consensus{options.threshold, options.confidence, options.max_iterations};
     const bool constrained = approach != TableApproach::baseline;
@@ -595,6 +606,11 @@ inline TablePlaneResult detect_table_plane(const PointCloud& cloud, const TableP
     for (std::size_t c = 0; c < regions.size(); ++c) {
         const double region_weight = regions[c].total;
         if (region_weight < min_points) continue;
+        // A plane's support is at most its region's weight, and only a larger
+        // support replaces the best: a region no heavier than the best support
+        // so far cannot change the result.
+        if (best && region_weight <= best->support) continue;
+        if (sample.organized) examine(c);
         ++out.regions;
         const PointCloud& region = regions[c].cloud;
         const std::vector<Index>& weight = regions[c].weight;
