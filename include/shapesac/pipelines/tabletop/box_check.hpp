@@ -205,14 +205,14 @@ inline std::optional<BoxFit> check_box(const PointMatrix& q, double height, doub
     }
     const Eigen::Vector2d u(std::cos(yaw), std::sin(yaw)), v(-std::sin(yaw), std::cos(yaw));
     // Extents: the faces' points projected on the axes, trimmed by 1 % at each end against noise.
-    std::vector<double> au, av;
-    au.reserve(on_faces);
-    av.reserve(on_faces);
+    std::vector<double> au(on_faces), av(on_faces);  // every point on a face is a member of exactly one
+    std::size_t at = 0;
     for (const Face& f : faces)
         for (const Index i : f.members) {
             const Eigen::Vector2d p(double(q(i, 0)), double(q(i, 1)));
-            au.push_back(p.dot(u));
-            av.push_back(p.dot(v));
+            au[at] = p.dot(u);
+            av[at] = p.dot(v);
+            ++at;
         }
     const auto [u0, u1] = quantile_pair(au, 0.01, 0.99);
     const auto [v0, v1] = quantile_pair(av, 0.01, 0.99);
