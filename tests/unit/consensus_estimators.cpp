@@ -479,3 +479,30 @@ TEST_CASE("a model with only the required hooks works with every estimator and g
         CHECK(bare.inliers == fused.inliers);
     }
 }
+
+TEST_CASE("inlier marks and their expansion equal a plain scan, for every count and pattern") {
+    // mark_below and expand_mask take the SIMD paths (AVX-512 compare masks
+    // and compress, or SSE2 movemask) where the build targets them; the
+    // reference here is the scalar definition.
+    Random rng(2024);
+    for (const Index count : {Index(1), Index(15), Index(16), Index(63), Index(64), Index(65), Index(777), Index(2048)}) {
+        for (const double share : {0.0, 0.03, 0.5, 0.97, 1.0}) {
+            CAPTURE(count);
+            CAPTURE(share);
+            std::vector<float> r(count);
+            for (auto& v : r) v = rng.uniform01() < share ? 0.5f : 2.0f;
+            if (count > 3) r[2] = std::numeric_limits<float>::quiet_NaN();  // NaN is never below
+            std::vector<std::uint64_t> words((count + 63) / 64, ~std::uint64_t(0));
+            const Index marked = detail::mark_below(r.data(), count, 1.0f, words.data());
+            std::vector<Index> expected;
+            for (Index i = 0; i < count; ++i)
+                if (r[i] < 1.0f) expected.push_back(1000 + i);
+            CHECK(marked == expected.size());
+            // A guard past the end: the expansion writes exactly `marked` indices.
+            std::vector<Index> out(expected.size() + 16, Index(7));
+            CHECK(detail::expand_mask(words.data(), count, 1000, out.data()) == marked);
+            CHECK(std::equal(expected.begin(), expected.end(), out.begin()));
+            CHECK(std::all_of(out.begin() + std::ptrdiff_t(expected.size()), out.end(), [](Index v) { return v == 7; }));
+        }
+    }
+}

@@ -5,7 +5,7 @@
 // over the points, any thread) and counts them, takes the prefix sum of the
 // counts, and expands the bits into ascending indices at those offsets
 // (reading 1 bit per point instead of 12 bytes). Both steps use the SIMD
-// compare-to-mask and compress-store instructions where the target has them;
+// compare-to-mask and compress instructions where the target has them;
 // the scalar fallbacks give the same bits and indices.
 #pragma once
 
@@ -69,8 +69,12 @@ inline Index expand_mask(const std::uint64_t* words, Index count, Index base, In
             const __mmask16 m = __mmask16((word >> (16 * q)) & 0xffffu);
             if (!m) continue;
             const __m512i idx = _mm512_add_epi32(lane, _mm512_set1_epi32(int(base + w0 + Index(16 * q))));
-            _mm512_mask_compressstoreu_epi32(dst + k, m, idx);
-            k += Index(popcount64(m));
+            // Compress in a register, then a masked store of the packed
+            // lanes: the compress-to-memory form is microcoded on AMD Zen 4
+            // (one every ~100 cycles; it made this loop 4x slower there).
+            const int packed = popcount64(m);
+            _mm512_mask_storeu_epi32(dst + k, __mmask16((1u << packed) - 1u), _mm512_maskz_compress_epi32(m, idx));
+            k += Index(packed);
         }
 #else
         const Index start = base + w0;

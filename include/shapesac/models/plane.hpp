@@ -379,30 +379,55 @@ typename Plane<T>::InlierMoments Plane<T>::inlier_moments(const View& view, Inde
     alignas(64) float r[kChunk];
     std::size_t inside = 0;
     double s[3] = {0, 0, 0}, ss[6] = {0, 0, 0, 0, 0, 0};  // a b u; aa ab au bb bu uu
-    using Arr = Eigen::Array<float, Eigen::Dynamic, 1, 0, kChunk, 1>;
+    // One fused pass per chunk, kLanes independent partial sums per moment:
+    // the lane loop is what g++ and clang turn into vector code without
+    // reassociating a float sum (which they may not do on their own), and it
+    // reads each point once instead of once per moment.
+    constexpr std::ptrdiff_t kLanes = 8;
+    const float r00 = rf(0, 0), r01 = rf(0, 1), r02 = rf(0, 2), r10 = rf(1, 0), r11 = rf(1, 1), r12 = rf(1, 2), r20 = rf(2, 0),
+                r21 = rf(2, 1), r22 = rf(2, 2);
     for (Index off = 0; off < count; off += kChunk) {
         const Index c = std::min(kChunk, count - off);
         residuals(view, begin + off, c, r);
-        const Eigen::Map<const Eigen::ArrayXf> res(r, Eigen::Index(c));
-        const Arr m = (res < threshold).template cast<float>();
-        const Index k = Index((m > 0.f).count());
-        if (k == 0) continue;
-        inside += k;
-        const Arr qx = pts.col(0).segment(begin + off, c).array() - rx;
-        const Arr qy = pts.col(1).segment(begin + off, c).array() - ry;
-        const Arr qz = pts.col(2).segment(begin + off, c).array() - rz;
-        const Arr a = (qx * rf(0, 0) + qy * rf(0, 1) + qz * rf(0, 2)) * m;
-        const Arr b = (qx * rf(1, 0) + qy * rf(1, 1) + qz * rf(1, 2)) * m;
-        const Arr u = (qx * rf(2, 0) + qy * rf(2, 1) + qz * rf(2, 2) + ru) * m;
-        s[0] += double(a.sum());
-        s[1] += double(b.sum());
-        s[2] += double(u.sum());
-        ss[0] += double((a * a).sum());
-        ss[1] += double((a * b).sum());
-        ss[2] += double((a * u).sum());
-        ss[3] += double((b * b).sum());
-        ss[4] += double((b * u).sum());
-        ss[5] += double((u * u).sum());
+        float acc[10][kLanes] = {};  // a b u aa ab au bb bu uu, and the count
+        // Column pointers and signed offsets: with Index (32-bit unsigned)
+        // arithmetic g++ loads each lane on its own.
+        const std::ptrdiff_t step = pts.innerStride();  // 1 at compile time for our clouds
+        const float* px = pts.data() + std::ptrdiff_t(begin + off) * step;
+        const float* py = px + pts.outerStride();
+        const float* pz = py + pts.outerStride();
+        const auto add_point = [&](std::ptrdiff_t i, std::ptrdiff_t lane) {
+            const std::ptrdiff_t at = i * step;
+            const float w = r[i] < threshold ? 1.f : 0.f;
+            const float qx = px[at] - rx, qy = py[at] - ry, qz = pz[at] - rz;
+            const float a = (qx * r00 + qy * r01 + qz * r02) * w;
+            const float b = (qx * r10 + qy * r11 + qz * r12) * w;
+            const float u = (qx * r20 + qy * r21 + qz * r22 + ru) * w;
+            acc[0][lane] += a;
+            acc[1][lane] += b;
+            acc[2][lane] += u;
+            acc[3][lane] += a * a;
+            acc[4][lane] += a * b;
+            acc[5][lane] += a * u;
+            acc[6][lane] += b * b;
+            acc[7][lane] += b * u;
+            acc[8][lane] += u * u;
+            acc[9][lane] += w;
+        };
+        const std::ptrdiff_t n_chunk = std::ptrdiff_t(c);
+        std::ptrdiff_t i = 0;
+        for (; i + kLanes <= n_chunk; i += kLanes)
+            for (std::ptrdiff_t lane = 0; lane < kLanes; ++lane) add_point(i + lane, lane);
+        for (; i < n_chunk; ++i) add_point(i, 0);
+        double chunk[10];
+        for (int k = 0; k < 10; ++k) {
+            float total = 0.f;
+            for (std::ptrdiff_t lane = 0; lane < kLanes; ++lane) total += acc[k][lane];
+            chunk[k] = double(total);
+        }
+        inside += std::size_t(chunk[9]);
+        for (int k = 0; k < 3; ++k) s[k] += chunk[k];
+        for (int k = 0; k < 6; ++k) ss[k] += chunk[3 + k];
     }
     if (inside == 0) return out;
     const double n = double(inside);
