@@ -9,6 +9,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 #include <ctime>
 #include <map>
 #include <memory>
@@ -163,6 +164,48 @@ void BM_FitPlane1MThreads(benchmark::State& state) {
     state.counters["inliers"] = double(inliers);
 }
 BENCHMARK(BM_FitPlane1MThreads)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+/// The same pair fit by fit: each iteration runs the 1-thread and the 2-thread
+/// fit back to back (alternating which goes first) on the same seed, and the
+/// row reports the median wall time of each and their ratio. This VM's memory
+/// speed moves by up to 2x between minutes, so two rows measured a second
+/// apart can disagree by more than the speed-up itself; paired fits share the
+/// machine's state. The row's own time is that of the pair.
+void BM_FitPlane1MThreadsPaired(benchmark::State& state) {
+    const auto& f = frame(1000000, 0.5);
+    ConsensusOptions one_thread{0.02, 0.99};
+    ConsensusOptions two_threads = one_thread;
+    two_threads.threads = 2;
+    const Ransac<Plane<float>> serial(one_thread), parallel(two_threads);
+    std::vector<double> t1, t2;
+    std::uint64_t seed = 0;
+    const auto timed = [&](const Ransac<Plane<float>>& estimator, std::vector<double>& into) {
+        const auto start = std::chrono::steady_clock::now();
+        const auto r = estimator.fit(f.cloud, seed);
+        into.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+        benchmark::DoNotOptimize(r.model);
+    };
+    for (auto _ : state) {
+        ++seed;
+        if (seed % 2) {
+            timed(serial, t1);
+            timed(parallel, t2);
+        } else {
+            timed(parallel, t2);
+            timed(serial, t1);
+        }
+    }
+    const auto median = [](std::vector<double> v) {
+        if (v.empty()) return 0.0;
+        std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+        return v[v.size() / 2];
+    };
+    const double m1 = median(t1), m2 = median(t2);
+    state.counters["one_thread_ms"] = m1;
+    state.counters["two_threads_ms"] = m2;
+    state.counters["speedup"] = m2 > 0 ? m1 / m2 : 0.0;
+}
+BENCHMARK(BM_FitPlane1MThreadsPaired)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK_TEMPLATE(BM_DominantPlane300k, Estimator::Msac)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_DominantPlane300k, Estimator::Prosac)->Unit(benchmark::kMillisecond);
 
