@@ -119,6 +119,26 @@ BENCHMARK_TEMPLATE(BM_FitPlane, Estimator::Mlesac)->Apply(fit_args);
 BENCHMARK_TEMPLATE(BM_FitPlane, Estimator::Lmeds)->Apply(lmeds_args);
 BENCHMARK_TEMPLATE(BM_FitPlane, Estimator::Prosac)->Apply(fit_args);
 
+/// The final refit's streamed moments (Plane::inlier_moments) over a 1M-point
+/// frame in the engine's 2048-point blocks, merged in order: one of the passes
+/// of every plane fit (items: points).
+void BM_PlaneInlierMoments1M(benchmark::State& state) {
+    const auto& f = frame(1000000, 0.5);
+    const auto view = f.cloud.view();
+    const Plane<float> plane = f.dominant.cast<float>();
+    constexpr Index kBlock = 2048;
+    std::size_t inside = 0;
+    for (auto _ : state) {
+        Plane<float>::InlierMoments total;
+        for (Index b = 0; b < view.size(); b += kBlock) total.merge(plane.inlier_moments(view, b, std::min(kBlock, view.size() - b), 0.02f));
+        inside = total.count;
+        benchmark::DoNotOptimize(total.scatter);
+    }
+    state.counters["inliers"] = double(inside);
+    state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(view.size()));
+}
+BENCHMARK(BM_PlaneInlierMoments1M)->Unit(benchmark::kMillisecond);
+
 /// The target row: the dominant plane of a 300k-point frame, 2 cm, p = 0.99.
 template <Estimator E>
 void BM_DominantPlane300k(benchmark::State& state) {
