@@ -94,11 +94,12 @@ TEST_CASE("cylinder residuals equal per-point distances; the normal term rejects
     const auto scene = mug_scene(rng, 2 * kPi, 0.5, 0.002, 5000);
     const Cylinder<float> cyl = scene.truth.unbounded().cast<float>(), bounded = scene.truth.cast<float>();
     const auto view = view_of(scene.points, scene.normals);
-    std::vector<float> r(5000), rn(5000), rb(5000);
+    std::vector<float> r(5000), rn(5000), rb(5000), rbn(5000);
     cyl.residuals(view, 0, 5000, r.data());
     bounded.residuals(view, 0, 5000, rb.data());
     const auto with_normals = scene.truth.unbounded().cast<float, NormalAngleWithinDeg<15>>();
     with_normals.residuals(view, 0, 5000, rn.data());
+    scene.truth.cast<float, NormalAngleWithinDeg<15>>().residuals(view, 0, 5000, rbn.data());
     std::size_t rejected = 0;
     for (int i = 0; i < 5000; ++i) {
         const Eigen::Vector3d p = scene.points.row(i).transpose().cast<double>();
@@ -111,9 +112,11 @@ TEST_CASE("cylinder residuals equal per-point distances; the normal term rejects
         if (std::abs(angle - kPi / 12) < 1e-4) continue;  // too close to call in float
         if (angle > kPi / 12) {
             CHECK(std::isinf(rn[std::size_t(i)]));
+            CHECK(std::isinf(rbn[std::size_t(i)]));
             ++rejected;
         } else {
             CHECK(rn[std::size_t(i)] == r[std::size_t(i)]);
+            CHECK(rbn[std::size_t(i)] == rb[std::size_t(i)]);
         }
     }
     CHECK(rejected > 1000);  // most outliers have random normals
@@ -123,6 +126,12 @@ TEST_CASE("cylinder residuals equal per-point distances; the normal term rejects
     std::vector<float> r10(10);
     with_normals.residuals(view_of(pts, nrm), 0, 10, r10.data());
     CHECK(std::isinf(r10[3]));
+    // MSAC truncates the squares of these residuals: +inf, never NaN (a
+    // kernel that stored +inf as the squared distance got NaN from Eigen's
+    // fast packed sqrt, and every MSAC cost became NaN).
+    const auto [cost, inside] = with_normals.truncated_sum(view_of(pts, nrm), 0, 10, 0.005f);
+    CHECK(std::isfinite(cost));
+    CHECK(inside < 10);
 }
 
 TEST_CASE("cylinder with every estimator, half visible, with outliers") {
@@ -298,24 +307,27 @@ TEST_CASE("upright cylinder in the table frame: a cup standing on a tilted table
     }
 }
 
-TEST_CASE("cylinder extents: the radix sort of positions equals std::sort") {
-    // detail::sort_finite sorts the positions along the axis for dense_range:
-    // negatives, zeros of both signs, subnormals, repeats and wide exponents.
+TEST_CASE_TEMPLATE("cylinder extents: the radix sort of positions equals std::sort", F, double, float) {
+    // detail::sort_finite sorts the positions along the axis for dense_range
+    // (in float for Cylinder<float>): negatives, zeros of both signs,
+    // subnormals, repeats and wide exponents.
     Random rng(88);
     for (const std::size_t n : {std::size_t(0), std::size_t(3), std::size_t(255), std::size_t(256), std::size_t(257), std::size_t(5000)}) {
         CAPTURE(n);
-        std::vector<double> v(n);
+        std::vector<F> v(n);
+        // Exponents over most of F's normal range (+-125 for float, +-300 for double).
+        const int exponents = std::numeric_limits<F>::max_exponent < 1000 ? 250 : 600;
         for (std::size_t i = 0; i < n; ++i) {
             switch (i % 6) {
-                case 0: v[i] = rng.uniform(-0.2, 0.2); break;
-                case 1: v[i] = (i % 12 == 1) ? -0.0 : 0.0; break;
-                case 2: v[i] = std::ldexp(rng.uniform(-1.0, 1.0), int(rng.uniform_index(600)) - 300); break;
-                case 3: v[i] = std::numeric_limits<double>::denorm_min() * double(int(rng.uniform_index(5)) - 2); break;
+                case 0: v[i] = F(rng.uniform(-0.2, 0.2)); break;
+                case 1: v[i] = (i % 12 == 1) ? F(-0.0) : F(0.0); break;
+                case 2: v[i] = F(std::ldexp(rng.uniform(-1.0, 1.0), int(rng.uniform_index(std::uint32_t(exponents))) - exponents / 2)); break;
+                case 3: v[i] = std::numeric_limits<F>::denorm_min() * F(int(rng.uniform_index(5)) - 2); break;
                 case 4: v[i] = v[i - 4]; break;
-                default: v[i] = rng.uniform(-1e6, 1e6); break;
+                default: v[i] = F(rng.uniform(-1e6, 1e6)); break;
             }
         }
-        std::vector<double> expected = v;
+        std::vector<F> expected = v;
         std::sort(expected.begin(), expected.end());
         detail::sort_finite(v);
         REQUIRE(v.size() == expected.size());

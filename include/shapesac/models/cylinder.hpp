@@ -35,6 +35,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -69,12 +70,22 @@ inline std::pair<Eigen::Vector3d, Eigen::Vector3d> complete_basis(const Eigen::V
 }
 inline double float_resolution(double magnitude) { return 4.0 * double(std::numeric_limits<float>::epsilon()) * magnitude; }
 
-/// Sorts finite doubles ascending: an LSD radix sort on order-preserving
-/// 64-bit keys (byte digits; a digit every key shares is skipped), O(N).
-/// The extents of every cylinder refit sort the inliers' positions along the
-/// axis, and std::sort was a sixth of a mug fit (docs/models.md). Below 256
-/// values std::sort is faster and is used.
-inline void sort_finite(std::vector<double>& t) {
+/// Sorts finite floats or doubles ascending: an LSD radix sort on
+/// order-preserving unsigned keys of the same width (digits of 11 bits for
+/// float, 3 passes; of 8 bits for double, 8 passes, so every histogram stays
+/// in L1; a digit every key shares is skipped), O(N). The extents of every
+/// cylinder refit sort the inliers' positions along the axis, and std::sort
+/// was a sixth of a mug fit (docs/models.md). Below 256 values std::sort is
+/// faster and is used.
+template <class F>
+inline void sort_finite(std::vector<F>& t) {
+    static_assert(std::is_same_v<F, float> || std::is_same_v<F, double>, "sort_finite sorts float or double");
+    using Key = std::conditional_t<sizeof(F) == 8, std::uint64_t, std::uint32_t>;
+    constexpr int kBits = int(8 * sizeof(F));
+    constexpr int kDigit = sizeof(F) == 8 ? 8 : 11;
+    constexpr int kPasses = (kBits + kDigit - 1) / kDigit;
+    constexpr std::size_t kBuckets = std::size_t(1) << kDigit;
+    constexpr Key kSign = Key(1) << (kBits - 1);
     const std::size_t n = t.size();
     if (n < 256) {
         std::sort(t.begin(), t.end());
@@ -82,30 +93,31 @@ inline void sort_finite(std::vector<double>& t) {
     }
     // IEEE 754 order as unsigned order: negative values have every bit
     // flipped, non-negative ones the sign bit set.
-    std::vector<std::uint64_t> key(n), tmp(n);
+    std::vector<Key> key(n), tmp(n);
     for (std::size_t i = 0; i < n; ++i) {
-        std::uint64_t b;
+        Key b;
         std::memcpy(&b, &t[i], sizeof b);
-        key[i] = (b >> 63) ? ~b : b | (std::uint64_t(1) << 63);
+        key[i] = (b & kSign) ? Key(~b) : Key(b | kSign);
     }
-    std::uint32_t count[8][256] = {};
+    std::vector<std::uint32_t> count(std::size_t(kPasses) * kBuckets, 0);
     for (std::size_t i = 0; i < n; ++i)
-        for (int d = 0; d < 8; ++d) ++count[d][(key[i] >> (8 * d)) & 0xff];
-    for (int d = 0; d < 8; ++d) {
-        std::uint32_t* c = count[d];
-        if (c[(key[0] >> (8 * d)) & 0xff] == n) continue;  // every key has this digit
+        for (int d = 0; d < kPasses; ++d) ++count[std::size_t(d) * kBuckets + ((key[i] >> (kDigit * d)) & (kBuckets - 1))];
+    for (int d = 0; d < kPasses; ++d) {
+        std::uint32_t* c = count.data() + std::size_t(d) * kBuckets;
+        const int shift = kDigit * d;
+        if (c[(key[0] >> shift) & (kBuckets - 1)] == n) continue;  // every key has this digit
         std::uint32_t sum = 0;
-        for (int b = 0; b < 256; ++b) {
+        for (std::size_t b = 0; b < kBuckets; ++b) {
             const std::uint32_t k = c[b];
             c[b] = sum;
             sum += k;
         }
-        for (std::size_t i = 0; i < n; ++i) tmp[c[(key[i] >> (8 * d)) & 0xff]++] = key[i];
+        for (std::size_t i = 0; i < n; ++i) tmp[c[(key[i] >> shift) & (kBuckets - 1)]++] = key[i];
         key.swap(tmp);
     }
     for (std::size_t i = 0; i < n; ++i) {
-        const std::uint64_t k = key[i];
-        const std::uint64_t b = (k >> 63) ? k & ~(std::uint64_t(1) << 63) : ~k;
+        const Key k = key[i];
+        const Key b = (k & kSign) ? Key(k & ~kSign) : Key(~k);
         std::memcpy(&t[i], &b, sizeof b);
     }
 }
@@ -114,18 +126,19 @@ inline void sort_finite(std::vector<double>& t) {
 /// split at gaps wider than 50 times the median gap (or 5 % of the central
 /// span), and the run holding the most values wins. The extents of a cup along its axis, without the stray
 /// points that lie on the infinite surface far above or below it.
-inline std::pair<double, double> dense_range(std::vector<double>& t) {
-    if (t.empty()) return {0.0, 0.0};
+template <class F>
+inline std::pair<F, F> dense_range(std::vector<F>& t) {
+    if (t.empty()) return {F(0), F(0)};
     sort_finite(t);
     if (t.size() < 3) return {t.front(), t.back()};
-    std::vector<double> gaps(t.size() - 1);
+    std::vector<F> gaps(t.size() - 1);
     for (std::size_t i = 0; i + 1 < t.size(); ++i) gaps[i] = t[i + 1] - t[i];
     std::nth_element(gaps.begin(), gaps.begin() + std::ptrdiff_t(gaps.size() / 2), gaps.end());
     // The gap scale must not collapse when many values coincide (a box face
     // seen edge-on piles up at one coordinate): at least 5 % of the central
     // 90 % of the values' span.
-    const double span = t[t.size() * 95 / 100] - t[t.size() * 5 / 100];
-    const double split = std::max(50.0 * gaps[gaps.size() / 2], 0.05 * span);
+    const F span = t[t.size() * 95 / 100] - t[t.size() * 5 / 100];
+    const F split = std::max(F(50) * gaps[gaps.size() / 2], F(0.05) * span);
     std::size_t best_lo = 0, best_len = 0, lo = 0;
     for (std::size_t i = 1; i <= t.size(); ++i) {
         if (i == t.size() || t[i] - t[i - 1] > split) {
@@ -290,60 +303,92 @@ public:
     /// is further than the angle from the radial direction (or not finite).
     template <class View>
     void residuals(const View& view, Index begin, Index count, float* out) const {
-        if constexpr (NormalTerm::kEnabled) {
-            // In chunks, so the normal test's mask has a small buffer of its own.
-            for (Index c = 0; c < count; c += kResidualChunk)
-                residuals_chunk(view, begin + c, std::min<Index>(kResidualChunk, count - c), out + c);
-        } else {
-            residuals_chunk(view, begin, count, out);
-        }
+        // In chunks, so the axial positions and the normal test have small
+        // buffers of their own.
+        for (Index c = 0; c < count; c += kResidualChunk)
+            residuals_chunk(view, begin + c, std::min<Index>(kResidualChunk, count - c), out + c);
     }
 
 private:
     static constexpr Index kResidualChunk = 256;
     static constexpr Eigen::Index kFirstSolvePoints = 2048;  ///< refit(): points of the first solve
+    /// fit_unbounded() stops after a step that lowers the cost by at most
+    /// this fraction. Gauss-Newton converges linearly on a noisy surface (each
+    /// step 20-100x shorter than the last on the mug scene), so after such a
+    /// step the solution moves by well under a micrometre or microradian,
+    /// hundreds of times below the fit's own standard errors; the 1e-12 of
+    /// the generic loop took two more evaluations per solve (a third of the
+    /// refit, docs/models.md).
+    static constexpr double kRefitRelativeDecrease = 1e-6;
 
+    /// One chunk in two sweeps. The first is a plain loop over the columns
+    /// (pointers with signed offsets: g++ vectorises it, where the single
+    /// Eigen expression of the normal term evaluated its operands lane by
+    /// lane and cost 3x the distance alone, BM_Score_CylinderNormalAngle in
+    /// docs/models.md): the squared distance to the axis, from the cross
+    /// product's components (no cancellation of |q|^2 - t^2), and the normal
+    /// test. The second takes the square roots (Eigen's packed sqrt:
+    /// std::sqrt in a loop stays scalar for errno).
+    ///
+    /// The normal test without a square root or a division: the cosine of the
+    /// angle between n and the radial direction w = q - (q.a) a is
+    /// |n.w| / (|n| d) with n.w = n.q - (q.a)(n.a), so the normal passes when
+    /// (n.w)^2 >= cos_max^2 d^2 (|n| = 1). A failing or non-finite normal
+    /// gets a penalty of +inf, applied as a max after the square roots (not
+    /// stored as the squared distance: Eigen's fast packed sqrt of +inf is
+    /// NaN, which MSAC's truncation would not remove).
     template <class View>
     void residuals_chunk(const View& view, Index begin, Index count, float* out) const {
         const auto& pts = view.points();
+        const std::ptrdiff_t n = std::ptrdiff_t(count);
+        const float* x = pts.col(0).data() + begin;
+        const float* y = pts.col(1).data() + begin;
+        const float* z = pts.col(2).data() + begin;
         const float px = float(point_.x()), py = float(point_.y()), pz = float(point_.z());
         const float ax = float(axis_.x()), ay = float(axis_.y()), az = float(axis_.z()), r = float(radius_);
-        const auto qx = pts.col(0).segment(begin, count).array() - px;
-        const auto qy = pts.col(1).segment(begin, count).array() - py;
-        const auto qz = pts.col(2).segment(begin, count).array() - pz;
-        Eigen::Map<Eigen::ArrayXf> o(out, Eigen::Index(count));
-        // |q x a| from the cross product's components: no cancellation of |q|^2 - t^2.
-        o = ((qy * az - qz * ay).square() + (qz * ax - qx * az).square() + (qx * ay - qy * ax).square()).sqrt();
-        const auto t = qx * ax + qy * ay + qz * az;
+        alignas(16) float along[kResidualChunk];   // q . a, for the bounded surface
+        alignas(16) float penalty[kResidualChunk];  // 0 where the normal passes, +inf where not
         if constexpr (NormalTerm::kEnabled) {
             const auto& nrm = view.normals();
-            const auto nx = nrm.col(0).segment(begin, count).array(), ny = nrm.col(1).segment(begin, count).array(),
-                       nz = nrm.col(2).segment(begin, count).array();
-            // cos(normal, radial) = |n·q - (q·a)(n·a)| / d, compared without the division.
-            // The margin (>= 0: the normal passes) goes to a buffer and the
-            // choice is a plain loop: Eigen 3.4's select() is not vectorised,
-            // and it made the normal term cost 5x the distance (docs/models.md).
+            const float* nx = nrm.col(0).data() + begin;
+            const float* ny = nrm.col(1).data() + begin;
+            const float* nz = nrm.col(2).data() + begin;
             const float cos_max = float(std::cos(NormalTerm::kMaxAngleRad));
-            const auto na = nx * ax + ny * ay + nz * az;
-            alignas(16) float margin[kResidualChunk];
-            Eigen::Map<Eigen::ArrayXf> m(margin, Eigen::Index(count));
-            m = (nx * qx + ny * qy + nz * qz - t * na).abs() - cos_max * o;
-            if (bounded_) {
-                const float lo = float(t_min_), hi = float(t_max_);
-                const auto beyond = (lo - t).max(t - hi).max(0.f);
-                o = ((o - r).square() + beyond.square()).sqrt();
-            } else {
-                o = (o - r).abs();
-            }
+            const float cos2 = cos_max * cos_max;
             constexpr float inf = std::numeric_limits<float>::infinity();
-            for (Index k = 0; k < count; ++k) out[k] = margin[k] >= 0.f ? out[k] : inf;
-        } else if (bounded_) {
-            // Distance to the finite lateral surface: past the ends, the distance to its rim.
-            const float lo = float(t_min_), hi = float(t_max_);
-            const auto beyond = (lo - t).max(t - hi).max(0.f);
-            o = ((o - r).square() + beyond.square()).sqrt();
+            for (std::ptrdiff_t k = 0; k < n; ++k) {
+                const float qx = x[k] - px, qy = y[k] - py, qz = z[k] - pz;
+                const float cx = qy * az - qz * ay, cy = qz * ax - qx * az, cz = qx * ay - qy * ax;
+                const float d2 = cx * cx + cy * cy + cz * cz;
+                const float t = qx * ax + qy * ay + qz * az;
+                const float nw = nx[k] * qx + ny[k] * qy + nz[k] * qz - t * (nx[k] * ax + ny[k] * ay + nz[k] * az);
+                out[k] = d2;
+                along[k] = t;
+                penalty[k] = nw * nw >= cos2 * d2 ? 0.f : inf;
+            }
         } else {
-            o = (o - r).abs();
+            for (std::ptrdiff_t k = 0; k < n; ++k) {
+                const float qx = x[k] - px, qy = y[k] - py, qz = z[k] - pz;
+                const float cx = qy * az - qz * ay, cy = qz * ax - qx * az, cz = qx * ay - qy * ax;
+                out[k] = cx * cx + cy * cy + cz * cz;
+            }
+            if (bounded_)
+                for (std::ptrdiff_t k = 0; k < n; ++k) along[k] = (x[k] - px) * ax + (y[k] - py) * ay + (z[k] - pz) * az;
+        }
+        Eigen::Map<Eigen::ArrayXf> o(out, Eigen::Index(count));
+        const Eigen::Map<const Eigen::ArrayXf> t(along, Eigen::Index(count)), p(penalty, Eigen::Index(count));
+        // Past the ends of a bounded cylinder: the distance to its rim.
+        const float lo = float(t_min_), hi = float(t_max_);
+        if constexpr (NormalTerm::kEnabled) {
+            if (bounded_)
+                o = ((o.sqrt() - r).square() + (lo - t).max(t - hi).max(0.f).square()).sqrt().max(p);
+            else
+                o = (o.sqrt() - r).abs().max(p);
+        } else {
+            if (bounded_)
+                o = ((o.sqrt() - r).square() + (lo - t).max(t - hi).max(0.f).square()).sqrt();
+            else
+                o = (o.sqrt() - r).abs();
         }
     }
 
@@ -392,41 +437,100 @@ public:
             s.p0 += (centroid - s.p0).dot(s.a) * s.a;
             return s;
         };
-        // Per evaluation, as arrays over the points (vectorised): q = p - p0,
-        // t = q . a, w = q - t a, d = |w|, the residual d - r and the Jacobian
-        // row (-t w.u/d, -t w.v/d, -w.u/d, -w.v/d, -r) in the tangent basis
-        // (u, v) of the axis and log r. A point on the axis (d = 0) has no
-        // radial direction and is left out (mask 0).
-        Eigen::ArrayXd t(n), wu(n), wv(n), res(n), mask(n);
+        // Per evaluation, a block of points at a time (the block's arrays stay
+        // in L1): q = p - p0 and its coordinates in the orthonormal frame
+        // (u, v, a) of the axis, t = q.a, qu = q.u, qv = q.v. The radial
+        // vector w = q - t a has w.u = qu and w.v = qv (u, v are orthogonal to
+        // a), so d = |w| = sqrt(qu^2 + qv^2) with no cancellation. The
+        // residual is d - r and the Jacobian row is
+        // (-t qu/d, -t qv/d, -qu/d, -qv/d, -r) in (tilt u, tilt v, shift u,
+        // shift v, log r). A point on the axis (d = 0) has no radial direction
+        // and is left out (mask 0). The plain loops vectorise (signed
+        // offsets, no sqrt: Eigen's packed sqrt runs between them); the sums
+        // are Eigen's reductions over each block. (Before: whole-cloud
+        // arrays, two of them allocated per evaluation, and one pass through
+        // L2 per sum; twice the time per point on the mug, docs/models.md.)
         const auto evaluate = [&](const State& s) {
             detail::NormalEquations<5> ne;
             const auto [u, v] = detail::complete_basis(s.a);
             const double r = std::exp(s.log_r);
-            const auto qx = points.col(0).array() - s.p0.x(), qy = points.col(1).array() - s.p0.y(),
-                       qz = points.col(2).array() - s.p0.z();
-            t = qx * s.a.x() + qy * s.a.y() + qz * s.a.z();
-            const auto wx = qx - t * s.a.x(), wy = qy - t * s.a.y(), wz = qz - t * s.a.z();
-            res = (wx.square() + wy.square() + wz.square()).sqrt();  // d, for now
-            mask = (res > 0.0).cast<double>();
-            const auto inv_d = mask / res.max(std::numeric_limits<double>::min());
-            wu = (wx * u.x() + wy * u.y() + wz * u.z()) * inv_d;
-            wv = (wx * v.x() + wy * v.y() + wz * v.z()) * inv_d;
-            res = (res - r) * mask;
-            const Eigen::ArrayXd& j2 = wu;  // -j2, -j3: the signs are applied below
-            const Eigen::ArrayXd& j3 = wv;
-            const Eigen::ArrayXd j0 = t * wu, j1 = t * wv;  // -j0, -j1
-            const Eigen::ArrayXd* rows[4] = {&j0, &j1, &j2, &j3};
-            // (-x)(-y) = xy; (-x) r = -(x r); (-x)(-r) = x r.
-            for (int b = 0; b < 4; ++b) {
-                for (int a = 0; a <= b; ++a) ne.jtj(a, b) = (*rows[a] * *rows[b]).sum();
-                ne.jtj(b, 4) = r * rows[b]->sum();
-                ne.jtr(b) = -(*rows[b] * res).sum();
+            constexpr std::ptrdiff_t kBlock = 256;
+            alignas(16) double tb[kBlock], ub[kBlock], vb[kBlock], rb[kBlock], mb[kBlock], tub[kBlock], tvb[kBlock];
+            // The 20 distinct sums: jtj's upper triangle has j0.j3 = j1.j2
+            // (both t qu qv / d^2).
+            double s_tutu = 0, s_tutv = 0, s_tvtv = 0, s_tuu = 0, s_tuv = 0, s_tvv = 0, s_uu = 0, s_uv = 0, s_vv = 0;
+            double s_tu = 0, s_tv = 0, s_u = 0, s_v = 0, r_tu = 0, r_tv = 0, r_u = 0, r_v = 0, s_r = 0, s_rr = 0, s_m = 0;
+            const double p0x = s.p0.x(), p0y = s.p0.y(), p0z = s.p0.z();
+            const double ax = s.a.x(), ay = s.a.y(), az = s.a.z();
+            const double ux = u.x(), uy = u.y(), uz = u.z(), vx = v.x(), vy = v.y(), vz = v.z();
+            for (std::ptrdiff_t begin = 0; begin < std::ptrdiff_t(n); begin += kBlock) {
+                const std::ptrdiff_t m = std::min<std::ptrdiff_t>(kBlock, std::ptrdiff_t(n) - begin);
+                const double* x = points.col(0).data() + begin;
+                const double* y = points.col(1).data() + begin;
+                const double* z = points.col(2).data() + begin;
+                for (std::ptrdiff_t k = 0; k < m; ++k) {
+                    const double qx = x[k] - p0x, qy = y[k] - p0y, qz = z[k] - p0z;
+                    const double qu = qx * ux + qy * uy + qz * uz, qv = qx * vx + qy * vy + qz * vz;
+                    tb[k] = qx * ax + qy * ay + qz * az;
+                    ub[k] = qu;
+                    vb[k] = qv;
+                    rb[k] = qu * qu + qv * qv;
+                }
+                Eigen::Map<Eigen::ArrayXd> d(rb, m);
+                d = d.sqrt();
+                for (std::ptrdiff_t k = 0; k < m; ++k) {
+                    const double mask = rb[k] > 0.0 ? 1.0 : 0.0;
+                    const double inv_d = mask / std::max(rb[k], std::numeric_limits<double>::min());
+                    const double wu = ub[k] * inv_d, wv = vb[k] * inv_d;
+                    ub[k] = wu;
+                    vb[k] = wv;
+                    tub[k] = tb[k] * wu;
+                    tvb[k] = tb[k] * wv;
+                    mb[k] = mask;
+                    rb[k] = (rb[k] - r) * mask;
+                }
+                const Eigen::Map<const Eigen::ArrayXd> U(ub, m), V(vb, m), TU(tub, m), TV(tvb, m), R(rb, m), M(mb, m);
+                s_tutu += (TU * TU).sum();
+                s_tutv += (TU * TV).sum();
+                s_tvtv += (TV * TV).sum();
+                s_tuu += (TU * U).sum();
+                s_tuv += (TU * V).sum();
+                s_tvv += (TV * V).sum();
+                s_uu += (U * U).sum();
+                s_uv += (U * V).sum();
+                s_vv += (V * V).sum();
+                s_tu += TU.sum();
+                s_tv += TV.sum();
+                s_u += U.sum();
+                s_v += V.sum();
+                r_tu += (TU * R).sum();
+                r_tv += (TV * R).sum();
+                r_u += (U * R).sum();
+                r_v += (V * R).sum();
+                s_r += R.sum();
+                s_rr += R.square().sum();
+                s_m += M.sum();
             }
-            const double used = mask.sum();
-            ne.jtj(4, 4) = r * r * used;
-            ne.jtr(4) = -r * res.sum();
-            ne.cost = res.square().sum();
-            ne.count = std::size_t(used);
+            // Rows 0-3 are -(t wu, t wv, wu, wv): (-x)(-y) = xy, (-x) r = -(x r), (-x)(-r) = x r.
+            auto& j = ne.jtj;
+            j(0, 0) = s_tutu;
+            j(0, 1) = s_tutv;
+            j(1, 1) = s_tvtv;
+            j(0, 2) = s_tuu;
+            j(1, 2) = s_tuv;
+            j(2, 2) = s_uu;
+            j(0, 3) = s_tuv;
+            j(1, 3) = s_tvv;
+            j(2, 3) = s_uv;
+            j(3, 3) = s_vv;
+            j(0, 4) = r * s_tu;
+            j(1, 4) = r * s_tv;
+            j(2, 4) = r * s_u;
+            j(3, 4) = r * s_v;
+            j(4, 4) = r * r * s_m;
+            ne.jtr << -r_tu, -r_tv, -r_u, -r_v, -r * s_r;
+            ne.cost = s_rr;
+            ne.count = std::size_t(s_m);
             return ne;
         };
         const auto retract = [&](const State& s, const Eigen::Matrix<double, 5, 1>& dx) {
@@ -440,7 +544,7 @@ public:
         const Eigen::Vector3d a0 = initial.axis().template cast<double>().normalized();
         if (!a0.allFinite() || !(initial.radius() > T(0))) return std::nullopt;
         const State start = recentre(State{initial.point().template cast<double>(), a0, std::log(double(initial.radius()))});
-        const auto lm = detail::levenberg_marquardt<5>(start, evaluate, retract, max_iterations);
+        const auto lm = detail::levenberg_marquardt<5>(start, evaluate, retract, max_iterations, kRefitRelativeDecrease);
         const State& s = lm.state;
         const double r = std::exp(s.log_r);
         if (!s.p0.allFinite() || !s.a.allFinite() || !(r > 0.0) || !std::isfinite(r)) return std::nullopt;
@@ -478,8 +582,19 @@ public:
     static bool bound_by_points(const Points3d& points, Fit& f) {
         const Eigen::Vector3d& p0 = f.solved_point;
         const Eigen::Vector3d& a = f.solved_axis;
-        std::vector<double> along(static_cast<std::size_t>(points.rows()));
-        for (Eigen::Index i = 0; i < points.rows(); ++i) along[std::size_t(i)] = (points.row(i).transpose() - p0).dot(a);
+        // In T: the extents are stored in T, and a float sort is 3 radix
+        // passes where a double one is 8. (A position beyond T's range
+        // becomes infinite, still ordered, and is refused below.)
+        // A plain loop over the columns (Eigen's rowwise difference times a
+        // ran scalar through the stack, 14 % of a mug fit).
+        const std::ptrdiff_t n = std::ptrdiff_t(points.rows());
+        std::vector<T> along(static_cast<std::size_t>(n));
+        const double* x = points.col(0).data();
+        const double* y = points.col(1).data();
+        const double* z = points.col(2).data();
+        const double px = p0.x(), py = p0.y(), pz = p0.z(), ax = a.x(), ay = a.y(), az = a.z();
+        T* out = along.data();
+        for (std::ptrdiff_t i = 0; i < n; ++i) out[i] = T((x[i] - px) * ax + (y[i] - py) * ay + (z[i] - pz) * az);
         const auto [t_min, t_max] = detail::dense_range(along);
         if (!std::isfinite(double(T(t_min))) || !std::isfinite(double(T(t_max)))) return false;
         f.cylinder = f.cylinder.with_extents(T(t_min), T(t_max));
@@ -510,10 +625,7 @@ public:
         std::optional<Fit> f;
         bool on_all = true;  // whether f was solved on every point of `points`
         if (points.rows() > 2 * kFirstSolvePoints) {
-            const Eigen::Index stride = points.rows() / kFirstSolvePoints;
-            Points3d sub(points.rows() / stride, 3);
-            for (Eigen::Index k = 0; k < sub.rows(); ++k) sub.row(k) = points.row(k * stride);
-            f = fit_unbounded(sub, hint);
+            f = fit_unbounded(strided(points), hint);
             on_all = !f;
         }
         if (!f) f = fit_unbounded(points, hint);
@@ -527,12 +639,9 @@ public:
             return f->cylinder;
         };
         if (!f || inliers.empty()) return bounded();
-        std::vector<float> r(std::min<std::size_t>(inliers.size(), 4096));
-        float band = 0.f;
-        const Cylinder loose = hint.unbounded();
-        for (std::size_t k = 0; k < inliers.size(); ++k) band = std::max(band, float(loose.distance(view.point(inliers[k]).template cast<T>())));
+        const float band = float(largest_distance(points, hint));
         const Index n = view.size();
-        r.resize(std::min<Index>(n, 4096));
+        std::vector<float> r(std::size_t(std::min<Index>(n, 4096)));
         std::vector<Index> grown, previous;
         for (int pass = 0; pass < 2; ++pass) {
             const Cylinder current = f->cylinder.unbounded();
@@ -548,14 +657,41 @@ public:
             // second solve from it would only confirm it).
             if (pass > 0 && grown == previous) break;
             Points3d grown_points = gather(view, grown);
-            auto again = fit_unbounded(grown_points, current);
+            // The first grown set only decides the second: like the first
+            // solve, it is solved on an evenly strided subset (the second
+            // is solved on every point, or bounded() polishes on them).
+            const bool subset = pass == 0 && grown_points.rows() > 2 * kFirstSolvePoints;
+            auto again = subset ? fit_unbounded(strided(grown_points), current) : fit_unbounded(grown_points, current);
             if (!again) break;
             f = again;
-            on_all = true;
+            on_all = !subset;
             points.swap(grown_points);
             previous.swap(grown);
         }
         return bounded();
+    }
+
+    /// Every (rows / kFirstSolvePoints)-th row: between kFirstSolvePoints
+    /// and 2 kFirstSolvePoints rows of a larger set, spread over all of it.
+    static Points3d strided(const Points3d& points) {
+        const Eigen::Index stride = std::max<Eigen::Index>(1, points.rows() / kFirstSolvePoints);
+        Points3d sub(points.rows() / stride, 3);
+        for (Eigen::Index k = 0; k < sub.rows(); ++k) sub.row(k) = points.row(k * stride);
+        return sub;
+    }
+
+    /// The largest | dist(p, axis) - r | of the points to c's infinite
+    /// surface (normals ignored), in double and vectorised: with (u, v) the
+    /// basis completing the axis, dist^2 = ((p - p0).u)^2 + ((p - p0).v)^2.
+    static double largest_distance(const Points3d& points, const Cylinder& c) {
+        if (points.rows() == 0) return 0.0;
+        const Eigen::Vector3d a = c.axis().template cast<double>().normalized();
+        const auto [u, v] = detail::complete_basis(a);
+        const Eigen::RowVector3d p0 = c.point().template cast<double>().transpose();
+        Eigen::Matrix<double, 3, 2> uv;
+        uv << u, v;
+        const Eigen::Matrix<double, Eigen::Dynamic, 2> q = (points.rowwise() - p0) * uv;
+        return (q.rowwise().norm().array() - double(c.radius())).abs().maxCoeff();
     }
 
     template <class View>

@@ -50,10 +50,12 @@ struct LmResult {
 };
 
 /// `evaluate(state) -> NormalEquations<P>`; `retract(state, delta) -> State`.
-/// Stops when the relative cost decrease or the step falls below 1e-12, or
-/// after `max_iterations`. Never returns a state worse than the start.
+/// Stops after an accepted step whose relative cost decrease is at most
+/// `min_relative_decrease` (or whose length is below 1e-12), or after
+/// `max_iterations`. Never returns a state worse than the start.
 template <int P, class State, class Evaluate, class Retract>
-LmResult<P, State> levenberg_marquardt(State start, Evaluate&& evaluate_upper, Retract&& retract, int max_iterations = 30) {
+LmResult<P, State> levenberg_marquardt(State start, Evaluate&& evaluate_upper, Retract&& retract, int max_iterations = 30,
+                                       double min_relative_decrease = 1e-12) {
     const auto evaluate = [&](const State& s) {
         NormalEquations<P> ne = evaluate_upper(s);
         ne.symmetrize();
@@ -80,7 +82,7 @@ LmResult<P, State> levenberg_marquardt(State start, Evaluate&& evaluate_upper, R
             NormalEquations<P> trial = evaluate(next);
             if (std::isfinite(trial.cost) && trial.cost <= ne.cost) {
                 const double decrease = ne.cost - trial.cost;
-                const bool small = decrease <= 1e-12 * std::max(ne.cost, 1e-300) || delta.norm() < 1e-12;
+                const bool small = decrease <= min_relative_decrease * std::max(ne.cost, 1e-300) || delta.norm() < 1e-12;
                 out.state = next;
                 out.at_solution = trial;
                 lambda = std::max(lambda * 0.25, 1e-9);
