@@ -107,6 +107,17 @@ namespace detail {
 /// Hypotheses drawn ahead per batch (fixed, so results never depend on threads).
 inline constexpr std::size_t kConsensusBatch = 16;
 
+/// One thread scores a batch block-major (every block against all of the
+/// batch's hypotheses) only on clouds of at least this many points, the
+/// size from which the bail-out subset pays too. A smaller cloud stays in
+/// L2 between hypotheses, so streaming it once per batch saves nothing,
+/// while scoring one hypothesis at a time lets each exit early against the
+/// best found so far in the batch, not only the best at its start. The
+/// result is the same either way; the statistics count more early exits.
+/// (The PCL mug scene, 15k points: early exits 6.6 -> 14.2 of 16.6 scored
+/// hypotheses and the fit 7 % faster, docs/models.md.)
+inline constexpr std::size_t kBlockMajorMinPoints = BailOutTest::kSubset * BailOutTest::kMinCloudFactor;
+
 /// Optional fused hook: scorer.accumulate_model(acc, model, view, begin, count, remaining, best).
 template <class Scorer, class Model, class View, class = void>
 struct has_fused_scoring : std::false_type {};
@@ -239,7 +250,8 @@ public:
             if constexpr (kBailOut) bail_out(batch);
             const std::size_t batch_end = end;
             // 2. Score, 3. reduce in sample order.
-            if (kBlockMajor && !options_.time_budget_ms && batch.size() > 1) {
+            if (kBlockMajor && !options_.time_budget_ms && batch.size() > 1 &&
+                (pool || std::size_t(view_.size()) >= kBlockMajorMinPoints)) {
                 // One pass over memory for the whole batch: every block of
                 // points is scored against all live hypotheses while it is in
                 // L1, so a cloud larger than the cache is streamed once per
