@@ -471,22 +471,26 @@ public:
                 for (std::ptrdiff_t k = 0; k < m; ++k) {
                     const double qx = x[k] - p0x, qy = y[k] - p0y, qz = z[k] - p0z;
                     const double qu = qx * ux + qy * uy + qz * uz, qv = qx * vx + qy * vy + qz * vz;
+                    const double d2 = qu * qu + qv * qv;
                     tb[k] = qx * ax + qy * ay + qz * az;
                     ub[k] = qu;
                     vb[k] = qv;
-                    rb[k] = qu * qu + qv * qv;
+                    rb[k] = d2;
+                    mb[k] = d2 > 0.0 ? 1.0 : 0.0;
                 }
                 Eigen::Map<Eigen::ArrayXd> d(rb, m);
                 d = d.sqrt();
+                // The mask is read from memory: computed here from d, g++
+                // folds it into the division as a branch and the loop stays
+                // scalar ("control flow in loop").
                 for (std::ptrdiff_t k = 0; k < m; ++k) {
-                    const double mask = rb[k] > 0.0 ? 1.0 : 0.0;
+                    const double mask = mb[k];
                     const double inv_d = mask / std::max(rb[k], std::numeric_limits<double>::min());
                     const double wu = ub[k] * inv_d, wv = vb[k] * inv_d;
                     ub[k] = wu;
                     vb[k] = wv;
                     tub[k] = tb[k] * wu;
                     tvb[k] = tb[k] * wv;
-                    mb[k] = mask;
                     rb[k] = (rb[k] - r) * mask;
                 }
                 const Eigen::Map<const Eigen::ArrayXd> U(ub, m), V(vb, m), TU(tub, m), TV(tvb, m), R(rb, m), M(mb, m);
