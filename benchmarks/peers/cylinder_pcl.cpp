@@ -111,6 +111,7 @@ void register_cylinder() {
     for (const PclCase c : {PclCase{"pcl_ransac_tutorial_5cm", pcl::SAC_RANSAC, 0.05}, PclCase{"pcl_ransac_5mm", pcl::SAC_RANSAC, 0.005},
                             PclCase{"pcl_msac_5mm", pcl::SAC_MSAC, 0.005}, PclCase{"pcl_ransac_1cm", pcl::SAC_RANSAC, 0.01},
                             PclCase{"pcl_ransac_2cm", pcl::SAC_RANSAC, 0.02}, PclCase{"pcl_ransac_3cm", pcl::SAC_RANSAC, 0.03},
+                            PclCase{"pcl_ransac_4cm", pcl::SAC_RANSAC, 0.04},
                             PclCase{"pcl_msac_2cm", pcl::SAC_MSAC, 0.02}, PclCase{"pcl_msac_3cm", pcl::SAC_MSAC, 0.03}})
         benchmark::RegisterBenchmark((std::string("Cylinder/") + c.name + "/real/" + kMugFile).c_str(),
                                      [c](benchmark::State& state) {

@@ -335,3 +335,47 @@ TEST_CASE_TEMPLATE("cylinder extents: the radix sort of positions equals std::so
         CHECK(std::is_sorted(v.begin(), v.end()));
     }
 }
+
+TEST_CASE("Levenberg-Marquardt: a loose tolerance with the unevaluated last step lands where full convergence does") {
+    // y = A exp(-k x) + noise: a small nonlinear least-squares problem whose
+    // minimum is known to the loop only through its evaluations.
+    Random rng(19);
+    std::vector<double> xs, ys;
+    for (int i = 0; i < 400; ++i) {
+        const double x = 0.01 * i;
+        xs.push_back(x);
+        ys.push_back(2.5 * std::exp(-1.3 * x) + rng.normal(0.0, 0.02));
+    }
+    int evaluations = 0;
+    const auto evaluate = [&](const Eigen::Vector2d& s) {
+        ++evaluations;
+        detail::NormalEquations<2> ne;
+        for (std::size_t i = 0; i < xs.size(); ++i) {
+            const double e = std::exp(-s(1) * xs[i]);
+            ne.add(Eigen::Vector2d(e, -s(0) * xs[i] * e), s(0) * e - ys[i]);
+        }
+        return ne;
+    };
+    const auto retract = [](const Eigen::Vector2d& s, const Eigen::Vector2d& d) { return Eigen::Vector2d(s + d); };
+    const Eigen::Vector2d start(1.0, 0.5);
+    evaluations = 0;
+    const auto tight = detail::levenberg_marquardt<2>(start, evaluate, retract, 100, 1e-15);
+    const int tight_evaluations = evaluations;
+    evaluations = 0;
+    const auto loose = detail::levenberg_marquardt<2>(start, evaluate, retract, 100, 1e-6);
+    const int loose_evaluations = evaluations;
+    REQUIRE(tight.converged);
+    REQUIRE(loose.converged);
+    CHECK(loose_evaluations < tight_evaluations);
+    // Within a millionth of the optimum's cost, far inside the parameters'
+    // standard errors (~1e-2 here).
+    const double optimum = evaluate(tight.state).cost, reached = evaluate(loose.state).cost;
+    CHECK(reached >= optimum * (1.0 - 1e-12));
+    CHECK(reached <= optimum * (1.0 + 1e-6));
+    CHECK((loose.state - tight.state).norm() < 1e-4);
+    CHECK(reached < evaluate(start).cost);
+    // The last step was taken unevaluated: at_solution is the state before it.
+    CHECK(reached < loose.at_solution.cost);
+    CHECK(tight.state(0) == doctest::Approx(2.5).epsilon(0.02));
+    CHECK(tight.state(1) == doctest::Approx(1.3).epsilon(0.03));
+}

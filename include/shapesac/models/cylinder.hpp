@@ -133,7 +133,9 @@ inline std::pair<F, F> dense_range(std::vector<F>& t) {
     if (t.size() < 3) return {t.front(), t.back()};
     std::vector<F> gaps(t.size() - 1);
     for (std::size_t i = 0; i + 1 < t.size(); ++i) gaps[i] = t[i + 1] - t[i];
-    std::nth_element(gaps.begin(), gaps.begin() + std::ptrdiff_t(gaps.size() / 2), gaps.end());
+    // The median gap by the same radix sort (the same element nth_element
+    // selects, without its branchy partitions: 6 % of a mug fit).
+    sort_finite(gaps);
     // The gap scale must not collapse when many values coincide (a box face
     // seen edge-on piles up at one coordinate): at least 5 % of the central
     // 90 % of the values' span.
