@@ -19,8 +19,10 @@
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <memory>
+#include <vector>
 
 namespace shapesac::peers {
 
@@ -97,6 +99,51 @@ void cylinder_counters(benchmark::State& state, const Outcome& o) {
     }
 }
 
+/// One PCL SACSegmentationFromNormals cylinder fit in a child process
+/// (run_limited); values as cylinder_counters reads them.
+Outcome pcl_cylinder_once(const MugScene& s, int method, double threshold) {
+    return run_limited(peer_time_limit_s(), [&](auto& v) {
+        pcl::SACSegmentationFromNormals<pcl::PointXYZ, pcl::Normal> seg;
+        seg.setOptimizeCoefficients(true);
+        seg.setModelType(pcl::SACMODEL_CYLINDER);
+        seg.setMethodType(method);
+        seg.setNormalDistanceWeight(0.1);
+        seg.setMaxIterations(kCylinderMaxIterations);
+        seg.setProbability(kPlaneConfidence);
+        seg.setDistanceThreshold(threshold);
+        seg.setRadiusLimits(0, 0.1);
+        seg.setInputCloud(s.points);
+        seg.setInputNormals(s.normals);
+        pcl::PointIndices inliers;
+        pcl::ModelCoefficients coefficients;
+        seg.segment(inliers, coefficients);
+        v[0] = double(inliers.indices.size());
+        for (std::size_t k = 0; k < 7 && k < coefficients.values.size(); ++k) v[k + 1] = coefficients.values[k];
+    });
+}
+
+/// One fit of ours (5 mm, normals within 20 degrees), in this process.
+Outcome ours_cylinder_once(const MugScene& s, Estimator e, std::uint64_t seed) {
+    return run_here([&](auto& v) {
+        using Model = Cylinder<float, NormalAngleWithinDeg<20>>;
+        const ConsensusOptions opt(0.005, kPlaneConfidence, kCylinderMaxIterations);
+        const auto r = fit_with<Model>(e, s.ours, opt, seed, RadiusRange(0.0, 0.1));
+        v[0] = double(r.inlier_count());
+        if (r.model) {
+            for (int k = 0; k < 3; ++k) {
+                v[std::size_t(k + 1)] = double(r.model->point()(k));
+                v[std::size_t(k + 4)] = double(r.model->axis()(k));
+            }
+            v[7] = double(r.model->radius());
+        }
+    });
+}
+
+double median_of(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
 void register_cylinder() {
     if (!std::filesystem::exists(std::filesystem::path(data_dir()) / kMugFile)) return;
     struct PclCase {
@@ -104,7 +151,7 @@ void register_cylinder() {
         int method;
         double threshold;
     };
-    // The 1-3 cm rows look for the threshold at which PCL's inlier count
+    // The 1-4 cm rows look for the threshold at which PCL's inlier count
     // matches ours (issue 5 compares times at the same inlier count): PCL's
     // residual mixes metres with 0.1 x radians, so at our 5 mm it keeps a
     // tenth of the mug.
@@ -117,28 +164,7 @@ void register_cylinder() {
                                      [c](benchmark::State& state) {
                                          const MugScene& s = mug_scene();
                                          measure(
-                                             state,
-                                             [&] {
-                                                 return run_limited(peer_time_limit_s(), [&](auto& v) {
-                                                     pcl::SACSegmentationFromNormals<pcl::PointXYZ, pcl::Normal> seg;
-                                                     seg.setOptimizeCoefficients(true);
-                                                     seg.setModelType(pcl::SACMODEL_CYLINDER);
-                                                     seg.setMethodType(c.method);
-                                                     seg.setNormalDistanceWeight(0.1);
-                                                     seg.setMaxIterations(kCylinderMaxIterations);
-                                                     seg.setProbability(kPlaneConfidence);
-                                                     seg.setDistanceThreshold(c.threshold);
-                                                     seg.setRadiusLimits(0, 0.1);
-                                                     seg.setInputCloud(s.points);
-                                                     seg.setInputNormals(s.normals);
-                                                     pcl::PointIndices inliers;
-                                                     pcl::ModelCoefficients coefficients;
-                                                     seg.segment(inliers, coefficients);
-                                                     v[0] = double(inliers.indices.size());
-                                                     for (std::size_t k = 0; k < 7 && k < coefficients.values.size(); ++k)
-                                                         v[k + 1] = coefficients.values[k];
-                                                 });
-                                             },
+                                             state, [&] { return pcl_cylinder_once(s, c.method, c.threshold); },
                                              cylinder_counters);
                                      })
             ->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(3);
@@ -148,25 +174,48 @@ void register_cylinder() {
                                          const MugScene& s = mug_scene();
                                          std::uint64_t seed = 0;
                                          measure(
-                                             state,
-                                             [&] {
-                                                 return run_here([&](auto& v) {
-                                                     using Model = Cylinder<float, NormalAngleWithinDeg<20>>;
-                                                     const ConsensusOptions opt(0.005, kPlaneConfidence, kCylinderMaxIterations);
-                                                     const auto r = fit_with<Model>(e, s.ours, opt, ++seed, RadiusRange(0.0, 0.1));
-                                                     v[0] = double(r.inlier_count());
-                                                     if (r.model) {
-                                                         for (int k = 0; k < 3; ++k) {
-                                                             v[std::size_t(k + 1)] = double(r.model->point()(k));
-                                                             v[std::size_t(k + 4)] = double(r.model->axis()(k));
-                                                         }
-                                                         v[7] = double(r.model->radius());
-                                                     }
-                                                 });
-                                             },
+                                             state, [&] { return ours_cylinder_once(s, e, ++seed); },
                                              cylinder_counters);
                                      })
             ->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(5);
+    // Issue 5's ratio, paired: every iteration runs PCL (at the threshold
+    // where its inlier count is nearest ours, and the tutorial's) and our
+    // MSAC back to back, alternating which goes first, so the ratio is not
+    // the quotient of two rows taken in different minutes of a VM whose
+    // speed moves by 2x between them. Reported: both medians, and the median
+    // of the per-iteration ratios (PCL / ours).
+    for (const PclCase c : {PclCase{"pcl_ransac_4cm", pcl::SAC_RANSAC, 0.04}, PclCase{"pcl_ransac_tutorial_5cm", pcl::SAC_RANSAC, 0.05}})
+        benchmark::RegisterBenchmark((std::string("Cylinder/paired_") + c.name + "_vs_ours_msac_5mm/real/" + kMugFile).c_str(),
+                                     [c](benchmark::State& state) {
+                                         const MugScene& s = mug_scene();
+                                         std::vector<double> peer_ms, ours_ms, ratio;
+                                         Outcome peer, ours;
+                                         std::uint64_t seed = 0;
+                                         for (auto _ : state) {
+                                             const bool peer_first = peer_ms.size() % 2 == 0;
+                                             if (peer_first) peer = pcl_cylinder_once(s, c.method, c.threshold);
+                                             // The fork behind each PCL call leaves this process's pages
+                                             // copy-on-write: an untimed fit (another seed) takes those
+                                             // write faults, so the timed one pays none the plain rows do not.
+                                             ours_cylinder_once(s, Estimator::Msac, 1000 + seed);
+                                             ours = ours_cylinder_once(s, Estimator::Msac, ++seed);
+                                             if (!peer_first) peer = pcl_cylinder_once(s, c.method, c.threshold);
+                                             if (!peer.finished || !ours.finished) {
+                                                 state.SkipWithError("a call failed or timed out");
+                                                 return;
+                                             }
+                                             peer_ms.push_back(1e3 * peer.cpu_s);
+                                             ours_ms.push_back(1e3 * ours.cpu_s);
+                                             ratio.push_back(peer.cpu_s / std::max(ours.cpu_s, 1e-9));
+                                             state.SetIterationTime(peer.cpu_s + ours.cpu_s);
+                                         }
+                                         state.counters["peer_ms"] = median_of(peer_ms);
+                                         state.counters["ours_ms"] = median_of(ours_ms);
+                                         state.counters["ratio"] = median_of(ratio);
+                                         state.counters["peer_inliers"] = peer.value[0];
+                                         state.counters["ours_inliers"] = ours.value[0];
+                                     })
+            ->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(15);
 }
 
 const int registered = (register_cylinder(), 0);
