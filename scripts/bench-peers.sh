@@ -127,7 +127,8 @@ if reals:
     lines.append("")
 
 # --- cylinder ---------------------------------------------------------------------
-cyl = [k for k in P if k.startswith("Cylinder/")]
+cyl = [k for k in P if k.startswith("Cylinder/") and not k.startswith("Cylinder/paired_")]
+paired = [k for k in P if k.startswith("Cylinder/paired_")]
 if cyl:
     lines.append("### Cylinder: the mug scene (after table removal, normals k = 50)")
     lines.append("")
@@ -140,6 +141,21 @@ if cyl:
         lines.append(f"| {k.split('/')[1]} | {cell_time(b)} | {b['inliers']:.0f} | {b['radius_mm']:.1f} | "
                      f"{b.get('axis_to_table_normal_deg', float('nan')):.1f}° | {b.get('axis_to_published_deg', float('nan')):.1f}° | "
                      f"{b.get('published_point_offset_mm', float('nan')):.1f} |")
+    lines.append("")
+if paired:
+    # PCL and ours back to back in every iteration (cylinder_pcl.cpp): the
+    # median of the per-iteration ratios, not a quotient of two rows.
+    lines.append("Paired (every iteration runs PCL and ours back to back; medians, and the median per-iteration ratio):")
+    lines.append("")
+    lines.append("| pair | PCL (ms) | ours (ms) | PCL / ours | PCL inliers | our inliers |")
+    lines.append("|---|---|---|---|---|---|")
+    for k in sorted(paired):
+        b = P[k]
+        name = k.split('/')[1][len("paired_"):]
+        if b.get("error_occurred"):
+            lines.append(f"| {name} | {cell_time(b)} | | | | |"); continue
+        lines.append(f"| {name} | {b['peer_ms']:.3g} | {b['ours_ms']:.3g} | **{b['ratio']:.1f}×** | "
+                     f"{b['peer_inliers']:.0f} | {b['ours_inliers']:.0f} |")
     lines.append("")
 
 # --- spatial ----------------------------------------------------------------------
