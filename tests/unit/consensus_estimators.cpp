@@ -292,6 +292,49 @@ TEST_CASE("constraints steer the estimator to the wanted plane") {
     CHECK(none.message.find("rejected before scoring") != std::string::npos);
 }
 
+TEST_CASE("a constraint with hypothesis stages only costs no inlier lists and changes nothing it accepts") {
+    // Such a constraint has judged every scored hypothesis before scoring, so
+    // the engine treats a new best as final (no inlier list per new best, the
+    // batch's earlier hypotheses may raise the bail-out reference): the fit
+    // must equal the unconstrained one exactly when the constraint accepts
+    // everything. 40k points, so the bail-out test and block-major scoring run.
+    Random rng(21);
+    const auto scene = make_plane_scene(rng, Plane<double>(Eigen::Vector3d(0.1, 0.2, 1.0).normalized(), -1.0), Eigen::Vector3d(0, 0, 1),
+                                        PlaneSceneSpec{40000, 0.4, 0.004, 2.0, 2.0});
+    const PointCloud cloud(scene.points);
+    int calls = 0;
+    const auto everything = hypothesis_constraint([&](const Plane<float>&) {
+        ++calls;
+        return true;
+    });
+    const auto also_everything = everything && normal_within_deg(Eigen::Vector3d::UnitZ(), 90.0);
+    static_assert(!detail::has_consensus_stage<decltype(also_everything), Plane<float>, CloudView>::value,
+                  "a conjunction of hypothesis stages has no consensus stage");
+    static_assert(detail::has_consensus_stage<decltype(everything && MinInliers(1)), Plane<float>, CloudView>::value,
+                  "a conjunction with a consensus branch keeps it");
+    static_assert(detail::has_consensus_stage<decltype(!everything), Plane<float>, CloudView>::value,
+                  "a negation is decided on the whole candidate");
+    for (const unsigned threads : {1u, 2u})
+        for (const Estimator e : {Estimator::Ransac, Estimator::Msac}) {
+            CAPTURE(threads);
+            const std::string estimator_name = to_string(e);
+            CAPTURE(estimator_name);
+            ConsensusOptions o{0.01};
+            o.threads = threads;
+            const auto plain = fit_with<Plane<float>>(e, cloud, o, 5);
+            calls = 0;
+            const auto judged = fit_with<Plane<float>>(e, cloud, o, 5, also_everything);
+            REQUIRE(plain.found());
+            REQUIRE(judged.found());
+            CHECK(calls > 0);
+            CHECK(judged.model->normal() == plain.model->normal());
+            CHECK(judged.model->offset() == plain.model->offset());
+            CHECK(judged.inliers == plain.inliers);
+            CHECK(judged.iterations == plain.iterations);
+            CHECK(judged.statistics.early_exits == plain.statistics.early_exits);
+        }
+}
+
 TEST_CASE("hostile input gives a clear error or a result with its reason") {
     const ConsensusOptions o{0.01};
     const Ransac<Plane<float>> ransac(o);

@@ -352,9 +352,15 @@ private:
     static constexpr bool kCountBailOut = std::is_same_v<Scorer, InlierCount>;
     static constexpr bool kCostBailOut = std::is_same_v<Scorer, TruncatedQuadratic>;
     static constexpr bool kBailOut = kCountBailOut || kCostBailOut;
+    /// Whether the constraint can refuse a hypothesis after it is scored. One
+    /// with sample and hypothesis stages only (a radius range, an axis angle)
+    /// has judged every scored hypothesis already: the batch draw checks each
+    /// solution before it is scored. (A conjunction or disjunction has a
+    /// consensus stage when a branch has one; a negation always has one.)
+    static constexpr bool kConsensusStage = detail::has_consensus_stage<C, Model, View>::value;
     /// Whether an earlier hypothesis of a batch may stand in for the best: only
-    /// when a new best is never refused afterwards (no consensus constraint).
-    static constexpr bool kBatchReference = std::is_same_v<C, NoConstraint>;
+    /// when a new best is never refused afterwards (no consensus stage).
+    static constexpr bool kBatchReference = !kConsensusStage;
     /// Threads split the cloud (not the batch) when counts add exactly.
     static constexpr bool kSplitCloud = kBlockMajor && scorer_merges_exactly<Scorer>::value;
     static constexpr bool kMomentRefit = has_moment_refit<Model, View>::value && Refiner::kFinalRefit;
@@ -684,10 +690,11 @@ private:
     }
 
     /// Whether a new best needs its inlier list at once (for a consensus
-    /// constraint, local optimisation or PROSAC's stopping rule); plain RANSAC
-    /// collects inliers only once, for the final model.
+    /// stage, local optimisation or PROSAC's stopping rule); plain RANSAC and
+    /// MSAC, also under hypothesis-stage constraints, collect inliers only
+    /// once, for the final model (a pass over the cloud saved per new best).
     static constexpr bool kInliersOnNewBest =
-        !std::is_same_v<C, NoConstraint> || Refiner::kLocalIterations > 0 || stopping_needs_inliers<Stopping>::value;
+        kConsensusStage || Refiner::kLocalIterations > 0 || stopping_needs_inliers<Stopping>::value;
 
     /// A hypothesis that beat the best: constraints on its consensus, LO, stopping.
     void consider(const Model& h, const Score& s, std::size_t iteration) {

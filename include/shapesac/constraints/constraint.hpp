@@ -106,7 +106,10 @@ struct AllOf : Constraint<AllOf<A, B>> {
     bool accept_hypothesis(const M& model) const {
         return check_hypothesis(a, model) && check_hypothesis(b, model);
     }
-    template <class M, class View>
+    // Only when a branch has one: otherwise the hypothesis stage has said
+    // everything, and the engine skips the inlier list a consensus stage needs.
+    template <class M, class View,
+              std::enable_if_t<detail::has_consensus_stage<A, M, View>::value || detail::has_consensus_stage<B, M, View>::value, int> = 0>
     bool accept_consensus(const M& model, const Consensus<View>& c) const {
         return check_consensus(a, model, c) && check_consensus(b, model, c);
     }
@@ -126,8 +129,10 @@ struct AnyOf : Constraint<AnyOf<A, B>> {
     bool accept_hypothesis(const M& model) const {
         return check_hypothesis(a, model) || check_hypothesis(b, model);
     }
-    // The final verdict: one branch must accept on all of its stages.
-    template <class M, class View>
+    // The final verdict: one branch must accept on all of its stages. Without
+    // a consensus stage in either branch that is the hypothesis stage's verdict.
+    template <class M, class View,
+              std::enable_if_t<detail::has_consensus_stage<A, M, View>::value || detail::has_consensus_stage<B, M, View>::value, int> = 0>
     bool accept_consensus(const M& model, const Consensus<View>& c) const {
         return accepts(a, model, c) || accepts(b, model, c);
     }

@@ -20,6 +20,7 @@
 
 #include <shapesac/core/cloud_view.hpp>
 #include <shapesac/core/error.hpp>
+#include <shapesac/core/scratch_buffer.hpp>
 #include <shapesac/core/types.hpp>
 #include <shapesac/models/detail/fused_scoring.hpp>
 #include <shapesac/models/detail/levenberg_marquardt.hpp>
@@ -28,11 +29,13 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <new>
 #include <optional>
 #include <string>
 #include <type_traits>
@@ -43,6 +46,9 @@ namespace shapesac {
 
 /// N x 3 points in double.
 using Points3d = Eigen::Matrix<double, Eigen::Dynamic, 3>;
+/// Read-only N x 3 double points: a Points3d, or a map of scratch memory
+/// (bound without a copy).
+using PointsRef = Eigen::Ref<const Points3d>;
 
 /// Residuals ignore the normals (the solver still needs them).
 struct IgnoreNormals {
@@ -92,14 +98,18 @@ inline void sort_finite(std::vector<F>& t) {
         return;
     }
     // IEEE 754 order as unsigned order: negative values have every bit
-    // flipped, non-negative ones the sign bit set.
-    std::vector<Key> key(n), tmp(n);
+    // flipped, non-negative ones the sign bit set. The keys live in per-thread
+    // buffers that keep their memory (core/scratch_buffer.hpp: freed, they
+    // would be page-faulted again by the next refit).
+    thread_local ScratchBuffer<Key> key_buffer, tmp_buffer;
+    Key* key = key_buffer.get(n);
+    Key* tmp = tmp_buffer.get(n);
     for (std::size_t i = 0; i < n; ++i) {
         Key b;
         std::memcpy(&b, &t[i], sizeof b);
         key[i] = (b & kSign) ? Key(~b) : Key(b | kSign);
     }
-    std::vector<std::uint32_t> count(std::size_t(kPasses) * kBuckets, 0);
+    std::array<std::uint32_t, std::size_t(kPasses) * kBuckets> count{};
     for (std::size_t i = 0; i < n; ++i)
         for (int d = 0; d < kPasses; ++d) ++count[std::size_t(d) * kBuckets + ((key[i] >> (kDigit * d)) & (kBuckets - 1))];
     for (int d = 0; d < kPasses; ++d) {
@@ -113,7 +123,7 @@ inline void sort_finite(std::vector<F>& t) {
             sum += k;
         }
         for (std::size_t i = 0; i < n; ++i) tmp[c[(key[i] >> shift) & (kBuckets - 1)]++] = key[i];
-        key.swap(tmp);
+        std::swap(key, tmp);
     }
     for (std::size_t i = 0; i < n; ++i) {
         const Key k = key[i];
@@ -131,7 +141,8 @@ inline std::pair<F, F> dense_range(std::vector<F>& t) {
     if (t.empty()) return {F(0), F(0)};
     sort_finite(t);
     if (t.size() < 3) return {t.front(), t.back()};
-    std::vector<F> gaps(t.size() - 1);
+    thread_local std::vector<F> gaps;  // keeps its memory (see sort_finite)
+    gaps.resize(t.size() - 1);
     for (std::size_t i = 0; i + 1 < t.size(); ++i) gaps[i] = t[i + 1] - t[i];
     // The median gap by the same radix sort (the same element nth_element
     // selects, without its branchy partitions: 6 % of a mug fit).
@@ -399,6 +410,9 @@ public:
 
     // ---- non-minimal refit -----------------------------------------------
 
+    /// Points gathered into scratch memory, read-only.
+    using PointsMap = Eigen::Map<const Points3d>;
+
     struct Fit {
         Cylinder cylinder;  ///< bounded by the densest run of the points' positions along the axis
         /// Covariance of (tilt along u, tilt along v [rad], axis shift along u,
@@ -419,7 +433,7 @@ public:
     };
 
     /// Geometric least squares of | |(p - p0) x a| - r | from `initial`.
-    static std::optional<Fit> fit(const Points3d& points, const Cylinder& initial, int max_iterations = 30) {
+    static std::optional<Fit> fit(const PointsRef& points, const Cylinder& initial, int max_iterations = 30) {
         auto f = fit_unbounded(points, initial, max_iterations);
         if (f && !bound_by_points(points, *f)) return std::nullopt;
         return f;
@@ -427,7 +441,7 @@ public:
 
     /// The refit without the extents (the axial range of the points, a sort):
     /// refit()'s intermediate solutions need only the infinite surface.
-    static std::optional<Fit> fit_unbounded(const Points3d& points, const Cylinder& initial, int max_iterations = 30) {
+    static std::optional<Fit> fit_unbounded(const PointsRef& points, const Cylinder& initial, int max_iterations = 30) {
         const Eigen::Index n = points.rows();
         if (n < 5 || !points.allFinite()) return std::nullopt;
         const Eigen::Vector3d centroid = points.colwise().mean().transpose();
@@ -585,7 +599,7 @@ public:
 
     /// Bounds f's cylinder by the densest run of the points' positions along
     /// its axis (detail::dense_range); false when that range leaves T's range.
-    static bool bound_by_points(const Points3d& points, Fit& f) {
+    static bool bound_by_points(const PointsRef& points, Fit& f) {
         const Eigen::Vector3d& p0 = f.solved_point;
         const Eigen::Vector3d& a = f.solved_axis;
         // In T: the extents are stored in T, and a float sort is 3 radix
@@ -594,7 +608,8 @@ public:
         // A plain loop over the columns (Eigen's rowwise difference times a
         // ran scalar through the stack, 14 % of a mug fit).
         const std::ptrdiff_t n = std::ptrdiff_t(points.rows());
-        std::vector<T> along(static_cast<std::size_t>(n));
+        thread_local std::vector<T> along;  // keeps its memory (core/scratch_buffer.hpp)
+        along.resize(static_cast<std::size_t>(n));
         const double* x = points.col(0).data();
         const double* y = points.col(1).data();
         const double* z = points.col(2).data();
@@ -620,9 +635,12 @@ public:
     /// squares fit on that subset alone reproduces the tilt.
     template <class View>
     static std::optional<Cylinder> refit(const View& view, const std::vector<Index>& inliers, const Cylinder& hint) {
+        // Every array lives in this thread's RefitScratch: no allocation, and
+        // no page faults, once the first refit has sized it.
+        RefitScratch& scratch = refit_scratch();
         // Only the solution returned is bounded (one sort of its points'
         // positions along the axis, not one per pass).
-        Points3d points = gather(view, inliers);
+        PointsMap points = gather_into(scratch.points, view, inliers);
         // The first solve starts at a minimal-sample hypothesis; its first
         // steps need no more than an evenly strided subset of the inliers
         // (the grown sets below refine it on every point, from near the
@@ -631,7 +649,7 @@ public:
         std::optional<Fit> f;
         bool on_all = true;  // whether f was solved on every point of `points`
         if (points.rows() > 2 * kFirstSolvePoints) {
-            f = fit_unbounded(strided(points), hint);
+            f = fit_unbounded(strided(points, scratch.subset), hint);
             on_all = !f;
         }
         if (!f) f = fit_unbounded(points, hint);
@@ -647,8 +665,11 @@ public:
         if (!f || inliers.empty()) return bounded();
         const float band = float(largest_distance(points, hint));
         const Index n = view.size();
-        std::vector<float> r(std::size_t(std::min<Index>(n, 4096)));
-        std::vector<Index> grown, previous;
+        std::vector<float>& r = scratch.residuals;
+        r.resize(std::size_t(std::min<Index>(n, 4096)));
+        std::vector<Index>& grown = scratch.grown;
+        std::vector<Index>& previous = scratch.previous;
+        previous.clear();
         for (int pass = 0; pass < 2; ++pass) {
             const Cylinder current = f->cylinder.unbounded();
             grown.clear();
@@ -662,42 +683,67 @@ public:
             // The same points as the last pass: f is already their fit (a
             // second solve from it would only confirm it).
             if (pass > 0 && grown == previous) break;
-            Points3d grown_points = gather(view, grown);
+            const PointsMap grown_points = gather_into(scratch.grown_points, view, grown);
             // The first grown set only decides the second: like the first
             // solve, it is solved on an evenly strided subset (the second
             // is solved on every point, or bounded() polishes on them).
             const bool subset = pass == 0 && grown_points.rows() > 2 * kFirstSolvePoints;
-            auto again = subset ? fit_unbounded(strided(grown_points), current) : fit_unbounded(grown_points, current);
+            auto again = subset ? fit_unbounded(strided(grown_points, scratch.subset), current) : fit_unbounded(grown_points, current);
             if (!again) break;
             f = again;
             on_all = !subset;
-            points.swap(grown_points);
+            // The grown set becomes the current one (the buffers trade places).
+            scratch.points.swap(scratch.grown_points);
+            new (&points) PointsMap(grown_points.data(), grown_points.rows(), 3);  // Eigen's way to re-seat a Map
             previous.swap(grown);
         }
         return bounded();
     }
 
     /// Every (rows / kFirstSolvePoints)-th row: between kFirstSolvePoints
-    /// and 2 kFirstSolvePoints rows of a larger set, spread over all of it.
-    static Points3d strided(const Points3d& points) {
+    /// and 2 kFirstSolvePoints rows of a larger set, spread over all of it,
+    /// in `buffer`.
+    static PointsMap strided(const PointsRef& points, detail::ScratchBuffer<double>& buffer) {
         const Eigen::Index stride = std::max<Eigen::Index>(1, points.rows() / kFirstSolvePoints);
-        Points3d sub(points.rows() / stride, 3);
-        for (Eigen::Index k = 0; k < sub.rows(); ++k) sub.row(k) = points.row(k * stride);
-        return sub;
+        const Eigen::Index rows = points.rows() / stride;
+        double* out = buffer.get(std::size_t(3 * std::max<Eigen::Index>(rows, 1)));
+        for (int c = 0; c < 3; ++c) {
+            const double* in = points.col(c).data();
+            for (Eigen::Index k = 0; k < rows; ++k) out[c * rows + k] = in[k * stride];
+        }
+        return PointsMap(out, rows, 3);
     }
 
     /// The largest | dist(p, axis) - r | of the points to c's infinite
-    /// surface (normals ignored), in double and vectorised: with (u, v) the
-    /// basis completing the axis, dist^2 = ((p - p0).u)^2 + ((p - p0).v)^2.
-    static double largest_distance(const Points3d& points, const Cylinder& c) {
+    /// surface (normals ignored), in double: with (u, v) the basis
+    /// completing the axis, dist^2 = ((p - p0).u)^2 + ((p - p0).v)^2. Two
+    /// plain loops (the squared distances, then the packed sqrt), without
+    /// the n x 2 temporary an Eigen product would allocate.
+    static double largest_distance(const PointsRef& points, const Cylinder& c) {
         if (points.rows() == 0) return 0.0;
         const Eigen::Vector3d a = c.axis().template cast<double>().normalized();
         const auto [u, v] = detail::complete_basis(a);
-        const Eigen::RowVector3d p0 = c.point().template cast<double>().transpose();
-        Eigen::Matrix<double, 3, 2> uv;
-        uv << u, v;
-        const Eigen::Matrix<double, Eigen::Dynamic, 2> q = (points.rowwise() - p0) * uv;
-        return (q.rowwise().norm().array() - double(c.radius())).abs().maxCoeff();
+        const Eigen::Vector3d p0 = c.point().template cast<double>();
+        const double r = double(c.radius());
+        const double ux = u.x(), uy = u.y(), uz = u.z(), vx = v.x(), vy = v.y(), vz = v.z();
+        const double* x = points.col(0).data();
+        const double* y = points.col(1).data();
+        const double* z = points.col(2).data();
+        constexpr std::ptrdiff_t kBlock = 256;
+        alignas(16) double d2[kBlock];
+        double largest = 0.0;
+        const std::ptrdiff_t n = std::ptrdiff_t(points.rows());
+        for (std::ptrdiff_t begin = 0; begin < n; begin += kBlock) {
+            const std::ptrdiff_t m = std::min(kBlock, n - begin);
+            for (std::ptrdiff_t k = 0; k < m; ++k) {
+                const double qx = x[begin + k] - p0.x(), qy = y[begin + k] - p0.y(), qz = z[begin + k] - p0.z();
+                const double qu = qx * ux + qy * uy + qz * uz, qv = qx * vx + qy * vy + qz * vz;
+                d2[k] = qu * qu + qv * qv;
+            }
+            Eigen::Map<Eigen::ArrayXd> d(d2, m);
+            largest = std::max(largest, (d.sqrt() - r).abs().maxCoeff());
+        }
+        return largest;
     }
 
     template <class View>
@@ -707,6 +753,32 @@ public:
         for (std::size_t k = 0; k < indices.size(); ++k)
             for (int c = 0; c < 3; ++c) p(Eigen::Index(k), c) = double(pts(indices[k], c));
         return p;
+    }
+
+private:
+    /// refit()'s arrays, one set per thread, kept between calls (see
+    /// core/scratch_buffer.hpp): allocated per refit, they were freed to the
+    /// top of the heap, given back to the kernel and page-faulted again on
+    /// the next refit, about 40 % of a mug fit (docs/models.md, "Session 11").
+    struct RefitScratch {
+        detail::ScratchBuffer<double> points, grown_points, subset;  ///< column-major n x 3
+        std::vector<Index> grown, previous;
+        std::vector<float> residuals;
+    };
+    static RefitScratch& refit_scratch() {
+        thread_local RefitScratch scratch;
+        return scratch;
+    }
+
+    /// The indexed points, in double, column-major in `buffer`.
+    template <class View>
+    static PointsMap gather_into(detail::ScratchBuffer<double>& buffer, const View& view, const std::vector<Index>& indices) {
+        const std::size_t n = indices.size();
+        double* out = buffer.get(3 * std::max<std::size_t>(n, 1));
+        const auto& pts = view.points();
+        for (std::size_t k = 0; k < n; ++k)
+            for (int c = 0; c < 3; ++c) out[std::size_t(c) * n + k] = double(pts(indices[k], c));
+        return PointsMap(out, Eigen::Index(n), 3);
     }
 
 private:

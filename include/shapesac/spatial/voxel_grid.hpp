@@ -33,6 +33,7 @@
 #include <shapesac/core/cloud_view.hpp>
 #include <shapesac/core/error.hpp>
 #include <shapesac/core/point_cloud.hpp>
+#include <shapesac/core/scratch_buffer.hpp>
 #include <shapesac/core/types.hpp>
 
 #include <algorithm>
@@ -94,33 +95,7 @@ inline int bit_width(std::uint64_t v) noexcept {
     return b;
 }
 
-/// A grow-only buffer that is never zero-filled (std::vector::resize writes
-/// every element once more, a whole memory sweep for scratch that is
-/// overwritten anyway).
-/// A copy starts empty (scratch holds nothing worth copying), so classes
-/// that own one stay copyable.
-template <class T>
-class ScratchBuffer {
-public:
-    ScratchBuffer() = default;
-    ScratchBuffer(const ScratchBuffer&) noexcept {}
-    ScratchBuffer(ScratchBuffer&&) noexcept = default;
-    ScratchBuffer& operator=(const ScratchBuffer&) noexcept { return *this; }
-    ScratchBuffer& operator=(ScratchBuffer&&) noexcept = default;
-    ~ScratchBuffer() = default;
-
-    T* get(std::size_t n) {
-        if (n > capacity_) {
-            data_.reset(new T[n]);  // default-initialised: no fill
-            capacity_ = n;
-        }
-        return data_.get();
-    }
-
-private:
-    std::unique_ptr<T[]> data_;
-    std::size_t capacity_ = 0;
-};
+using shapesac::detail::ScratchBuffer;  // core/scratch_buffer.hpp
 
 /// Digits of an LSD radix sort over `bits` key bits: as few passes of at
 /// most kMaxDigit bits as possible (2 passes for a 1 cm VGA frame).

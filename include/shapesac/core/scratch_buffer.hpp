@@ -1,0 +1,56 @@
+// shapesac/core/scratch_buffer.hpp — grow-only scratch memory that is never
+// zero-filled and is kept between calls.
+//
+// Why: on the VMs we measure on, a fresh page costs a fault in the kernel, and
+// glibc gives the top of its heap back to the kernel whenever more than
+// 128 KiB of it is free. A function that allocates a few hundred KiB of
+// scratch and frees it on return therefore page-faults the same memory again
+// on every call: 40 % of a cylinder fit on the mug scene (docs/models.md,
+// "Session 11"). A buffer that keeps its capacity (per object, or per thread
+// behind a one-shot function) pays those faults once.
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <utility>
+
+namespace shapesac::detail {
+
+/// A grow-only buffer that is never zero-filled (std::vector::resize writes
+/// every element once more, a whole memory sweep for scratch that is
+/// overwritten anyway). Its contents are unspecified after get(n) grows it.
+/// A copy starts empty (scratch holds nothing worth copying), so classes
+/// that own one stay copyable.
+template <class T>
+class ScratchBuffer {
+public:
+    ScratchBuffer() = default;
+    ScratchBuffer(const ScratchBuffer&) noexcept {}
+    ScratchBuffer(ScratchBuffer&&) noexcept = default;
+    ScratchBuffer& operator=(const ScratchBuffer&) noexcept { return *this; }
+    ScratchBuffer& operator=(ScratchBuffer&&) noexcept = default;
+    ~ScratchBuffer() = default;
+
+    /// At least n elements (default-initialised when new: no fill).
+    T* get(std::size_t n) {
+        if (n > capacity_) {
+            data_.reset(new T[n]);
+            capacity_ = n;
+        }
+        return data_.get();
+    }
+
+    /// Exchanges the two buffers' memory (no copy).
+    void swap(ScratchBuffer& other) noexcept {
+        data_.swap(other.data_);
+        std::swap(capacity_, other.capacity_);
+    }
+
+    std::size_t capacity() const noexcept { return capacity_; }
+
+private:
+    std::unique_ptr<T[]> data_;
+    std::size_t capacity_ = 0;
+};
+
+}  // namespace shapesac::detail
