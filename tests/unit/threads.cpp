@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 
 #include <shapesac/consensus/estimators.hpp>
+#include <shapesac/core/task_pool.hpp>
 #include <shapesac/constraints/axis_angle.hpp>
 #include <shapesac/hough/randomized_hough.hpp>
 #include <shapesac/hough/standard_hough.hpp>
@@ -15,9 +16,11 @@
 #include <shapesac/testing/shape_scenes.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <stdexcept>
 #include <thread>
 #include <vector>
 
@@ -270,5 +273,36 @@ TEST_CASE("MSAC on a large cloud: the cost bail-out test keeps the answer and ev
         CAPTURE(threads);
         o.threads = threads;
         check_same_fit(Msac<Plane<float>>(o).fit(large.cloud, 5), msac);
+    }
+}
+
+TEST_CASE("the pool's hand-over: jobs back to back, after naps longer than the spin, after prepare(), with a throwing job") {
+    // The workers spin on an atomic before they sleep, and prepare() wakes
+    // them to spin again: every item of every job must run exactly once,
+    // whether a job finds the worker spinning, asleep, or nudged, and the
+    // pool must neither hang nor lose a job's exception.
+    for (const unsigned threads : {2u, 3u}) {
+        CAPTURE(threads);
+        TaskPool pool(threads);
+        std::vector<std::atomic<int>> hits(257);
+        std::size_t jobs = 0;
+        for (int round = 0; round < 300; ++round) {
+            if (round % 50 == 7) std::this_thread::sleep_for(std::chrono::milliseconds(2));  // past the spin: workers asleep
+            if (round % 3 == 0) pool.prepare();
+            const std::size_t count = 1 + std::size_t(round % 257);
+            pool.parallel_for(count, [&](std::size_t i, unsigned worker) {
+                REQUIRE(worker < threads);
+                hits[i].fetch_add(1);
+            });
+            ++jobs;
+            for (std::size_t i = 0; i < count; ++i) REQUIRE(hits[i].exchange(0) == 1);
+        }
+        CHECK(jobs == 300);
+        CHECK_THROWS_AS(pool.parallel_for(64, [](std::size_t i, unsigned) {
+            if (i == 40) throw std::runtime_error("item 40");
+        }), std::runtime_error);
+        std::atomic<int> after{0};
+        pool.parallel_for(16, [&](std::size_t, unsigned) { after.fetch_add(1); });
+        CHECK(after.load() == 16);  // still serves jobs after an exception
     }
 }

@@ -197,6 +197,9 @@ public:
 
         if (pool_ && pool_->size() <= 1) pool_.reset();
         TaskPool* pool = pool_.get();
+        // The workers start spinning now; their wake-up overlaps the serial
+        // start (buffers, the bail-out subset, the first batch's samples).
+        if (pool) pool->prepare();
         const unsigned threads = pool ? pool->size() : 1u;
         const std::size_t buffer = Scorer::kNeedsAllResiduals ? std::size_t(n) : std::size_t(std::min(block_, n));
         buffers_.assign(threads, std::vector<float>(buffer));

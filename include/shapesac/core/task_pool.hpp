@@ -9,9 +9,20 @@
 // threads. It may be shared: a parallel_for that finds the pool busy (another
 // thread's fit, or a job calling back into its own pool) runs its items on the
 // calling thread alone, which gives the same result by the rule above.
+//
+// Hand-over: a fit calls parallel_for a few times in quick succession (a
+// batch's scoring, then the refit's moments, score and inlier list), so each
+// side first spins for a short while (kSpinBudget) on an atomic before it
+// sleeps on the condition variable, and prepare() wakes the workers early so
+// that they spin while the caller finishes a serial stretch. On the 2-vCPU VMs
+// we measure on, a futex sleep and wake-up cost tens of microseconds each,
+// several per fit: the spin and prepare() took BM_FitPlane1MThreadsPaired from
+// 1.70-1.80x to 1.90-1.93x (docs/engine.md, docs/performance.md). Spinning is
+// bounded, so an idle pool sleeps within the budget.
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstddef>
 #include <exception>
@@ -33,7 +44,7 @@ public:
     ~TaskPool() {
         {
             std::lock_guard<std::mutex> lock(mutex_);
-            stopping_ = true;
+            stopping_.store(true);
         }
         wake_.notify_all();
         for (auto& t : workers_) t.join();
@@ -55,17 +66,35 @@ public:
             job_ = &job;
             count_ = count;
             next_.store(0);
-            pending_ = threads_ - 1;
+            pending_.store(threads_ - 1);
             error_ = nullptr;
-            ++generation_;
+            generation_.fetch_add(1, std::memory_order_release);  // publishes the job to spinning workers
         }
         wake_.notify_all();
         run_items(0);
-        std::unique_lock<std::mutex> lock(mutex_);
-        done_.wait(lock, [this] { return pending_ == 0; });
+        if (!spin_until([this] { return pending_.load(std::memory_order_acquire) == 0; })) {
+            std::unique_lock<std::mutex> lock(mutex_);
+            done_.wait(lock, [this] { return pending_.load() == 0; });
+        }
+        std::lock_guard<std::mutex> lock(mutex_);
         job_ = nullptr;
         if (error_) std::rethrow_exception(error_);
     }
+
+    /// Wakes the workers to spin for kSpinBudget, waiting for a job: a caller
+    /// that will call parallel_for after a short serial stretch (a fit's
+    /// sampling) calls this first, so the workers' wake-up overlaps it.
+    void prepare() {
+        if (threads_ == 1) return;
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            nudges_.fetch_add(1, std::memory_order_relaxed);
+        }
+        wake_.notify_all();
+    }
+
+    /// How long each side of a hand-over spins before it sleeps.
+    static constexpr std::chrono::microseconds kSpinBudget{50};
 
 private:
     void run_items(unsigned worker) {
@@ -81,19 +110,38 @@ private:
         }
     }
 
-    void worker_loop(unsigned worker) {
-        std::size_t seen = 0;
+    /// Spins until ready() or kSpinBudget has passed; returns ready().
+    template <class Ready>
+    static bool spin_until(Ready ready) {
+        const auto until = std::chrono::steady_clock::now() + kSpinBudget;
         for (;;) {
-            {
-                std::unique_lock<std::mutex> lock(mutex_);
-                wake_.wait(lock, [&] { return stopping_ || generation_ != seen; });
-                if (stopping_) return;
-                seen = generation_;
+            for (int k = 0; k < 64; ++k) {
+                if (ready()) return true;
+#if defined(__x86_64__) || defined(__i386__)
+                __builtin_ia32_pause();  // a polite spin: yields the core's resources to its sibling
+#endif
             }
+            if (std::chrono::steady_clock::now() >= until) return ready();
+        }
+    }
+
+    void worker_loop(unsigned worker) {
+        std::size_t seen = 0, nudged = 0;
+        for (;;) {
+            const auto woken = [&] { return stopping_.load() || generation_.load(std::memory_order_acquire) != seen; };
+            // Asleep, a nudge (prepare()) sends the worker back to spinning.
+            while (!spin_until(woken)) {
+                std::unique_lock<std::mutex> lock(mutex_);
+                wake_.wait(lock, [&] { return woken() || nudges_.load(std::memory_order_relaxed) != nudged; });
+                nudged = nudges_.load(std::memory_order_relaxed);
+                if (woken()) break;
+            }
+            if (stopping_.load()) return;
+            seen = generation_.load(std::memory_order_acquire);
             run_items(worker);
             {
                 std::lock_guard<std::mutex> lock(mutex_);
-                --pending_;
+                pending_.fetch_sub(1, std::memory_order_release);
             }
             done_.notify_one();
         }
@@ -107,9 +155,10 @@ private:
     const std::function<void(std::size_t, unsigned)>* job_ = nullptr;
     std::size_t count_ = 0;
     std::atomic<std::size_t> next_{0};
-    unsigned pending_ = 0;
-    std::size_t generation_ = 0;
-    bool stopping_ = false;
+    std::atomic<unsigned> pending_{0};
+    std::atomic<std::size_t> generation_{0};
+    std::atomic<std::size_t> nudges_{0};  ///< prepare() calls
+    std::atomic<bool> stopping_{false};
     std::exception_ptr error_;
 };
 
