@@ -229,6 +229,11 @@ TEST_CASE("voxel grid: a reused VoxelGrid gives the one-shot answer on clouds of
         CHECK(again.counts == once.counts);
         CHECK(again.voxel_of == once.voxel_of);
         CHECK(again.cloud.points() == once.cloud.points());
+        // voxel_downsample keeps labels and counts in a per-thread result: a
+        // smaller cloud after a larger one must not see the larger one's.
+        VoxelGridOptions cube;
+        cube.leaf_size = Eigen::Vector3f::Constant(0.15f);
+        CHECK(voxel_downsample(*c, 0.15f).points() == voxel_grid(*c, cube).cloud.points());
     }
 }
 
@@ -769,6 +774,17 @@ TEST_CASE("normals (organized): a reused estimator gives the one-shot answer on 
         // NaN != NaN: compare the NaN patterns, then the values.
         CHECK((once.array().isNaN() == again.array().isNaN()).all());
         CHECK((once.array().isNaN() || once.array() == again.array()).all());
+        // The one-shot function keeps one estimator per thread: other options
+        // in between must not leak into the next call.
+        OrganizedNormalOptions wide;
+        wide.half_window = 6;
+        wide.smoothing_radius = 2;
+        const PointMatrix wide_once = estimate_normals_organized(cloud, wide);
+        const PointMatrix wide_fresh = OrganizedNormalEstimator(wide).compute(cloud);
+        CHECK((wide_once.array().isNaN() == wide_fresh.array().isNaN()).all());
+        CHECK((wide_once.array().isNaN() || wide_once.array() == wide_fresh.array()).all());
+        const PointMatrix back = estimate_normals_organized(cloud);
+        CHECK((back.array().isNaN() || back.array() == once.array()).all());
     }
     // Points out of pixel order (select with shuffled indices) take the
     // gather path: the same normals, point for point.

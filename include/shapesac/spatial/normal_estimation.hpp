@@ -148,7 +148,17 @@ inline NormalEstimate estimate_normals(const PointCloud& cloud, const KnnNormalO
 /// allocates only the output.
 class OrganizedNormalEstimator {
 public:
-    explicit OrganizedNormalEstimator(const OrganizedNormalOptions& options = {}) : options_(options) {
+    explicit OrganizedNormalEstimator(const OrganizedNormalOptions& options = {}) : options_(options) { check(options); }
+
+    const OrganizedNormalOptions& options() const noexcept { return options_; }
+
+    /// New options for the next compute() (the buffers are kept).
+    void set_options(const OrganizedNormalOptions& options) {
+        check(options);
+        options_ = options;
+    }
+
+    static void check(const OrganizedNormalOptions& options) {
         using shapesac::detail::require;
         require(options.half_window >= 1 && options.half_window <= 64, "half_window", "in [1, 64]", options.half_window);
         require(options.smoothing_radius >= 0 && options.smoothing_radius <= 64, "smoothing_radius", "in [0, 64]",
@@ -392,10 +402,14 @@ private:
     std::vector<std::uint32_t> pixel_of_;
 };
 
-/// One-shot organized normals (allocates its buffers; keep an
-/// OrganizedNormalEstimator to reuse them frame after frame).
+/// One-shot organized normals. The buffers belong to one estimator per
+/// thread, kept between calls (fresh buffers page-fault on every call, which
+/// cost 12x the work on our VM, docs/spatial.md); only the returned matrix is
+/// new. Keep an OrganizedNormalEstimator and compute(cloud, normals) to reuse
+/// that too.
 inline PointMatrix estimate_normals_organized(const PointCloud& cloud, const OrganizedNormalOptions& options = {}) {
-    OrganizedNormalEstimator estimator(options);
+    thread_local OrganizedNormalEstimator estimator;
+    estimator.set_options(options);
     return estimator.compute(cloud);
 }
 

@@ -44,6 +44,7 @@
 #include <memory>
 #include <numeric>
 #include <string>
+#include <utility>
 #include <vector>
 
 #if defined(__SSE2__)
@@ -779,11 +780,15 @@ inline VoxelGridResult voxel_grid(const PointCloud& cloud, const VoxelGridOption
     return voxel_grid(cloud.view(), options);
 }
 
-/// The down-sampled cloud only, with the same leaf size on every axis.
+/// The down-sampled cloud only, with the same leaf size on every axis. The
+/// labels and counts it does not return stay in a per-thread result that
+/// keeps their memory, so only the cloud is fresh memory.
 inline PointCloud voxel_downsample(const PointCloud& cloud, float leaf_size) {
     VoxelGridOptions options;
     options.leaf_size = Eigen::Vector3f::Constant(leaf_size);
-    return voxel_grid(cloud.view(), options).cloud;
+    thread_local VoxelGridResult kept;
+    detail::thread_voxel_grid(options).apply(cloud.view(), kept);
+    return std::move(kept.cloud);
 }
 
 }  // namespace shapesac::spatial
