@@ -5,6 +5,7 @@
 #include <shapesac/core/point_cloud.hpp>
 #include <shapesac/core/random.hpp>
 #include <shapesac/core/result.hpp>
+#include <shapesac/core/scratch_buffer.hpp>
 
 #include <cmath>
 #include <limits>
@@ -194,4 +195,32 @@ TEST_CASE("moving points in keeps them; non-finite rows are still dropped") {
     REQUIRE(org.pixel_map().size() == 10);
     CHECK(org.pixel_map()[7] == 7);
     CHECK(moved.pixel_map().empty());
+}
+
+TEST_CASE("scratch buffers: grow without losing memory, swap, and let go only above their bound") {
+    detail::ScratchBuffer<double> a, b;
+    double* first = a.get(100);
+    REQUIRE(first != nullptr);
+    CHECK(a.capacity() == 100);
+    CHECK(a.get(50) == first);  // smaller requests reuse the memory
+    CHECK(a.get(100) == first);
+    double* grown = a.get(1000);
+    CHECK(a.capacity() == 1000);
+    b.get(10);
+    a.swap(b);
+    CHECK(a.capacity() == 10);
+    CHECK(b.capacity() == 1000);
+    CHECK(b.get(1000) == grown);
+    b.trim(1000 * sizeof(double));  // at the bound: kept
+    CHECK(b.capacity() == 1000);
+    b.trim(1000 * sizeof(double) - 1);  // above it: freed
+    CHECK(b.capacity() == 0);
+    const detail::ScratchBuffer<double> copy(a);  // a copy starts empty
+    CHECK(copy.capacity() == 0);
+
+    std::vector<float> v(1000);
+    detail::trim_vector(v, 4000);
+    CHECK(v.capacity() >= 1000);
+    detail::trim_vector(v, 3999);
+    CHECK(v.capacity() == 0);
 }

@@ -16,6 +16,16 @@
 
 namespace shapesac::detail {
 
+/// How much scratch memory a per-thread buffer keeps after a call: 16 MiB,
+/// 700k points of 3 doubles. Beyond it the work per page dwarfs its fault.
+inline constexpr std::size_t kKeptScratchBytes = std::size_t(16) << 20;
+
+/// The same bound for a std::vector used as per-thread scratch.
+template <class V>
+void trim_vector(V& v, std::size_t max_bytes = kKeptScratchBytes) noexcept {
+    if (v.capacity() * sizeof(typename V::value_type) > max_bytes) V().swap(v);
+}
+
 /// A grow-only buffer that is never zero-filled (std::vector::resize writes
 /// every element once more, a whole memory sweep for scratch that is
 /// overwritten anyway). Its contents are unspecified after get(n) grows it.
@@ -47,6 +57,16 @@ public:
     }
 
     std::size_t capacity() const noexcept { return capacity_; }
+
+    /// Frees the memory when it is larger than max_bytes. A buffer that lives
+    /// per thread keeps its memory between calls, but not without bound: one
+    /// large input should not pin its scratch for the thread's lifetime.
+    void trim(std::size_t max_bytes) noexcept {
+        if (capacity_ * sizeof(T) > max_bytes) {
+            data_.reset();
+            capacity_ = 0;
+        }
+    }
 
 private:
     std::unique_ptr<T[]> data_;

@@ -130,6 +130,8 @@ inline void sort_finite(std::vector<F>& t) {
         const Key b = (k & kSign) ? Key(k & ~kSign) : Key(~k);
         std::memcpy(&t[i], &b, sizeof b);
     }
+    key_buffer.trim(kKeptScratchBytes);
+    tmp_buffer.trim(kKeptScratchBytes);
 }
 
 /// The range [lo, hi] of the densest run of `t` (sorted in place): runs are
@@ -162,6 +164,7 @@ inline std::pair<F, F> dense_range(std::vector<F>& t) {
             lo = i;
         }
     }
+    trim_vector(gaps);
     return {t[best_lo], t[best_lo + best_len - 1]};
 }
 }  // namespace detail
@@ -617,6 +620,7 @@ public:
         T* out = along.data();
         for (std::ptrdiff_t i = 0; i < n; ++i) out[i] = T((x[i] - px) * ax + (y[i] - py) * ay + (z[i] - pz) * az);
         const auto [t_min, t_max] = detail::dense_range(along);
+        detail::trim_vector(along);
         if (!std::isfinite(double(T(t_min))) || !std::isfinite(double(T(t_max)))) return false;
         f.cylinder = f.cylinder.with_extents(T(t_min), T(t_max));
         return true;
@@ -638,6 +642,10 @@ public:
         // Every array lives in this thread's RefitScratch: no allocation, and
         // no page faults, once the first refit has sized it.
         RefitScratch& scratch = refit_scratch();
+        const struct TrimOnReturn {
+            RefitScratch& s;
+            ~TrimOnReturn() { s.trim(); }
+        } trim_on_return{scratch};
         // Only the solution returned is bounded (one sort of its points'
         // positions along the axis, not one per pass).
         PointsMap points = gather_into(scratch.points, view, inliers);
@@ -764,6 +772,12 @@ private:
         detail::ScratchBuffer<double> points, grown_points, subset;  ///< column-major n x 3
         std::vector<Index> grown, previous;
         std::vector<float> residuals;
+        /// Each array keeps at most detail::kKeptScratchBytes after a refit.
+        void trim() noexcept {
+            for (auto* b : {&points, &grown_points, &subset}) b->trim(detail::kKeptScratchBytes);
+            detail::trim_vector(grown);
+            detail::trim_vector(previous);
+        }
     };
     static RefitScratch& refit_scratch() {
         thread_local RefitScratch scratch;

@@ -406,11 +406,15 @@ private:
 /// thread, kept between calls (fresh buffers page-fault on every call, which
 /// cost 12x the work on our VM, docs/spatial.md); only the returned matrix is
 /// new. Keep an OrganizedNormalEstimator and compute(cloud, normals) to reuse
-/// that too.
+/// that too. The buffers are kept after frames of up to 2^21 pixels (1920 x 1080);
+/// a larger frame's are freed on return.
 inline PointMatrix estimate_normals_organized(const PointCloud& cloud, const OrganizedNormalOptions& options = {}) {
     thread_local OrganizedNormalEstimator estimator;
     estimator.set_options(options);
-    return estimator.compute(cloud);
+    PointMatrix normals = estimator.compute(cloud);
+    constexpr std::size_t kKeptPixels = std::size_t(1) << 21;
+    if (std::size_t(cloud.width()) * std::size_t(cloud.height()) > kKeptPixels) estimator = OrganizedNormalEstimator(options);
+    return normals;
 }
 
 }  // namespace shapesac::spatial

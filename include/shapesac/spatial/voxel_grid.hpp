@@ -768,12 +768,23 @@ inline VoxelGrid& thread_voxel_grid(const VoxelGridOptions& options) {
     return grid;
 }
 
+/// After a one-shot call on more than 2^22 points (64 MB of scratch or more),
+/// the per-thread grid lets its scratch go: one huge cloud should not pin
+/// its memory for the thread's lifetime.
+inline void release_large_scratch(VoxelGrid& grid, Index points) {
+    constexpr Index kKeptPoints = Index(1) << 22;
+    if (points > kKeptPoints) grid = VoxelGrid(grid.options());
+}
+
 }  // namespace detail
 
 /// One-shot voxel grid (reuses a per-thread VoxelGrid's scratch; keep your
 /// own VoxelGrid to control that memory's lifetime).
 inline VoxelGridResult voxel_grid(const CloudView& view, const VoxelGridOptions& options) {
-    return detail::thread_voxel_grid(options).apply(view);
+    VoxelGrid& grid = detail::thread_voxel_grid(options);
+    VoxelGridResult result = grid.apply(view);
+    detail::release_large_scratch(grid, view.size());
+    return result;
 }
 
 inline VoxelGridResult voxel_grid(const PointCloud& cloud, const VoxelGridOptions& options) {
@@ -787,8 +798,12 @@ inline PointCloud voxel_downsample(const PointCloud& cloud, float leaf_size) {
     VoxelGridOptions options;
     options.leaf_size = Eigen::Vector3f::Constant(leaf_size);
     thread_local VoxelGridResult kept;
-    detail::thread_voxel_grid(options).apply(cloud.view(), kept);
-    return std::move(kept.cloud);
+    VoxelGrid& grid = detail::thread_voxel_grid(options);
+    grid.apply(cloud.view(), kept);
+    PointCloud out = std::move(kept.cloud);
+    detail::release_large_scratch(grid, cloud.size());
+    if (cloud.size() > (Index(1) << 22)) kept = VoxelGridResult{};
+    return out;
 }
 
 }  // namespace shapesac::spatial
