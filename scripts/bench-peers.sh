@@ -129,34 +129,37 @@ if reals:
 # --- cylinder ---------------------------------------------------------------------
 cyl = [k for k in P if k.startswith("Cylinder/") and not k.startswith("Cylinder/paired_")]
 paired = [k for k in P if k.startswith("Cylinder/paired_")]
+def add_table(columns, keys, name_of, cells_of):
+    """A markdown table, one row per benchmark in keys (sorted); a failed row
+    keeps its name and error message, its other cells empty."""
+    lines.append("| " + " | ".join(columns) + " |")
+    lines.append("|" + "---|" * len(columns))
+    for k in sorted(keys):
+        b = P[k]
+        if b.get("error_occurred"):
+            lines.append(f"| {name_of(k)} | {cell_time(b)} |" + " |" * (len(columns) - 2)); continue
+        lines.append(f"| {name_of(k)} | " + " | ".join(cells_of(b)) + " |")
+    lines.append("")
+
 if cyl:
     lines.append("### Cylinder: the mug scene (after table removal, normals k = 50)")
     lines.append("")
-    lines.append("| implementation | CPU time (ms) | inliers | radius (mm) | axis to table normal | axis to PCL's published | published axis point offset (mm) |")
-    lines.append("|---|---|---|---|---|---|---|")
-    for k in sorted(cyl):
-        b = P[k]
-        if b.get("error_occurred"):
-            lines.append(f"| {k.split('/')[1]} | {cell_time(b)} | | | | | |"); continue
-        lines.append(f"| {k.split('/')[1]} | {cell_time(b)} | {b['inliers']:.0f} | {b['radius_mm']:.1f} | "
-                     f"{b.get('axis_to_table_normal_deg', float('nan')):.1f}° | {b.get('axis_to_published_deg', float('nan')):.1f}° | "
-                     f"{b.get('published_point_offset_mm', float('nan')):.1f} |")
-    lines.append("")
+    add_table(["implementation", "CPU time (ms)", "inliers", "radius (mm)", "axis to table normal",
+               "axis to PCL's published", "published axis point offset (mm)"], cyl,
+              lambda k: k.split('/')[1],
+              lambda b: [cell_time(b), f"{b['inliers']:.0f}", f"{b['radius_mm']:.1f}",
+                         f"{b.get('axis_to_table_normal_deg', float('nan')):.1f}°",
+                         f"{b.get('axis_to_published_deg', float('nan')):.1f}°",
+                         f"{b.get('published_point_offset_mm', float('nan')):.1f}"])
 if paired:
     # PCL and ours back to back in every iteration (cylinder_pcl.cpp): the
     # median of the per-iteration ratios, not a quotient of two rows.
     lines.append("Paired (every iteration runs PCL and ours back to back; medians, and the median per-iteration ratio):")
     lines.append("")
-    lines.append("| pair | PCL (ms) | ours (ms) | PCL / ours | PCL inliers | our inliers |")
-    lines.append("|---|---|---|---|---|---|")
-    for k in sorted(paired):
-        b = P[k]
-        name = k.split('/')[1][len("paired_"):]
-        if b.get("error_occurred"):
-            lines.append(f"| {name} | {cell_time(b)} | | | | |"); continue
-        lines.append(f"| {name} | {b['peer_ms']:.3g} | {b['ours_ms']:.3g} | **{b['ratio']:.1f}×** | "
-                     f"{b['peer_inliers']:.0f} | {b['ours_inliers']:.0f} |")
-    lines.append("")
+    add_table(["pair", "PCL (ms)", "ours (ms)", "PCL / ours", "PCL inliers", "our inliers"], paired,
+              lambda k: k.split('/')[1][len("paired_"):],
+              lambda b: [f"{b['peer_ms']:.3g}", f"{b['ours_ms']:.3g}", f"**{b['ratio']:.1f}×**",
+                         f"{b['peer_inliers']:.0f}", f"{b['ours_inliers']:.0f}"])
 
 # --- spatial ----------------------------------------------------------------------
 sp = sorted({(k.split("/")[1], k.split("/", 3)[3]) for k in P if k.startswith("Spatial/")})
