@@ -1,4 +1,4 @@
-# shapesac: the command-line tool (issue 9) — fit / table / objects / ground /
+# shapesac: the command-line tool — fit / table / objects / ground /
 # simulate on PCD, PLY, KITTI .bin and 16-bit PNG/PGM depth images, JSON on
 # stdout with --json. Needs shapesac::io, CLI11 and nlohmann-json (Debian
 # libcli11-dev, nlohmann-json3-dev); see docs/cli.md.

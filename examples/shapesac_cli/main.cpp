@@ -1,4 +1,4 @@
-// shapesac — the command-line tool (issue 9; docs/cli.md).
+// shapesac — the command-line tool (docs/cli.md).
 //
 //   shapesac fit --model plane|cylinder|cuboid --engine ransac|msac|mlesac|lmeds|prosac|rht|lsq [...] INPUT...
 //   shapesac table INPUT... [--intrinsics FX,FY,CX,CY] [--depth-scale S] [--engine NAME]
