@@ -114,8 +114,6 @@ inline constexpr std::size_t kConsensusBatch = 16;
 /// while scoring one hypothesis at a time lets each exit early against the
 /// best found so far in the batch, not only the best at its start. The
 /// result is the same either way; the statistics count more early exits.
-/// (The PCL mug scene, 15k points: early exits 6.6 -> 14.2 of 16.6 scored
-/// hypotheses and the fit 7 % faster, docs/models.md.)
 inline constexpr std::size_t kBlockMajorMinPoints = BailOutTest::kSubset * BailOutTest::kMinCloudFactor;
 
 /// Optional fused hook: scorer.accumulate_model(acc, model, view, begin, count, remaining, best).

@@ -1,13 +1,13 @@
 // shapesac/core/scratch_buffer.hpp — grow-only scratch memory that is never
 // zero-filled and is kept between calls.
 //
-// Why: on the VMs we measure on, a fresh page costs a fault in the kernel, and
-// glibc gives the top of its heap back to the kernel whenever more than
-// 128 KiB of it is free. A function that allocates a few hundred KiB of
+// Why: a fresh page costs a fault in the kernel, and glibc gives the top of
+// its heap back to the kernel whenever more than its trim threshold (128 KiB
+// by default) of it is free. A function that allocates a few hundred KiB of
 // scratch and frees it on return therefore page-faults the same memory again
-// on every call: 40 % of a cylinder fit on the mug scene (docs/models.md,
-// "Session 11"). A buffer that keeps its capacity (per object, or per thread
-// behind a one-shot function) pays those faults once.
+// on every call, which can cost more than the work (a cylinder refit of a few
+// thousand inliers). A buffer that keeps its capacity (per object, or per
+// thread behind a one-shot function) pays those faults once.
 #pragma once
 
 #include <cstddef>

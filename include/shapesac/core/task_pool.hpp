@@ -14,11 +14,11 @@
 // batch's scoring, then the refit's moments, score and inlier list), so each
 // side first spins for a short while (kSpinBudget) on an atomic before it
 // sleeps on the condition variable, and prepare() wakes the workers early so
-// that they spin while the caller finishes a serial stretch. On the 2-vCPU VMs
-// we measure on, a futex sleep and wake-up cost tens of microseconds each,
-// several per fit: the spin and prepare() took BM_FitPlane1MThreadsPaired from
-// 1.70-1.80x to 1.90-1.93x (docs/engine.md, docs/performance.md). Spinning is
-// bounded, so an idle pool sleeps within the budget.
+// that they spin while the caller finishes a serial stretch. A futex sleep and
+// wake-up can cost tens of microseconds each on a virtual machine, several per
+// fit, a large share of a fit of a few milliseconds (BM_FitPlane1MThreadsPaired
+// compares one and two threads). Spinning is bounded, so an idle pool sleeps
+// within the budget.
 #pragma once
 
 #include <atomic>

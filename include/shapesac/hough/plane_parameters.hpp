@@ -1,6 +1,6 @@
 // shapesac/hough/plane_parameters.hpp — the Hough parameters (rho, theta, phi) of a plane.
 //
-// One convention inside (the erratum in DESIGN.md: papers 001 and 002 differ):
+// One convention inside (docs/papers.md, "Normal angles: papers 001 and 002 differ"):
 // paper 002, Eqs. 3-5, with paper 000, Eq. 1,
 //     n = (cos(theta) sin(phi), sin(theta) sin(phi), cos(phi)),   n . p = rho,
 // theta in [0, 2 pi) the azimuth from +x, phi in [0, pi] the polar angle from

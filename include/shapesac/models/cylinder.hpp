@@ -80,9 +80,9 @@ inline double float_resolution(double magnitude) { return 4.0 * double(std::nume
 /// order-preserving unsigned keys of the same width (digits of 11 bits for
 /// float, 3 passes; of 8 bits for double, 8 passes, so every histogram stays
 /// in L1; a digit every key shares is skipped), O(N). The extents of every
-/// cylinder refit sort the inliers' positions along the axis, and std::sort
-/// was a sixth of a mug fit (docs/models.md). Below 256 values std::sort is
-/// faster and is used.
+/// cylinder refit sort the inliers' positions along the axis, where an
+/// O(N log N) comparison sort is a large share of the refit. Below 256
+/// values std::sort is faster and is used.
 template <class F>
 inline void sort_finite(std::vector<F>& t) {
     static_assert(std::is_same_v<F, float> || std::is_same_v<F, double>, "sort_finite sorts float or double");
@@ -333,15 +333,14 @@ private:
     /// step 20-100x shorter than the last on the mug scene), so after such a
     /// step the solution moves by well under a micrometre or microradian,
     /// hundreds of times below the fit's own standard errors; the 1e-12 of
-    /// the generic loop took two more evaluations per solve (a third of the
-    /// refit, docs/models.md).
+    /// the generic loop would add evaluations that change nothing a user can
+    /// see.
     static constexpr double kRefitRelativeDecrease = 1e-6;
 
     /// One chunk in two sweeps. The first is a plain loop over the columns
-    /// (pointers with signed offsets: g++ vectorises it, where the single
-    /// Eigen expression of the normal term evaluated its operands lane by
-    /// lane and cost 3x the distance alone, BM_Score_CylinderNormalAngle in
-    /// docs/models.md): the squared distance to the axis, from the cross
+    /// (pointers with signed offsets: g++ vectorises it, where a single
+    /// Eigen expression of the normal term evaluates its operands lane by
+    /// lane): the squared distance to the axis, from the cross
     /// product's components (no cancellation of |q|^2 - t^2), and the normal
     /// test. The second takes the square roots (Eigen's packed sqrt:
     /// std::sqrt in a loop stays scalar for errno).
@@ -466,9 +465,9 @@ public:
         // shift v, log r). A point on the axis (d = 0) has no radial direction
         // and is left out (mask 0). The plain loops vectorise (signed
         // offsets, no sqrt: Eigen's packed sqrt runs between them); the sums
-        // are Eigen's reductions over each block. (Before: whole-cloud
-        // arrays, two of them allocated per evaluation, and one pass through
-        // L2 per sum; twice the time per point on the mug, docs/models.md.)
+        // are Eigen's reductions over each block, which sits in L1 (whole-cloud
+        // arrays would cost an allocation per evaluation and one pass through
+        // L2 per sum).
         const auto evaluate = [&](const State& s) {
             detail::NormalEquations<5> ne;
             const auto [u, v] = detail::complete_basis(s.a);
@@ -652,8 +651,8 @@ public:
         // The first solve starts at a minimal-sample hypothesis; its first
         // steps need no more than an evenly strided subset of the inliers
         // (the grown sets below refine it on every point, from near the
-        // optimum, in fewer steps). On the mug scene the three solves on all
-        // 9k inliers were 40 % of a fit (docs/models.md).
+        // optimum, in fewer steps), so the costly early steps of the solve
+        // from a rough start touch only the subset.
         std::optional<Fit> f;
         bool on_all = true;  // whether f was solved on every point of `points`
         if (points.rows() > 2 * kFirstSolvePoints) {
@@ -767,7 +766,7 @@ private:
     /// refit()'s arrays, one set per thread, kept between calls (see
     /// core/scratch_buffer.hpp): allocated per refit, they were freed to the
     /// top of the heap, given back to the kernel and page-faulted again on
-    /// the next refit, about 40 % of a mug fit (docs/models.md, "Session 11").
+    /// the next refit.
     struct RefitScratch {
         detail::ScratchBuffer<double> points, grown_points, subset;  ///< column-major n x 3
         std::vector<Index> grown, previous;

@@ -8,15 +8,17 @@
 //
 // What we add to the paper, and why:
 //  * Scale-aware coplanarity: V / (|v1| |v2| |v3|), a sine-like number in
-//    [0, 1] that is the same for millimetre and metre stencils (DESIGN.md:
-//    absolute epsilons reject small objects).
+//    [0, 1] that is the same for millimetre and metre stencils (an absolute
+//    epsilon on V would reject small objects; docs/papers.md, "Coplanarity
+//    without a scale (Eq. 1)").
 //  * Eq. 2 says n = v1 x v2 ~ v2 x v3 ~ v3 x v1. We require the three cross
 //    products to point the same way (the vectors then surround P: P lies
 //    inside the triangle of the three neighbours) and use their sum, which is
 //    (p2 - p1) x (p3 - p1), the least noisy of the four. A stencil that does
 //    not surround P can look coplanar across a crease (two parallel lines on
 //    two faces), one that surrounds P cannot.
-//  * Orientation and angles: one convention inside (DESIGN.md erratum), the
+//  * Orientation and angles: one convention inside (docs/papers.md, "Normal
+//    angles: papers 001 and 002 differ"), the
 //    Hough helper's n = (cos th sin ph, sin th sin ph, cos ph) with rho =
 //    n . p >= 0; paper 001's elevation psi = asin(n_z) is converted at the
 //    edge (hough::to_elevation).

@@ -403,8 +403,8 @@ private:
 };
 
 /// One-shot organized normals. The buffers belong to one estimator per
-/// thread, kept between calls (fresh buffers page-fault on every call, which
-/// cost 12x the work on our VM, docs/spatial.md); only the returned matrix is
+/// thread, kept between calls (fresh buffers page-fault on every call, and
+/// the faults cost many times the work itself); only the returned matrix is
 /// new. Keep an OrganizedNormalEstimator and compute(cloud, normals) to reuse
 /// that too. The buffers are kept after frames of up to 2^21 pixels (1920 x 1080);
 /// a larger frame's are freed on return.

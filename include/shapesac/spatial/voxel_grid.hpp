@@ -19,15 +19,14 @@
 // (deterministic, and bit-identical across paths).
 // PCL refuses grids whose voxel count overflows 32 bits; we do not.
 //
-// Speed (issue 3 asks 1 cm over a 300k-point frame in <= 3 ms on one core):
-// the common path sweeps memory five times — keys with the radix histograms
+// Speed: the common path sweeps memory five times — keys with the radix histograms
 // fused in (voxel indices a block at a time, the floor in SSE2), two radix
 // passes, a run count, and one sweep in sorted order that labels points,
 // sums each voxel in registers and writes its centroid (no per-voxel sum
 // array, no branch on voxel boundaries). Scratch buffers are not zero-filled,
 // and the one-shot functions reuse a per-thread VoxelGrid, so a stream of
-// one-shot calls does not page-fault fresh scratch every frame. docs/spatial.md
-// lists what was measured, including the variants that did not help.
+// one-shot calls does not page-fault fresh scratch every frame. The rows of
+// bench_spatial.cpp (BM_VoxelGrid*) time each path.
 #pragma once
 
 #include <shapesac/core/cloud_view.hpp>
@@ -126,9 +125,8 @@ struct RadixPlan {
 /// key, made by the caller while it computes the keys: one sweep fewer).
 /// `tmp` is scratch of n words. Returns the buffer holding the sorted words
 /// (`v` or `tmp`). A digit that is the same in every key is skipped.
-/// (Measured on the 1 cm VGA frame: two 13-bit passes beat three of 9 or
-/// 10 bits; split offset tables, histogram copies, and 4-byte keys until
-/// the first pass gained nothing.)
+/// Wide digits mean few passes: each pass reads and writes every key once,
+/// and a 13-bit histogram (32 KiB) still fits L1.
 inline std::uint64_t* radix_sort_bits(std::uint64_t* v, std::uint64_t* tmp, std::size_t n, int lo, const RadixPlan& plan,
                                       std::uint32_t* count) {
     if (plan.passes == 0 || n < 2) return v;
@@ -279,8 +277,8 @@ public:
     void apply(const PointCloud& cloud, VoxelGridResult& out) { apply(cloud.view(), out); }
 
     /// The same into `out`, reusing its vectors' memory (a per-frame loop
-    /// that keeps one result: on this VM the page faults of a fresh 300k-point
-    /// result cost about as much as the down-sampling, see docs/spatial.md).
+    /// that keeps one result does not page-fault a fresh result's memory on
+    /// every frame, which costs about as much as the down-sampling itself).
     /// `out` is overwritten entirely; on an exception it is left valid but
     /// unspecified.
     void apply(const CloudView& view, VoxelGridResult& out) {
@@ -439,8 +437,8 @@ private:
     /// are summed in a small table. Buckets and ranks go in key order, so
     /// the output is in (k, j, i) order, and the counting pass is stable,
     /// so a voxel's points are summed in input order: bit-identical to the
-    /// radix paths. (Measured against the two-pass radix sort and its
-    /// gather, which read the input at random: see docs/spatial.md.)
+    /// radix paths. The counting pass carries the coordinates with the
+    /// keys, so no later pass gathers the input at random addresses.
     void bucketed(const CloudView& view, const float* const* col, const double* inv, const std::int64_t* i0,
                   const std::uint64_t* extent, int key_bits, VoxelGridResult& result) {
         const std::size_t n = std::size_t(view.size());
