@@ -129,7 +129,11 @@ struct LidarSequence {
 namespace detail {
 
 inline Eigen::Matrix3d random_rotation(Random& rng) {
-    Eigen::Quaterniond q(rng.normal(), rng.normal(), rng.normal(), rng.normal());
+    // One draw per statement: the order in which a call's arguments are
+    // evaluated is unspecified (g++ goes right to left, clang++ left to
+    // right), and a seed must give the same frames whatever the compiler.
+    const double z = rng.normal(), y = rng.normal(), x = rng.normal(), w = rng.normal();
+    Eigen::Quaterniond q(w, x, y, z);
     if (q.norm() < 1e-9) q = Eigen::Quaterniond::Identity();
     return q.normalized().toRotationMatrix();
 }
@@ -179,7 +183,8 @@ inline LidarSequence make_lidar_sequence(LidarEnvironment env, Random& rng, cons
                 sc.add(Primitive::rectangle(detail::wall_pose({sgn * 30, 0, h / 2}, -sgn * X, Y), w, h, ObjectClass::wall));
             sc.add(Primitive::rectangle(detail::wall_pose({0, 0, h}, -Z, X), 60.0, w, ObjectClass::ceiling));
             const double y0 = rng.uniform(-0.2, 0.2) * w, x0 = rng.uniform(-3.0, 3.0);
-            const double hd = rng.uniform(-0.05, 0.05) + (rng.uniform01() < 0.5 ? 0.0 : kPi);
+            const double jitter = rng.uniform(-0.05, 0.05);  // before the next draw: the operands of + are unsequenced
+            const double hd = jitter + (rng.uniform01() < 0.5 ? 0.0 : kPi);
             const Eigen::Vector3d t(std::cos(hd), std::sin(hd), 0.0);
             path = [=](double u, Eigen::Vector3d& c, Eigen::Vector3d& n) {
                 c = Eigen::Vector3d(x0, y0, r) + u * t;
