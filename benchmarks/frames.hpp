@@ -4,9 +4,34 @@
 #include <shapesac/core/point_cloud.hpp>
 #include <shapesac/testing/plane_scene.hpp>
 
+#include <cstdlib>
+#include <filesystem>
+#include <optional>
+#include <string>
 #include <vector>
 
 namespace shapesac::bench {
+
+/// The real frames' folder (../shared/data/real, MANIFEST.md there): the
+/// SHAPESAC_DATA environment variable, else the path configured at build time
+/// (CMake's SHAPESAC_DATA_DIR).
+inline std::filesystem::path real_data_dir() {
+    if (const char* env = std::getenv("SHAPESAC_DATA")) return env;
+#ifdef SHAPESAC_DATA_DIR
+    return SHAPESAC_DATA_DIR;
+#else
+    return {};
+#endif
+}
+
+/// A file of that folder when it exists, else nullopt (the row skips with
+/// state.SkipWithError naming the file).
+inline std::optional<std::filesystem::path> real_file(const std::string& relative) {
+    const auto path = real_data_dir() / relative;
+    std::error_code ec;
+    if (!real_data_dir().empty() && std::filesystem::exists(path, ec)) return path;
+    return std::nullopt;
+}
 
 /// A room-like frame of `points` points: a dominant plane holding
 /// `dominant_share` of them, two smaller planes, uniform clutter for the rest.

@@ -1,13 +1,15 @@
 # shapesac_pso_region_growing: paper 001's plane detector (PSO-seeded region
 # growing over the simplified plane detector) on simulated SR-3000 frames or on
-# organized PCD / 16-bit depth PNG files. Needs shapesac::io (PNG, PCD) and CLI11.
+# organized PCD / 16-bit depth PNG files, and --evaluate DIR over a simulated
+# SR-3000 dataset. Needs shapesac::io (PNG, PCD), nlohmann-json and CLI11.
 if(NOT TARGET shapesac::io)
   message(STATUS "shapesac_pso_region_growing skipped: needs shapesac::io")
   return()
 endif()
 find_package(CLI11 CONFIG QUIET)
+find_package(nlohmann_json 3 CONFIG REQUIRED)
 add_executable(shapesac_pso_region_growing main.cpp)
-target_link_libraries(shapesac_pso_region_growing PRIVATE shapesac::shapesac shapesac::io shapesac_dev_flags)
+target_link_libraries(shapesac_pso_region_growing PRIVATE shapesac::shapesac shapesac::io shapesac_dev_flags nlohmann_json::nlohmann_json)
 if(TARGET CLI11::CLI11)
   target_link_libraries(shapesac_pso_region_growing PRIVATE CLI11::CLI11)
 endif()

@@ -2,6 +2,7 @@
 //
 //   shapesac_pso_region_growing [--frames N] [--seed S] [--ideal] [--paper] [--out DIR]
 //   shapesac_pso_region_growing --input a.pcd b.png ... [--fx F --fy F --cx C --cy C --depth-scale M]
+//   shapesac_pso_region_growing --evaluate DIR [--steps K] [--limit N] [--paper]
 //
 // Without --input: a simulated SR-3000 (176 x 144 ToF, shapesac::sim) looking at
 // boxes on a table, N frames of fresh sensor noise. With --input: organized PCD
@@ -11,17 +12,32 @@
 // one PNG per frame with every plane in its own colour (Figs. 7c and 8c) and
 // one of the steady planes after Eq. 9; at the end, the plane switches per
 // frame with and without the temporal integration.
+//
+// --evaluate DIR: a dataset written by `shapesac_simulate --kind tabletop_tof`
+// (SR-3000 scenes; each scene's PCD carries the primitive labels). Each scene
+// is shown K times to a fresh detector (a static scene, as paper 001's 50-step
+// runs), and the planar faces of the truth (floor, walls, table top, box faces)
+// that hold at least min_face_points points are judged: found when one
+// detected plane holds at least half of the face's pixels and its normal is
+// within 10 degrees of the face's. Prints the detection rate after the first
+// and the last step and the time per frame beside paper 001's.
 #include <shapesac/io/depth_image.hpp>
 #include <shapesac/io/pcd.hpp>
 #include <shapesac/io/png.hpp>
 #include <shapesac/region/pso_plane_detector.hpp>
+#include <shapesac/eval/progress.hpp>
+#include <shapesac/sim/dataset_scenes.hpp>
 #include <shapesac/sim/depth_camera.hpp>
+#include <shapesac/sim/ground_truth_json.hpp>
 #include <shapesac/sim/tabletop_scene.hpp>
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <exception>
+#include <map>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -66,6 +82,130 @@ std::size_t switches(const std::vector<std::int32_t>& previous, const std::vecto
     return n;
 }
 
+/// A planar face of the truth: its pixels and its plane (normal toward nothing in particular).
+struct Face {
+    std::string kind;  ///< "table", "box", "floor", "wall"
+    Eigen::Vector3d normal;
+    std::vector<std::uint32_t> pixels;
+};
+
+/// The planar faces of one simulated scene, from the per-point primitive labels:
+/// plane primitives (floor, walls) whole, the table top's points on its plane,
+/// and each box's points split by the face they lie on (the largest
+/// |local coordinate| / half extent). Cups are not planar and are not judged.
+std::vector<Face> truth_faces(const sim::GroundTruth& truth, const PointCloud& cloud, const std::vector<std::uint32_t>& label) {
+    std::map<std::int32_t, std::size_t> face_of_plane;
+    std::vector<Face> faces;
+    for (const auto& p : truth.planes) {
+        if (p.object_class != sim::ObjectClass::floor && p.object_class != sim::ObjectClass::wall && !(truth.table_plane && p.id == truth.table_plane->id))
+            continue;
+        face_of_plane[p.id] = faces.size();
+        faces.push_back(Face{p.object_class == sim::ObjectClass::floor ? "floor" : p.object_class == sim::ObjectClass::wall ? "wall" : "table",
+                             p.normal, {}});
+    }
+    std::map<std::int32_t, std::size_t> first_box_face;
+    std::map<std::int32_t, const sim::ObjectTruth*> box_of;
+    for (const auto& o : truth.objects)
+        if (o.shape == sim::Shape::box) {
+            first_box_face[o.id] = faces.size();
+            box_of[o.id] = &o;
+            for (int k = 0; k < 6; ++k) faces.push_back(Face{"box", (k & 1 ? -1.0 : 1.0) * o.rotation.col(k / 2), {}});
+        }
+    for (Index i = 0; i < cloud.size(); ++i) {
+        const auto id = std::int32_t(label[std::size_t(i)]);
+        const Eigen::Vector3d p = cloud.point(i).cast<double>();
+        if (auto f = face_of_plane.find(id); f != face_of_plane.end()) {
+            const bool on_top = !(truth.table_plane && id == truth.table_plane->id) || std::abs(truth.table_plane->signed_distance(p)) < 0.015;
+            if (on_top) faces[f->second].pixels.push_back(std::uint32_t(cloud.source_index(i)));
+        } else if (auto b = box_of.find(id); b != box_of.end()) {
+            const sim::ObjectTruth& o = *b->second;
+            const Eigen::Vector3d q = o.rotation.transpose() * (p - o.centre);
+            int axis = 0;
+            double best = -1;
+            for (int a = 0; a < 3; ++a) {
+                const double r = std::abs(q[a]) / std::max(1e-9, 0.5 * o.size[a]);
+                if (r > best) best = r, axis = a;
+            }
+            faces[first_box_face[id] + std::size_t(2 * axis + (q[axis] < 0))].pixels.push_back(std::uint32_t(cloud.source_index(i)));
+        }
+    }
+    return faces;
+}
+
+struct FaceScore {
+    std::size_t faces = 0, found = 0;
+};
+
+/// Faces found by one frame's result (labels: per pixel, the plane index).
+void score(const std::vector<Face>& faces, std::size_t min_points, const region::FrameResult& r, std::map<std::string, FaceScore>& out) {
+    for (const Face& f : faces) {
+        if (f.pixels.size() < min_points) continue;
+        std::map<std::int32_t, std::size_t> votes;
+        for (const auto px : f.pixels)
+            if (px < r.labels.size() && r.labels[px] >= 0) ++votes[r.labels[px]];
+        bool found = false;
+        for (const auto& [plane, n] : votes) {
+            if (2 * n < f.pixels.size()) continue;
+            const Eigen::Vector3d pn = r.planes[std::size_t(plane)].result.model->normal().cast<double>();
+            found = found || std::abs(pn.dot(f.normal)) >= std::cos(10.0 * 3.14159265358979 / 180.0);
+        }
+        for (const std::string& k : {f.kind, std::string("all")}) {
+            ++out[k].faces;
+            out[k].found += found;
+        }
+    }
+}
+
+int evaluate(const std::filesystem::path& dir, int steps, std::size_t limit, std::size_t min_points, bool paper, std::uint64_t seed) {
+    const auto scenes = sim::list_scene_files(dir, limit, "--evaluate");
+    std::map<std::string, FaceScore> first, last;
+    double detection = 0, extraction = 0, planes = 0;
+    std::size_t frames = 0;
+    const region::PsoPlaneDetectorOptions options = paper ? region::PsoPlaneDetectorOptions{} : region::PsoPlaneDetectorOptions::for_raw_tof();
+    for (std::size_t s = 0; s < scenes.size(); ++s) {
+        eval::print_progress(s, scenes.size());
+        const sim::GroundTruth truth = sim::read_ground_truth(scenes[s].string());
+        std::filesystem::path pcd = scenes[s];
+        pcd.replace_extension(".pcd");
+        if (!std::filesystem::exists(pcd))
+            throw InvalidArgument("--evaluate: " + pcd.string() + " is missing (its labels are the truth; write the dataset with PCDs)");
+        const io::CloudData data = io::read_pcd(pcd);
+        if (data.fields.label.size() != std::size_t(data.cloud.size())) throw InvalidArgument("--evaluate: " + pcd.string() + " has no label field");
+        const std::vector<Face> faces = truth_faces(truth, data.cloud, data.fields.label);
+        // The frame the users' sensors give: the depth image (millimetres), back-projected.
+        const PointCloud cloud = sim::read_scene_cloud(scenes[s], truth);
+        region::PsoPlaneDetector detector(options, seed + s);
+        for (int k = 0; k < steps; ++k) {
+            const region::FrameResult r = detector.detect(cloud);
+            detection += r.detection_ms;
+            extraction += r.extraction_ms;
+            planes += double(r.planes.size());
+            ++frames;
+            if (r.width * r.height != data.cloud.width() * data.cloud.height())
+                throw InvalidArgument("--evaluate: " + scenes[s].string() + ": the depth image and the PCD differ in size");
+            if (k == 0) score(faces, min_points, r, first);
+            if (k == steps - 1) score(faces, min_points, r, last);
+        }
+    }
+    eval::print_progress(scenes.size(), scenes.size());
+    std::printf("paper 001's detector on %s: %zu scenes, %d steps each (a static scene, a fresh detector per scene), %s\n",
+                dir.string().c_str(), scenes.size(), steps, paper ? "the paper's defaults" : "for_raw_tof()");
+    std::printf("a face is found when one plane holds >= 50 %% of its pixels with its normal within 10 deg; faces of >= %zu points\n",
+                min_points);
+    std::printf("%-8s %7s %14s %14s\n", "faces", "count", "found, step 1", "found, last");
+    for (const auto& [kind, sc] : last) {
+        const FaceScore f1 = first[kind];
+        std::printf("%-8s %7zu %13.1f%% %13.1f%%\n", kind.c_str(), sc.faces, sc.faces ? 100.0 * double(f1.found) / double(sc.faces) : 0.0,
+                    sc.faces ? 100.0 * double(sc.found) / double(sc.faces) : 0.0);
+    }
+    const double n = double(std::max<std::size_t>(frames, 1));
+    std::printf("per frame: %.1f planes, detection %.2f ms, extraction %.2f ms (wall clock, one core)\n", planes / n, detection / n,
+                extraction / n);
+    std::printf("paper 001 (Sec. IV, 50 steps, SR-3000, MATLAB on a Core i7-5600U): detection 45 ms, extraction 886 ms;\n"
+                " it reports the planes of Figs. 7-8 (a box: top, side and table) and no detection rate\n");
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -88,8 +228,16 @@ int main(int argc, char** argv) {
     app.add_option("--cx", k.cx);
     app.add_option("--cy", k.cy);
     app.add_option("--depth-scale", depth_scale, "metres per depth unit of the PNGs");
+    std::string evaluate_dir;
+    int steps = 5;
+    std::size_t limit = 0, min_points = 50;
+    app.add_option("--evaluate", evaluate_dir, "detection rate and time over a dataset folder (shapesac_simulate --kind tabletop_tof)");
+    app.add_option("--steps", steps, "--evaluate: frames shown per scene (the swarm converges over them)")->check(CLI::Range(1, 1000));
+    app.add_option("--limit", limit, "--evaluate: at most this many scenes");
+    app.add_option("--min-face-points", min_points, "--evaluate: judge only faces with at least this many points");
     CLI11_PARSE(app, argc, argv);
     try {
+        if (!evaluate_dir.empty()) return evaluate(evaluate_dir, steps, limit, min_points, paper, seed);
         std::filesystem::create_directories(out);
         // Frames: files, or a simulated SR-3000 sequence of one tabletop scene.
         std::vector<PointCloud> clouds;

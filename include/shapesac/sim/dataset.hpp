@@ -94,8 +94,28 @@ inline DatasetSample make_lidar_sample(const LidarSequence& seq, std::size_t fra
     return out;
 }
 
-/// Scene `index` of the dataset (kind, count, seed).
-inline DatasetSample make_sample(DatasetKind kind, std::uint64_t seed, std::uint64_t index, std::uint64_t count) {
+/// How the camera datasets draw their scenes. The defaults are the datasets'
+/// own (TabletopParams{}, no pan); wider ranges test a pipeline's defaults on
+/// scenes they were not chosen on.
+struct TabletopDatasetOptions {
+    TabletopParams scene;
+    /// The camera is panned about the vertical through its eye by an angle drawn
+    /// in [-camera_pan_max_deg, camera_pan_max_deg] after the scene is drawn, so
+    /// that the table moves toward the image border and partly out of view (the
+    /// Kinect's horizontal field of view is about 57 degrees). 0: no pan, and the
+    /// scenes are those of the default dataset.
+    double camera_pan_max_deg = 0.0;
+
+    void validate() const {
+        scene.validate();
+        shapesac::detail::require(camera_pan_max_deg >= 0 && camera_pan_max_deg <= 180, "camera_pan_max_deg", "in [0, 180]",
+                                  camera_pan_max_deg);
+    }
+};
+
+/// Scene `index` of the dataset (kind, count, seed), its tabletop scenes drawn with `options`.
+inline DatasetSample make_sample(DatasetKind kind, std::uint64_t seed, std::uint64_t index, std::uint64_t count,
+                                 const TabletopDatasetOptions& options) {
     if (count == 0 || index >= count)
         shapesac::detail::throw_invalid("make_sample: index " + std::to_string(index) + " must be < count " + std::to_string(count));
     if (kind == DatasetKind::lidar) {
@@ -107,7 +127,14 @@ inline DatasetSample make_sample(DatasetKind kind, std::uint64_t seed, std::uint
     DatasetSample out;
     Random rng = Random(seed).split(index);
     Random scene_rng = rng.split(0), noise = rng.split(1);
-    const TabletopScene scene = make_tabletop_scene(scene_rng);
+    options.validate();
+    TabletopScene scene = make_tabletop_scene(scene_rng, options.scene);
+    if (options.camera_pan_max_deg > 0) {
+        // Its own stream: the default datasets' scene and noise draws are untouched.
+        Random pan_rng = rng.split(2);
+        const double pan = pan_rng.uniform(-options.camera_pan_max_deg, options.camera_pan_max_deg) * 3.14159265358979323846 / 180.0;
+        scene.world_from_camera.linear() = Eigen::AngleAxisd(pan, Eigen::Vector3d::UnitZ()).toRotationMatrix() * scene.world_from_camera.linear();
+    }
     const DepthCameraModel cam = camera_for(kind);
     CameraFrame frame;
     render(cam, scene.scene, scene.world_from_camera, noise, frame);
@@ -123,6 +150,11 @@ inline DatasetSample make_sample(DatasetKind kind, std::uint64_t seed, std::uint
     out.depth_mm = std::move(frame.depth_mm);
     detail::finish_sample(out, seed, index);
     return out;
+}
+
+/// Scene `index` of the dataset (kind, count, seed) with the default scene draws.
+inline DatasetSample make_sample(DatasetKind kind, std::uint64_t seed, std::uint64_t index, std::uint64_t count) {
+    return make_sample(kind, seed, index, count, TabletopDatasetOptions{});
 }
 
 }  // namespace shapesac::sim

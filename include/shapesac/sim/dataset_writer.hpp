@@ -25,6 +25,7 @@ namespace shapesac::sim {
 struct DatasetWriteOptions {
     bool write_pcd = true;
     bool write_png = true;  // cameras only
+    TabletopDatasetOptions tabletop;  // camera kinds: how the scenes are drawn (defaults: the datasets' own)
 };
 
 /// "scene_000017" (the stem of scene i's files).
@@ -84,7 +85,7 @@ inline void write_dataset(const std::filesystem::path& folder, std::uint64_t cou
             }
             write_sample(folder, make_lidar_sample(seq, std::size_t(i - first), seed, i), opt);
         } else {
-            write_sample(folder, make_sample(kind, seed, i, count), opt);
+            write_sample(folder, make_sample(kind, seed, i, count, opt.tabletop), opt);
         }
         scenes.push_back(scene_stem(i));
     }
