@@ -17,6 +17,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
+#include <string>
 #include <type_traits>
 
 namespace shapesac::cli {
@@ -102,6 +104,13 @@ nlohmann::json result_json(const Result<Model>& r) {
     return j;
 }
 
+/// What refines a winning hypothesis, as "refiner" in the JSON.
+std::string refiner_name(const std::string& engine, const std::string& model) {
+    if (engine == "lsq") return "none";  // the least-squares fit is the result
+    if (engine == "rht") return "pca";   // RandomizedHough's two PCA refits
+    return model == "plane" ? LocalOptimization::kName : LeastSquares::kName;
+}
+
 PointClass class_of(const std::string& model) {
     return model == "plane" ? PointClass::Plane : model == "cylinder" ? PointClass::Cylinder : PointClass::Box;
 }
@@ -155,9 +164,15 @@ std::optional<Cylinder<double>> least_squares_cylinder(const PointCloud& cloud) 
 }  // namespace
 
 CLI::App* FitCommand::attach(CLI::App& parent) {
-    CLI::App* app = parent.add_subcommand("fit", "fit one plane, cylinder or cuboid (JSON: model, inliers, iterations, stop_reason, time_ms)");
+    CLI::App* app = parent.add_subcommand(
+        "fit",
+        "fit one plane, cylinder or cuboid (JSON: model, inliers, iterations, stop_reason, refiner, time_ms = the fit alone, "
+        "total_ms = reading + normals + fit). Sample-consensus planes are refined by LO-RANSAC (local optimisation on every "
+        "new best, then a least-squares refit); cylinders and cuboids by one least-squares refit on the final inliers");
     app->add_option("--model", options.model, "plane, cylinder or cuboid")->required()->check(CLI::IsMember({"plane", "cylinder", "cuboid"}));
-    app->add_option("--engine", options.engine, "ransac, msac, mlesac, lmeds, prosac, rht (planes) or lsq (planes, cylinders); default msac")
+    app->add_option("--engine", options.engine,
+                    "ransac, msac, mlesac, lmeds, prosac (refiner: LO-RANSAC for planes, least squares otherwise), rht (planes; "
+                    "its own two PCA refits) or lsq (planes, cylinders: every point); default msac")
         ->check(CLI::IsMember({"ransac", "msac", "mlesac", "lmeds", "prosac", "rht", "lsq"}, CLI::ignore_case));
     app->add_option("--threshold", options.threshold, "inlier distance, metres (default 0.02)")->check(CLI::PositiveNumber);
     app->add_option("--confidence", options.confidence, "stopping confidence in (0, 1) (default 0.99)")->check(CLI::Range(1e-9, 1.0 - 1e-12));
@@ -194,20 +209,28 @@ CommandOutput FitCommand::run(const LoadedInput& input) const {
     const FitOptions& o = options;
     std::string engine = o.engine;
     for (auto& ch : engine) ch = char(std::tolower(static_cast<unsigned char>(ch)));
-    const Stopwatch clock;
-    PointCloud cloud = input.cloud();
+    const Stopwatch total_clock;
     nlohmann::json doc;
     doc["input"] = input.path.string();
-    if (o.model == "cylinder") {
-        if (cloud.has_normals()) {
-            doc["normals"] = "from the input";
-        } else if (cloud.size() >= 3) {
+    // The input's cloud is used in place; only a cylinder fit on a file
+    // without normals needs a cloud of its own, to carry the estimated normals.
+    std::optional<PointCloud> with_normals;
+    if (o.model == "cylinder" && !input.cloud().has_normals()) {
+        if (input.cloud().size() >= 3) {
+            const Stopwatch normals_clock;
             spatial::KnnNormalOptions kn;
-            kn.k = Index(std::min<Index>(Index(o.normal_neighbours), cloud.size()));
-            if (kn.k >= 3) cloud.set_normals(spatial::estimate_normals(cloud, kn).normals);
+            kn.k = Index(std::min<Index>(Index(o.normal_neighbours), input.cloud().size()));
+            if (kn.k >= 3) {
+                with_normals = input.cloud();
+                with_normals->set_normals(spatial::estimate_normals(*with_normals, kn).normals);
+            }
             doc["normals"] = "estimated, k-nearest PCA, k = " + std::to_string(kn.k);
+            doc["normals_ms"] = normals_clock.elapsed_ms();
         }
+    } else if (o.model == "cylinder") {
+        doc["normals"] = "from the input";
     }
+    const PointCloud& cloud = with_normals ? *with_normals : input.cloud();
     const ConsensusOptions consensus(o.threshold, o.confidence, o.max_iterations);
     const bool axis = !o.axis_text.empty();
     const Eigen::Vector3d axis_dir = axis ? parse_direction(o.axis_text, "--axis") : Eigen::Vector3d::UnitZ();
@@ -242,6 +265,7 @@ CommandOutput FitCommand::run(const LoadedInput& input) const {
         }
     };
     nlohmann::json fit;
+    const Stopwatch fit_clock;  // from here to the result: "time_ms"
     if (engine == "rht") {
         hough::RhtOptions rho;
         rho.threshold = o.threshold;
@@ -291,9 +315,12 @@ CommandOutput FitCommand::run(const LoadedInput& input) const {
     } else {
         fit = with_constraints(std::common_type<BoxModel>{});
     }
+    const double fit_ms = fit_clock.elapsed_ms();
     doc.update(fit);
     doc["engine"] = engine;
-    doc["time_ms"] = clock.elapsed_ms();
+    doc["refiner"] = refiner_name(engine, o.model);
+    doc["time_ms"] = fit_ms;
+    doc["total_ms"] = input.load_ms + total_clock.elapsed_ms();
     CommandOutput out{doc, Overlay(input.cloud().size())};
     out.overlay.mark(inliers, class_of(o.model), 1);
     return out;

@@ -9,7 +9,8 @@
 namespace shapesac::cli {
 
 CLI::App* GroundCommand::attach(CLI::App& parent) {
-    CLI::App* app = parent.add_subcommand("ground", "the ground plane's normal of a LiDAR frame (paper 002; JSON: normal, inclination_deg, failed, inliers, time_ms)");
+    CLI::App* app = parent.add_subcommand(
+        "ground", "the ground plane's normal of a LiDAR frame (paper 002; JSON: normal, inclination_deg, reference, failed, inliers, time_ms, total_ms)");
     app->add_option("--method", method, "plane identifier: lsf, pca, ransac (+ PCA refit) or rht (default ransac)");
     app->add_option("--filter", filter, "pre-filter: none, geo or kdtree (default geo)");
     app->add_option("--sub-cloud", subcloud, "sub-cloud around p_q: geo (Eq. 2) or knn (default geo)");
@@ -18,9 +19,14 @@ CLI::App* GroundCommand::attach(CLI::App& parent) {
         ->check(CLI::PositiveNumber);
     app->add_option("--subcloud-height", options.subcloud_height, "h of Eq. 2's height-limited sphere, metres (default 0.2)")
         ->check(CLI::PositiveNumber);
-    app->add_option("--prev-normal", prev_normal_text, "X,Y,Z: the previous frame's normal, away from the ground (default 0,0,1)");
-    app->add_option("--gravity", gravity_text, "X,Y,Z: gravity in the sensor frame (default 0,0,-1)");
-    app->add_option("--max-inclination-deg", options.max_inclination_deg, "alpha_max, degrees (default 45)")->check(CLI::Range(0.0, 180.0));
+    app->add_option("--prev-normal", prev_normal_text,
+                    "X,Y,Z: the previous frame's normal, away from the ground (default 0,0,1); without --gravity the inclination "
+                    "is judged against it (\"reference\": \"previous_normal\")");
+    app->add_option("--gravity", gravity_text,
+                    "X,Y,Z: gravity in the sensor frame, e.g. from an IMU; the inclination is judged against -gravity (\"reference\": \"gravity\"). "
+                    "With neither flag the sensor is taken as level: gravity 0,0,-1 (\"reference\": \"sensor_z\")");
+    app->add_option("--max-inclination-deg", options.max_inclination_deg, "alpha_max: largest angle to the reference direction, degrees (default 45)")
+        ->check(CLI::Range(0.0, 180.0));
     app->add_option("--threshold", options.ransac_threshold, "RANSAC inlier distance, metres (default 0.01)")->check(CLI::PositiveNumber);
     app->add_option("--seed", options.seed, "random seed (default 1)");
     return app;
@@ -37,6 +43,11 @@ pipelines::GroundNormalOptions GroundCommand::resolved() const {
     }
     if (!prev_normal_text.empty()) o.prev_normal = parse_direction(prev_normal_text, "--prev-normal");
     if (!gravity_text.empty()) o.gravity = parse_direction(gravity_text, "--gravity");
+    // Without gravity the sensor frame's -z means nothing on a rolling sphere:
+    // the previous normal is the only reference the frame has (paper 002's
+    // tracker). With neither flag, both defaults say the same: a level sensor.
+    o.reference = gravity_text.empty() && !prev_normal_text.empty() ? pipelines::InclinationReference::PreviousNormal
+                                                                     : pipelines::InclinationReference::Gravity;
     try {
         o.validate();
     } catch (const InvalidArgument& e) {
@@ -47,7 +58,13 @@ pipelines::GroundNormalOptions GroundCommand::resolved() const {
 
 void GroundCommand::validate() const { (void)resolved(); }
 
+std::string GroundCommand::reference_name() const {
+    if (!gravity_text.empty()) return "gravity";
+    return prev_normal_text.empty() ? "sensor_z" : "previous_normal";
+}
+
 CommandOutput GroundCommand::run(const LoadedInput& input) const {
+    const Stopwatch clock;
     const pipelines::GroundNormalOptions o = resolved();
     const auto r = pipelines::estimate_ground_normal(input.cloud(), o);
     nlohmann::json doc;
@@ -55,12 +72,14 @@ CommandOutput GroundCommand::run(const LoadedInput& input) const {
     doc["normal"] = vec_json(r.normal);
     doc["offset"] = number_json(r.offset);
     doc["inclination_deg"] = number_json(r.inclination_deg);
+    doc["reference"] = reference_name();
     doc["failed"] = r.failed;
     doc["inliers"] = r.inliers;
     if (!r.message.empty()) doc["message"] = r.message;
     doc["method"] = pipelines::to_string(o.method);
     doc["subcloud_points"] = r.subcloud_points;
     doc["time_ms"] = r.elapsed_ms;
+    doc["total_ms"] = input.load_ms + clock.elapsed_ms();
     CommandOutput out{doc, Overlay(input.cloud().size())};
     if (!r.failed) {
         // The pipeline reports a count, not indices: the drawing shows the
@@ -80,8 +99,8 @@ std::string GroundCommand::summary(const nlohmann::json& doc) const {
         std::snprintf(buf, sizeof buf, ", %.2f ms", doc["time_ms"].get<double>());
         return doc["input"].get<std::string>() + ": ground " + doc["method"].get<std::string>() + " failed: " + doc.value("message", std::string()) + buf;
     }
-    std::snprintf(buf, sizeof buf, " inclination %.2f deg, %zu inliers of %zu in the sub-cloud, %.2f ms",
-                  doc["inclination_deg"].is_number() ? doc["inclination_deg"].get<double>() : NAN, doc["inliers"].get<std::size_t>(),
+    std::snprintf(buf, sizeof buf, " inclination %.2f deg (%s), %zu inliers of %zu in the sub-cloud, %.2f ms",
+                  doc["inclination_deg"].is_number() ? doc["inclination_deg"].get<double>() : NAN, doc["reference"].get<std::string>().c_str(), doc["inliers"].get<std::size_t>(),
                   doc["subcloud_points"].get<std::size_t>(), doc["time_ms"].get<double>());
     return doc["input"].get<std::string>() + ": ground normal " + format_vector(doc["normal"]) + buf;
 }

@@ -25,6 +25,9 @@ public:
 
 private:
     pipelines::GroundNormalOptions resolved() const;
+    /// The JSON's "reference": "gravity" (--gravity), "previous_normal"
+    /// (--prev-normal alone) or "sensor_z" (neither: a level sensor).
+    std::string reference_name() const;
 };
 
 }  // namespace shapesac::cli

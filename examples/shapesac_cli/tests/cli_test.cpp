@@ -7,6 +7,7 @@
 #include <support/real_data.hpp>
 
 #include <shapesac/core/random.hpp>
+#include <shapesac/io/pcd.hpp>
 #include <shapesac/io/ply.hpp>
 #include <shapesac/testing/plane_scene.hpp>
 #include <shapesac/testing/shape_scenes.hpp>
@@ -132,7 +133,12 @@ TEST_CASE("fit: every engine recovers a generated plane's normal and offset") {
         CHECK(d["inliers"].get<std::size_t>() <= std::size_t(1.1 * double(scene.inlier_count)));
         CHECK(d["iterations"].get<std::size_t>() >= 1);
         CHECK(d["stop_reason"].is_string());
-        CHECK(d["time_ms"].get<double>() >= 0.0);
+        // time_ms is the fit alone; total_ms adds reading the file and the JSON.
+        REQUIRE(d["time_ms"].is_number());
+        REQUIRE(d["total_ms"].is_number());
+        CHECK(d["time_ms"].get<double>() > 0.0);
+        CHECK(d["total_ms"].get<double>() >= d["time_ms"].get<double>());
+        CHECK(d["refiner"] == (std::string(engine) == "rht" ? "pca" : "local_optimization"));
     }
     SUBCASE("same seed, same answer") {
         const json a = shapesac_run("fit --model plane --engine msac --seed 9 --json " + q(file)).doc();
@@ -334,6 +340,40 @@ TEST_CASE("ground: the normal of a simulated rolling-sphere LiDAR frame") {
         CHECK(line_angle_deg(n, true_n) < 3.0);
         CHECK(d["inliers"].get<std::size_t>() > 10);
         CHECK(d["inclination_deg"].is_number());
+        CHECK(d["reference"] == "gravity");
+        REQUIRE(d["total_ms"].is_number());
+        CHECK(d["total_ms"].get<double>() >= d["time_ms"].get<double>());
+    }
+    {
+        // Without --gravity: judged against the previous normal. The same frame turned so that its ground normal is 70 deg from the
+        // sensor's +z: a level-sensor assumption calls the ground too steep.
+        const Eigen::Vector3d axis = true_n.cross(Eigen::Vector3d::UnitZ()).norm() > 1e-6 ? true_n.cross(Eigen::Vector3d::UnitZ()).normalized()
+                                                                                     : Eigen::Vector3d::UnitX();
+        const double now = std::atan2(true_n.cross(Eigen::Vector3d::UnitZ()).norm(), true_n.z());
+        const Eigen::Matrix3d turn = Eigen::AngleAxisd(now - 70.0 * 3.14159265358979323846 / 180.0, axis).toRotationMatrix();
+        const Eigen::Vector3d n70 = turn * true_n;
+        REQUIRE(std::abs(std::acos(n70.z()) * 180.0 / 3.14159265358979323846 - 70.0) < 1e-6);
+        PointMatrix pts = io::read_pcd(files["pcd"].get<std::string>()).cloud.points() * turn.cast<float>().transpose();
+        const fs::path rolled = scratch() / "rolled.ply";
+        write_cloud(rolled, pts);
+        const Eigen::Vector3d prior = Eigen::AngleAxisd(10.0 * 3.14159265358979323846 / 180.0, n70.unitOrthogonal()) * n70;  // 10 deg off
+        const json d = shapesac_run("ground " + q(rolled) + " --prev-normal " + csv(prior) + " --json").doc();
+        CHECK(d["reference"] == "previous_normal");
+        REQUIRE_MESSAGE(!d["failed"].get<bool>(), d.dump());
+        CHECK(vec(d["normal"]).dot(n70) > 0);
+        CHECK(line_angle_deg(vec(d["normal"]), n70) < 3.0);
+        CHECK(std::abs(d["inclination_deg"].get<double>() - line_angle_deg(vec(d["normal"]), prior)) < 0.01);
+        // The level-sensor assumption (neither flag) fails this frame, and says so.
+        const json level = shapesac_run("ground " + q(rolled) + " --json").doc();
+        CHECK(level["reference"] == "sensor_z");
+        CHECK(level["failed"].get<bool>());
+        CHECK(level["message"].get<std::string>().find("alpha_max") != std::string::npos);
+        // The true gravity: the same ground, measured against gravity.
+        const Eigen::Vector3d g70 = turn * vec(truth["gravity"]);
+        const json g = shapesac_run("ground " + q(rolled) + " --prev-normal " + csv(prior) + " --gravity " + csv(g70) + " --json").doc();
+        CHECK(g["reference"] == "gravity");
+        REQUIRE_MESSAGE(!g["failed"].get<bool>(), g.dump());
+        CHECK(line_angle_deg(vec(g["normal"]), n70) < 3.0);
     }
 }
 

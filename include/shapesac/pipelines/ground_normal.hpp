@@ -9,7 +9,9 @@
 //   2. identify the ground plane: LSF, PCA, RANSAC + PCA, or RHT
 //      (ground/ground_plane_identification.hpp);
 //   3. the normal, oriented away from the ground (toward the sensor);
-//   4. the inclination against gravity (Eq. 6) must not exceed alpha_max.
+//   4. the inclination against gravity (Eq. 6) must not exceed alpha_max;
+//      without an IMU (reference PreviousNormal) the angle to the previous
+//      frame's normal is bounded instead.
 //      Detection methods retry up to max_attempts times, deleting a rejected
 //      plane's inliers first; plane fitting makes one attempt. A frame whose
 //      attempts all fail is labelled failed.
@@ -38,7 +40,10 @@ namespace shapesac::pipelines {
 struct GroundNormalResult {
     /// Unit, sensor frame, pointing away from the ground; on failure the prior.
     Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
-    double inclination_deg = 0.0;   ///< angle between normal and -gravity (Eq. 6), degrees
+    /// Angle between the normal and the reference direction, degrees: -gravity
+    /// (Eq. 6) or, with reference PreviousNormal, the previous normal.
+    double inclination_deg = 0.0;
+    InclinationReference reference = InclinationReference::Gravity;  ///< what inclination_deg is measured against
     bool failed = true;
     std::size_t inliers = 0;        ///< sub-cloud points supporting the plane
     std::string message;            ///< why the frame failed; empty on success
@@ -89,7 +94,8 @@ inline GroundNormalResult estimate_ground_normal(const PointCloud& cloud, const 
     const Stopwatch clock;
     GroundNormalResult out;
     const Eigen::Vector3d prior = options.prev_normal.normalized();
-    const Eigen::Vector3d up = -options.gravity.normalized();
+    const Eigen::Vector3d up = options.reference == InclinationReference::Gravity ? Eigen::Vector3d(-options.gravity.normalized()) : prior;
+    out.reference = options.reference;
     out.normal = prior;
     out.inclination_deg = detail::angle_deg(prior, up);
     const auto finish = [&](std::string message) {
@@ -153,7 +159,9 @@ inline GroundNormalResult estimate_ground_normal(const PointCloud& cloud, const 
 /// from the previous iteration's normal). Without an orientation the normal is
 /// carried in the sensor frame; with the IMU's world_from_sensor rotation it is
 /// carried in the world frame (rotated into each new sensor frame), and gravity
-/// is taken from the same rotation. A failed frame keeps the previous normal.
+/// is taken from the same rotation (the reference is then gravity). Without it
+/// the options' reference applies: PreviousNormal for a rolling sensor, Gravity
+/// for one mounted level. A failed frame keeps the previous normal.
 class GroundNormalTracker {
 public:
     explicit GroundNormalTracker(GroundNormalOptions options = {}) : options_(std::move(options)) {
@@ -189,6 +197,7 @@ public:
         const Eigen::Vector3d world_prior = normal_world_ ? *normal_world_ : Eigen::Vector3d::UnitZ();
         o.prev_normal = sensor_from_world * world_prior;
         o.gravity = sensor_from_world * -Eigen::Vector3d::UnitZ();
+        o.reference = InclinationReference::Gravity;
         o.seed = options_.seed + frames_++;
         GroundNormalResult r = estimate_ground_normal(cloud, o, builder_);
         if (!r.failed) {

@@ -34,6 +34,12 @@ enum class GroundFilter { None, Geometric, KdTree };
 enum class GroundSubCloud { Geometric, Knn };
 /// Paper 002 Sec. IV-A/C: plane fitting (LSF, PCA) or detection (RANSAC + PCA refit, RHT).
 enum class GroundMethod { Lsf, Pca, Ransac, Rht };
+/// What a plane's inclination is measured against for the alpha_max check.
+/// Gravity: paper 002's Eq. 6 (the IMU's gravity in the sensor frame).
+/// PreviousNormal: the previous frame's normal, for a sensor without an IMU
+/// (a rolling sphere's sensor frame has no fixed "down"; its ground normal
+/// moves only by the roll of one frame and the ground's own change).
+enum class InclinationReference { Gravity, PreviousNormal };
 
 inline const char* to_string(GroundFilter f) noexcept {
     switch (f) {
@@ -43,6 +49,9 @@ inline const char* to_string(GroundFilter f) noexcept {
     }
     return "none";
 }
+
+/// "gravity" | "previous_normal" (the CLI's JSON "reference" values).
+inline const char* to_string(InclinationReference r) noexcept { return r == InclinationReference::Gravity ? "gravity" : "previous_normal"; }
 
 inline const char* to_string(GroundSubCloud s) noexcept { return s == GroundSubCloud::Geometric ? "geo" : "knn"; }
 
@@ -135,9 +144,17 @@ struct GroundNormalOptions {
     /// The previous frame's normal in the sensor frame, pointing away from the
     /// ground; places p_q = -r_s n and orients Eq. 2's slab.
     Eigen::Vector3d prev_normal = Eigen::Vector3d::UnitZ();
-    /// Gravity in the sensor frame (from the IMU); the inclination is the angle
-    /// between the normal and -gravity. Default: the sensor is level.
+    /// Gravity in the sensor frame (from the IMU); with reference Gravity the
+    /// inclination is the angle between the normal and -gravity. Default: the
+    /// sensor is level (a car's or a tripod's LiDAR).
     Eigen::Vector3d gravity = -Eigen::Vector3d::UnitZ();
+    /// The direction alpha_max bounds the plane against: -gravity (paper 002)
+    /// or prev_normal (no IMU). Against the previous normal, alpha_max bounds
+    /// how far the ground normal turns in the sensor frame between two frames:
+    /// the sphere's roll in one frame (0.1 rad at 2 rad/s, 0.25 rad at 5 rad/s
+    /// and 20 Hz: 6-14 deg) plus the change of the ground's slope, far below
+    /// the 90 deg of a wall, so paper 002's 45 deg still separates ground and walls.
+    InclinationReference reference = InclinationReference::Gravity;
     /// Apply the (point-wise) crops before the voxel grid for the geometric
     /// sub-cloud: the grid then sees a few thousand points instead of ~30k.
     /// Only voxels cut by the sub-cloud's boundary change their centroid.
