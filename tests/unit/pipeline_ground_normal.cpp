@@ -12,6 +12,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <iomanip>
 #include <limits>
 #include <numeric>
 #include <string>
@@ -123,11 +124,9 @@ TEST_CASE("ground normal: all six pre-processing combinations on a hallway frame
                 continue;
             }
             REQUIRE_MESSAGE(!r.failed, r.message);
-            // One hard frame (walls as dominant as the floor), not the issue's
-            // median over runs: 1.5 degrees. A CI run once gave 1.10 degrees for
-            // a combination that gives less than 1 elsewhere (see the closing
-            // note of session 2, where the cause is still open).
-            CHECK(angle_deg(r.normal, truth) < 1.5);
+            // The filtered combinations: within 0.14 deg over RANSAC seeds 1-200.
+            // none-geo: see the next test case.
+            CHECK(angle_deg(r.normal, truth) < (f == GroundFilter::None ? 2.5 : 0.5));
             if (sc == GroundSubCloud::Knn) CHECK(r.subcloud_points == o.knn);
         }
     // The kd-tree filter removes exactly what the geometric one removes.
@@ -138,6 +137,54 @@ TEST_CASE("ground normal: all six pre-processing combinations on a hallway frame
     GroundNormalOptions paper = geo;
     paper.crop_before_downsampling = false;
     CHECK(angle_deg(estimate_ground_normal(s.cloud, paper).normal, truth) < 1.0);
+}
+
+// Two causes made the hallway frame above look flaky, and both are pinned here.
+// 1. The simulator drew the sphere's start orientation as the four arguments
+//    of one constructor call, whose evaluation order is unspecified: g++ and
+//    clang++ (the sanitizer build) simulated different frames from the same
+//    seed, so the same test met another frame (none-geo gave 0.53 deg with
+//    g++, 1.10 with clang++). The draws are now sequenced; the frame's truth
+//    is checked below, so a compiler-dependent simulator fails here.
+// 2. none-geo's answer on that frame depends on the RANSAC seed. Without the
+//    r_fil filter and the voxel grid its sub-cloud holds ~15k points; at a 90 %
+//    inlier share the adaptive rule stops after a handful of hypotheses, and
+//    the single PCA refit on the 1 cm band of a tilted hypothesis keeps part of
+//    the tilt, so seeds 1-200 give 0.004-1.6 deg. That is a property of the
+//    paper's none-geo + RANSAC + PCA, not a defect: the bound is 2.5 deg over
+//    seeds, and the filtered combinations, whose voxel grid spreads the ground
+//    over the whole 2 m disc, stay within 0.2 deg for every seed.
+TEST_CASE("ground normal: the hallway frame is the same for every compiler, and none-geo's spread over seeds is bounded") {
+    const auto s = lidar_frame(0, 5);
+    const Eigen::Vector3d truth = *s.truth.ground_normal;
+    INFO("truth normal: " << std::setprecision(17) << truth.transpose());
+    CHECK(truth.x() == doctest::Approx(0.60730112898225463).epsilon(1e-9));
+    CHECK(truth.y() == doctest::Approx(0.5398470904108702).epsilon(1e-9));
+    CHECK(truth.z() == doctest::Approx(0.5828811694606344).epsilon(1e-9));
+    CHECK(s.cloud.size() == 32000);
+    for (auto f : {GroundFilter::None, GroundFilter::Geometric}) {
+        const std::string filter_name = to_string(f);
+        CAPTURE(filter_name);
+        double worst = 0;
+        std::vector<double> errors;
+        for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+            GroundNormalOptions o = options_for(s);
+            o.filter = f;
+            o.seed = seed;
+            const auto r = estimate_ground_normal(s.cloud, o);
+            REQUIRE_MESSAGE(!r.failed, r.message);
+            errors.push_back(angle_deg(r.normal, truth));
+            worst = std::max(worst, errors.back());
+        }
+        std::nth_element(errors.begin(), errors.begin() + 20, errors.end());
+        CAPTURE(worst);
+        if (f == GroundFilter::None) {
+            CHECK(worst < 2.5);
+            CHECK(errors[20] < 1.0);
+        } else {
+            CHECK(worst < 0.2);
+        }
+    }
 }
 
 TEST_CASE("ground normal: the tracker follows rolling sequences (hall, ramp, hill) with the IMU orientation") {
@@ -252,6 +299,103 @@ TEST_CASE("ground normal: a rejected steep plane is deleted and the next attempt
     const auto pca = estimate_ground_normal(PointCloud(pts), o);
     CHECK(pca.attempts == 1);
     CHECK((pca.failed || angle_deg(pca.normal, Eigen::Vector3d::UnitZ()) > 5.0));
+}
+
+TEST_CASE("ground normal: without gravity the inclination is judged against the previous normal") {
+    // The wall-and-floor frame above, seen by a sensor rolled 70 deg: the
+    // floor's normal is 70 deg from the sensor's +z, as on a rolling sphere.
+    Random rng(3);
+    PointMatrix floor = floor_points(rng, 600, 0.145, 1.8, 0.002);
+    PointMatrix pts(floor.rows() + 1500, 3);
+    pts.topRows(floor.rows()) = floor;
+    for (Eigen::Index i = 0; i < 1500; ++i)
+        pts.row(floor.rows() + i) << 0.6f, float(rng.uniform(-1.5, 1.5)), float(rng.uniform(-0.1, 1.2));
+    const Eigen::Matrix3d roll = Eigen::AngleAxisd(70.0 * 3.14159265358979323846 / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    const PointCloud cloud = rotated(PointCloud(pts), roll.cast<float>());
+    const Eigen::Vector3d up = roll * Eigen::Vector3d::UnitZ();  // the floor's normal in the sensor frame
+    GroundNormalOptions o;
+    o.subcloud_height = 3.0;
+    o.filter = GroundFilter::None;
+    o.prev_normal = Eigen::AngleAxisd(10.0 * 3.14159265358979323846 / 180.0, roll * Eigen::Vector3d::UnitX()) * up;  // 10 deg off
+    for (auto m : {GroundMethod::Ransac, GroundMethod::Rht}) {
+        const std::string method_name = to_string(m);
+        CAPTURE(method_name);
+        o.method = m;
+        // The sensor's -z as gravity (a level sensor): the floor looks 70 deg
+        // steep, and the wall, 20 deg from the sensor's +z, passes for the ground.
+        o.reference = InclinationReference::Gravity;
+        const auto level = estimate_ground_normal(cloud, o);
+        CHECK(level.reference == InclinationReference::Gravity);
+        CHECK((level.failed || angle_deg(level.normal, up) > 45.0));
+        // Against the previous normal: the wall (80-90 deg from it) is rejected, the floor found.
+        o.reference = InclinationReference::PreviousNormal;
+        const auto r = estimate_ground_normal(cloud, o);
+        REQUIRE_MESSAGE(!r.failed, r.message);
+        CHECK(r.reference == InclinationReference::PreviousNormal);
+        CHECK(r.attempts == 2);
+        CHECK(angle_deg(r.normal, up) < 1.0);
+        CHECK(std::abs(r.inclination_deg - angle_deg(r.normal, o.prev_normal)) < 1e-9);
+        CHECK(r.inclination_deg == doctest::Approx(10.0).epsilon(0.1));
+        // With the true gravity the answer is the same plane, measured against gravity.
+        GroundNormalOptions g = o;
+        g.reference = InclinationReference::Gravity;
+        g.gravity = roll * -Eigen::Vector3d::UnitZ();
+        const auto with_gravity = estimate_ground_normal(cloud, g);
+        REQUIRE_MESSAGE(!with_gravity.failed, with_gravity.message);
+        CHECK(angle_deg(with_gravity.normal, r.normal) < 1e-6);
+        CHECK(with_gravity.inclination_deg < 1.0);
+    }
+    CHECK(std::string(to_string(InclinationReference::Gravity)) == "gravity");
+    CHECK(std::string(to_string(InclinationReference::PreviousNormal)) == "previous_normal");
+}
+
+TEST_CASE("ground normal: without an IMU the tracker follows a rolling sphere from a prior 10 deg off") {
+    // B_hall from a uniformly random start orientation: the sensor's +z is no
+    // guide to the ground, the previous normal is (paper 002's tracker).
+    const auto s0 = lidar_frame(1, 0);
+    GroundNormalOptions o;
+    o.prev_normal = Eigen::AngleAxisd(10.0 * 3.14159265358979323846 / 180.0, s0.truth.ground_normal->unitOrthogonal()) * *s0.truth.ground_normal;
+    o.reference = InclinationReference::PreviousNormal;
+    GroundNormalTracker tracker(o);
+    for (std::size_t k = 0; k < 8; ++k) {
+        CAPTURE(k);
+        const auto s = lidar_frame(1, k);
+        const auto r = tracker.update(s.cloud);
+        REQUIRE_MESSAGE(!r.failed, r.message);
+        CHECK(r.reference == InclinationReference::PreviousNormal);
+        CHECK(angle_deg(r.normal, *s.truth.ground_normal) < 1.0);
+        CHECK(r.inclination_deg < 20.0);  // the roll of one frame (5.7 deg) plus the first prior's 10 deg
+    }
+    // With the orientation, the reference is gravity whatever the options say.
+    GroundNormalTracker with_imu(o);
+    const auto r = with_imu.update(s0.cloud, s0.truth.world_from_sensor.linear());
+    CHECK(r.reference == InclinationReference::Gravity);
+}
+
+TEST_CASE("ground normal: the simulated IMU's tilt error is the model's bias plus a seeded random walk") {
+    eval::ImuErrorModel model;  // 1.5 deg bias, 0.3 deg/sqrt(s) at 20 Hz
+    eval::SimulatedImu a(model, 5), b(model, 5), c(model, 6);
+    const Eigen::Matrix3d truth = Eigen::AngleAxisd(0.9, Eigen::Vector3d(0.2, -0.7, 0.4).normalized()).toRotationMatrix();
+    double largest = 0;
+    for (int k = 0; k < 100; ++k) {  // one 5-s run
+        const Eigen::Matrix3d ra = a.next(truth), rb = b.next(truth), rc = c.next(truth);
+        CHECK((ra - rb).norm() == 0.0);  // same seed, same errors
+        if (k == 99) CHECK((ra - rc).norm() > 0.0);
+        CHECK((ra.transpose() * ra - Eigen::Matrix3d::Identity()).norm() < 1e-12);
+        // The tilt is the angle between the true and the reported gravity in the sensor frame...
+        const Eigen::Vector3d g_true = truth.transpose() * -Eigen::Vector3d::UnitZ(), g_imu = ra.transpose() * -Eigen::Vector3d::UnitZ();
+        CHECK(angle_deg(g_true, g_imu) == doctest::Approx(a.tilt() * 180.0 / 3.14159265358979323846).epsilon(1e-6));
+        // ...and an error about the vertical would not change gravity: none is modelled.
+        largest = std::max(largest, a.tilt() * 180.0 / 3.14159265358979323846);
+    }
+    // 5 s of a 0.3 deg/sqrt(s) walk per axis: 0.67 deg standard deviation; 3 deg is 3.5 sigma past the bias.
+    CHECK(largest > 0.2);
+    CHECK(largest < 1.5 + 3.0);
+    a.reset(5);
+    CHECK(a.tilt() * 180.0 / 3.14159265358979323846 == doctest::Approx(1.5));
+    eval::ImuErrorModel bad;
+    bad.rate_hz = 0;
+    CHECK_THROWS_AS(eval::SimulatedImu(bad, 1), InvalidArgument);
 }
 
 TEST_CASE("ground normal: the optional contact constraint keeps planes r_s from the sensor") {
