@@ -10,9 +10,9 @@
 //  * the table's normal points up: its angle to the camera's -y axis is the
 //    pitch (paper 000 Fig. 3: 90 + (90 - alpha) to the optical axis), while a
 //    wall facing the camera has a normal with positive y — this is the y
-//    ordering of paper 000 Eq. 3 (see the erratum in DESIGN.md);
-//  * its distance is the camera's height above the table (0.4–0.9 m),
-//    which separates it from the floor (the table's height further down);
+//    ordering of paper 000 Eq. 3 (see its erratum in docs/papers.md);
+//  * its distance is the camera's height above the table (0.3–1.0 m, see
+//    height_min), which separates it from the floor (the table's height further down);
 //  * it holds at least 10 % of the scene's points (paper 000: minpoint; our
 //    default is 5 %, see min_scene_share).
 // With the gravity direction known (the Kinect's accelerometer), the normal
@@ -58,14 +58,28 @@
 namespace shapesac::pipelines {
 
 struct TablePlaneOptions {
-    float voxel_leaf = 0.015f;         ///< voxel grid leaf, metres (paper 000 step 1)
-    float cluster_tolerance = 0.04f;   ///< Algorithm 1's threshD, metres
-    /// The table holds at least this share of the scene's points. Paper 000 uses 10 %
-    /// ("minpoint"); 5 % also keeps the frames where the camera sees only the table's
-    /// near edge (5 % of the simulated frames), and on 200 simulated scenes no chair seat
-    /// or box top passed in its place (docs/table_plane.md).
+    /// Voxel grid leaf, metres (paper 000 step 1): finer than the inlier threshold, so the
+    /// grid does not blur the table's plane, and coarse enough to even out the depth
+    /// camera's 1/z^2 point density over a table 0.5-2 m away.
+    float voxel_leaf = 0.015f;
+    /// Algorithm 1's threshD, metres: well above the spacing of neighbouring points on a
+    /// table 2 m away (the 1.5 cm voxel leaf; 3 strided pixels are 1.1 cm there), so that
+    /// depth noise and thin objects do not cut the table in pieces, and below the gaps
+    /// that separate it from what it must not join: a chair seat 15-35 cm from its edge,
+    /// the floor 0.7 m below.
+    float cluster_tolerance = 0.04f;
+    /// The table holds at least this share of the scene's points (counted after the pixel
+    /// stride, each voxel weighing the points it stands for). Paper 000's "minpoint" is 10 %.
+    /// Half of it, because a camera pointed at a table still sees it when the table's far
+    /// part or one side leaves the image, or when objects cover much of the top; a box top
+    /// (at most 20 x 20 cm, paper 003) at a metre holds about 2-3 % of a Kinect frame, so
+    /// it stays below. A chair seat (about 42 x 42 cm) can hold more; it is refused only
+    /// when the table beside it has more support (the best-supported plane wins).
     double min_scene_share = 0.05;
-    double threshold = 0.02;           ///< inlier distance, metres
+    /// Inlier distance, metres: about 3 sigma of the Kinect's depth noise at 1.5 m
+    /// (sigma_z = 1.43e-3 z^2 m, Khoshelham & Elberink 2012), the far end of a table seen
+    /// from a robot's or a person's head.
+    double threshold = 0.02;
     double confidence = 0.99;
     std::size_t max_iterations = 2000;
     /// MSAC by default: on simulated Kinect frames it finds the table where PROSAC
@@ -76,13 +90,32 @@ struct TablePlaneOptions {
     Estimator estimator = Estimator::Msac;
     std::uint64_t seed = 1;
 
-    double pitch_min_deg = 20.0;       ///< camera pitched down between these (issue defaults 20-50 degrees)
+    /// The camera's pitch below the horizontal, nominal range. A camera pointed at the
+    /// table sees its middle on the optical axis: pitch = atan(h / d) for a camera h above
+    /// the table and the table's middle d away horizontally. With h in the height window
+    /// below (0.3-1.0 m) and d from about 0.6 m (the table's near edge within an arm's
+    /// reach, 0.3-0.4 m, plus half a table) to 2 m (across a room), that is 8.5-59 degrees;
+    /// with angle_tolerance_deg the window accepts 8-62 degrees, which covers it.
+    double pitch_min_deg = 20.0;
     double pitch_max_deg = 50.0;
-    double angle_tolerance_deg = 12.0; ///< slack on the pitch range and for the camera's roll
-    double height_min = 0.3;           ///< camera above the table, metres
+    /// Slack on the pitch window and the largest roll accepted (|n_x| <= sin of it): a head
+    /// camera or a hand-held one is levelled by eye or by a pan-tilt unit, not to the degree.
+    double angle_tolerance_deg = 12.0;
+    /// The camera above the table, metres (the plane's offset). Tables are 0.7-0.9 m high
+    /// (dining tables and desks 0.72-0.76 m, counters 0.9 m); the cameras that look at them
+    /// sit 1.1-1.6 m above the floor (robot heads, e.g. PR2, Fetch, TIAGo at 1.1-1.5 m; a
+    /// person's chest or head, 1.3-1.6 m), so 0.3-0.9 m above the table. The window stops
+    /// at 1.0 m because it is what separates the table from the floor, the table's height
+    /// further down: such a camera is more than 1.0 m above the floor. A camera higher
+    /// above a low table (a standing person over a coffee table) needs a larger
+    /// height_max, at the price of that separation.
+    double height_min = 0.3;
     double height_max = 1.0;
     /// Unit gravity in the camera frame, when known (the accelerometer); replaces the pitch range.
     std::optional<Eigen::Vector3d> gravity;
+    /// The table's normal within this of -gravity: tables are level to a degree or two,
+    /// and an accelerometer at rest reads gravity to about a degree; the rest is the
+    /// camera's mount moving against the accelerometer (a head on a pan-tilt unit).
     double gravity_tolerance_deg = 10.0;
 
     /// Which row of paper 000's Table 1; unset: the constraints inside `estimator` (MSAC),
@@ -731,6 +764,17 @@ inline TablePlaneResult detect_table_plane(const PointCloud& cloud, const TableP
                 if (r.found()) candidate = detail::TableCandidate{*r.model, support_of(r.inliers)};
                 break;
             }
+        }
+        if (candidate && constrained) {
+            // A plane that cuts obliquely through a surface outside the window (a table
+            // seen from higher than height_max, the floor just beyond it) can satisfy the
+            // constraints with the strip of points it crosses. The least-squares plane of
+            // that strip is the surface's own and leaves the window: not the table.
+            std::vector<Index> near;
+            for (Index i = 0; i < region.size(); ++i)
+                if (candidate->plane.distance(region.point(i)) < float(options.threshold)) near.push_back(i);
+            const auto fit = Plane<float>::fit(region.view(), near);
+            if (fit && !geometry.accept_hypothesis(fit->plane)) candidate.reset();
         }
         if (candidate && (!best || candidate->support > best->support)) {
             best = candidate;
