@@ -13,6 +13,7 @@
 // points (hidden, or outside the image) are "don't care". Table I's rows are
 // the dataset split into --scenes consecutive blocks, as paper 003 groups its
 // 911 frames into 5 scenes.
+#include <shapesac/eval/labelled_detection.hpp>
 #include <shapesac/eval/object_detection.hpp>
 #include <shapesac/eval/progress.hpp>
 #include <shapesac/io/io.hpp>
@@ -23,8 +24,11 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <cctype>
+#include <cstdlib>
 #include <cstdio>
 #include <exception>
+#include <map>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -152,6 +156,82 @@ int evaluate(const fs::path& dir, std::size_t groups, std::size_t limit, std::si
     return 0;
 }
 
+/// Labelled real frames (mOSD: PCDs with a per-point `label`): precision and
+/// recall per OSD category (eval/labelled_detection.hpp), by the overlap
+/// criterion and by paper 003's, and the table found or not.
+int evaluate_labelled(const std::vector<fs::path>& files, const pipelines::TabletopObjectsOptions& options, const fs::path& pictures) {
+    std::map<eval::OsdCategory, eval::LabelledCounts> per;
+    std::map<eval::OsdCategory, std::size_t> frames, tables;
+    std::vector<double> ms;
+    for (std::size_t f = 0; f < files.size(); ++f) {
+        eval::print_progress(f, files.size());
+        const auto data = io::read_pcd(files[f]);
+        if (data.fields.label.size() != std::size_t(data.cloud.size()))
+            detail::throw_invalid(files[f].string() + ": no per-point label field (an mOSD frame has one)");
+        const auto r = pipelines::detect_tabletop_objects(data.cloud, options);
+        ms.push_back(r.elapsed_ms);
+        std::vector<std::vector<Index>> dets;
+        for (const auto& o : r.objects) dets.push_back(o.indices);
+        const auto c = eval::osd_category_of_name(files[f].stem().string());
+        const auto counts = eval::evaluate_labelled_detections(data.fields.label, dets);
+        per[c] += counts;
+        ++frames[c];
+        // The table is found when nearly all its inliers carry a table label.
+        std::size_t on_table = 0;
+        for (const Index i : r.table.inliers) on_table += data.fields.label[std::size_t(i)] >= 1 && data.fields.label[std::size_t(i)] <= 9;
+        tables[c] += r.table.found() && double(on_table) >= 0.95 * double(r.table.inliers.size());
+        if (!pictures.empty()) {
+            fs::create_directories(pictures);
+            write_overlay(pictures / (files[f].stem().string() + ".png"), data.cloud, r);
+        }
+        if (std::getenv("SHAPESAC_EVAL_VERBOSE"))
+            std::fprintf(stderr, "%s: %zu objects, %zu detections, %zu true, %zu strict; %s\n", files[f].stem().string().c_str(),
+                         counts.objects, counts.detections, counts.true_detections, counts.strict_true, r.message.c_str());
+    }
+    eval::print_progress(files.size(), files.size());
+    std::printf("Labelled frames: %zu; a detection is true when >= 50 %% of its points are one object's and it holds >= 50 %% of that object's "
+                "points (paper 003: >= 95 %% both ways)\n",
+                files.size());
+    std::printf("%-10s %6s %6s %7s %6s %6s %6s | %9s %7s | %9s %7s\n", "category", "frames", "tables", "objects", "found", "true", "false",
+                "precision", "recall", "paper P", "paper R");
+    eval::LabelledCounts all;
+    std::size_t all_frames = 0, all_tables = 0;
+    const auto row = [](const char* name, std::size_t fr, std::size_t tb, const eval::LabelledCounts& k) {
+        std::printf("%-10s %6zu %6zu %7zu %6zu %6zu %6zu | %8s%% %6s%% | %8s%% %6s%%\n", name, fr, tb, k.objects, k.detections, k.true_detections,
+                    k.false_detections(), percent(k.precision()).c_str(), percent(k.recall()).c_str(), percent(k.strict_precision()).c_str(),
+                    percent(k.strict_recall()).c_str());
+    };
+    for (const auto& [c, k] : per) {
+        row(eval::to_string(c), frames[c], tables[c], k);
+        all += k;
+        all_frames += frames[c];
+        all_tables += tables[c];
+    }
+    row("all", all_frames, all_tables, all);
+    std::sort(ms.begin(), ms.end());
+    double mean = 0;
+    for (const double v : ms) mean += v;
+    mean /= double(ms.size());
+    std::printf("time per frame: mean %.2f ms, median %.2f ms, max %.2f ms\n", mean, ms[ms.size() / 2], ms.back());
+    return 0;
+}
+
+/// The PCDs of a folder, in the order of the numbers in their names (learn2 before learn10).
+std::vector<fs::path> labelled_files(const fs::path& dir, std::size_t limit) {
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(dir))
+        if (e.path().extension() == ".pcd") files.push_back(e.path());
+    const auto key = [](const fs::path& p) {
+        const std::string s = p.stem().string();
+        std::size_t k = s.size();
+        while (k > 0 && std::isdigit(static_cast<unsigned char>(s[k - 1]))) --k;
+        return std::make_pair(s.substr(0, k), k < s.size() ? std::stol(s.substr(k)) : -1L);
+    };
+    std::sort(files.begin(), files.end(), [&](const fs::path& a, const fs::path& b) { return key(a) < key(b); });
+    if (limit && files.size() > limit) files.resize(limit);
+    return files;
+}
+
 std::vector<double> parse_list(const std::string& s, std::size_t n, const char* flag) {
     std::vector<double> v;
     std::size_t start = 0;
@@ -176,7 +256,7 @@ std::vector<double> parse_list(const std::string& s, std::size_t n, const char* 
 
 int main(int argc, char** argv) {
     CLI::App app{"Cups and boxes on the table of a depth frame (paper 003), or its Table I over a simulator dataset"};
-    std::string input, evaluate_dir, output, intrinsics, gravity;
+    std::string input, evaluate_dir, output, intrinsics, gravity, pictures;
     double depth_scale = 0.001;
     std::size_t groups = 5, limit = 0, min_visible = 150;
     bool use_truth_gravity = false;
@@ -190,6 +270,7 @@ int main(int argc, char** argv) {
     app.add_option("--table-band", options.table_band, "t: points below it belong to the table (m)");
     app.add_option("--seed", options.seed, "random seed of the estimators");
     app.add_option("--evaluate", evaluate_dir, "reproduce Table I over a dataset folder (shapesac_simulate --kind tabletop)");
+    app.add_option("--pictures", pictures, "--evaluate on labelled PCDs: write each frame's picture into this folder");
     app.add_option("--scenes", groups, "--evaluate: rows of Table I (consecutive blocks of frames)");
     app.add_option("--limit", limit, "--evaluate: at most this many frames");
     app.add_option("--min-visible", min_visible, "--evaluate: objects with fewer rendered points are don't care");
@@ -205,6 +286,17 @@ int main(int argc, char** argv) {
             options.table.gravity = Eigen::Vector3d(g[0], g[1], g[2]);
         }
         options.validate();
+        if (!evaluate_dir.empty() && fs::is_directory(evaluate_dir)) {
+            // A simulator dataset (scene_*.json), else labelled real frames (PCDs with a label field).
+            bool simulated = false;
+            for (const auto& e : fs::directory_iterator(evaluate_dir))
+                simulated = simulated || (e.path().extension() == ".json" && e.path().stem().string().rfind("scene_", 0) == 0);
+            if (!simulated) {
+                const auto files = labelled_files(evaluate_dir, limit);
+                if (files.empty()) detail::throw_invalid("--evaluate: neither scene_*.json nor labelled .pcd frames in " + evaluate_dir);
+                return evaluate_labelled(files, options, pictures);
+            }
+        }
         if (!evaluate_dir.empty()) return evaluate(evaluate_dir, groups, limit, min_visible, options, use_truth_gravity);
         if (input.empty()) detail::throw_invalid("give an input frame or --evaluate DIR (see --help)");
         io::PinholeIntrinsics k;  // Kinect v1

@@ -18,18 +18,14 @@
 #include <shapesac/core/result.hpp>
 #include <shapesac/models/table_frame.hpp>
 #include <shapesac/pipelines/table_plane.hpp>
-#include <shapesac/pipelines/tabletop/box_check.hpp>
-#include <shapesac/pipelines/tabletop/cup_check.hpp>
+#include <shapesac/pipelines/tabletop/object_points.hpp>
 #include <shapesac/pipelines/tabletop/options.hpp>
-#include <shapesac/spatial/euclidean_clustering.hpp>
-#include <shapesac/spatial/kd_tree.hpp>
-#include <shapesac/spatial/plane_hull.hpp>
+#include <shapesac/pipelines/tabletop/solids.hpp>
+#include <shapesac/pipelines/tabletop/surface_graph.hpp>
+#include <shapesac/pipelines/tabletop/surface_segments.hpp>
+#include <shapesac/spatial/normal_estimation.hpp>
 
 #include <Eigen/Geometry>
-
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
 
 #include <algorithm>
 #include <array>
@@ -41,250 +37,95 @@
 
 namespace shapesac::pipelines {
 
-enum class ObjectLabel { Cup, Box };
+/// Paper 003's categories, and a cylinder that is not a cup (lying, wider or taller).
+enum class ObjectLabel { Cup, Box, Cylinder };
 
-inline const char* to_string(ObjectLabel label) noexcept { return label == ObjectLabel::Cup ? "cup" : "box"; }
+inline const char* to_string(ObjectLabel label) noexcept {
+    switch (label) {
+        case ObjectLabel::Cup: return "cup";
+        case ObjectLabel::Box: return "box";
+        default: return "cylinder";
+    }
+}
+
+using tabletop::SolidShape;
+
+inline const char* to_string(SolidShape shape) noexcept { return shape == SolidShape::cylinder ? "cylinder" : "cuboid"; }
 
 struct DetectedObject {
     ObjectLabel label = ObjectLabel::Cup;
-    /// Camera frame, metres. Cups: the circle centre on the table (paper 003's
-    /// point B) raised to half the cup's height; boxes: the box's centre.
+    SolidShape shape = SolidShape::cylinder;
+    /// Camera frame, metres: the solid's centre (a cylinder's on its axis,
+    /// half way along it; an upright cup's is paper 003's point B raised to
+    /// half the cup's height).
     Eigen::Vector3f center = Eigen::Vector3f::Zero();
-    float radius = 0.f;  ///< cups
-    float height = 0.f;  ///< above the table
-    /// Extents along the columns of `rotation` (cups: 2r, 2r, height).
+    float radius = 0.f;  ///< cylinders
+    float height = 0.f;  ///< the solid's extent along the table normal
+    /// Extents along the columns of `rotation` (cylinders: 2r, 2r, length).
     Eigen::Vector3f size = Eigen::Vector3f::Zero();
-    /// Camera from object: column 2 is the table normal (up), columns 0, 1 a
-    /// box's horizontal axes (cups: the table frame's x, y).
+    /// Camera from object: the columns are a box's axes (column 2 the table
+    /// normal when the box rests flat), or a cylinder's radial directions and
+    /// (column 2) its axis.
     Eigen::Matrix3f rotation = Eigen::Matrix3f::Identity();
-    std::vector<Index> indices;  ///< the region's points, ascending indices into the input cloud
-    double inlier_share = 0.0;   ///< share of the region on the cylinder / the faces
+    Eigen::Vector3f axis = Eigen::Vector3f::UnitZ();  ///< cylinders: the axis (camera frame, pointing up from the table)
+    int support = -1;            ///< what it stands on: -1 the table, else the index of the object below
+    std::vector<Index> indices;  ///< its points, ascending indices into the input cloud
+    double inlier_share = 0.0;   ///< share of its points on the cylinder / the box's faces
 };
 
 struct TabletopObjectsResult {
     TablePlaneResult table;
-    std::vector<DetectedObject> objects;  ///< in the order of their regions (largest first)
-    std::size_t clusters = 0;             ///< regions examined (Algorithm 1's output)
-    std::vector<std::string> rejected;    ///< per region that is neither cup nor box: why
+    std::vector<DetectedObject> objects;  ///< in the order of their solids (largest first)
+    std::size_t clusters = 0;             ///< solids examined (surfaces grouped by convexity)
+    std::vector<std::string> rejected;    ///< per solid that is neither a cuboid nor a cylinder: why
     std::string message;                  ///< why nothing was found; empty when objects were
     double elapsed_ms = 0.0;
 };
 
 namespace tabletop {
 
-/// The inside of a counter-clockwise convex polygon (x, y), shrunk by a margin:
-/// one half-plane n_k . p >= c_k + margin per edge, n_k its inward unit normal.
-class ConvexRegion {
-public:
-    ConvexRegion(const std::vector<Eigen::Vector2d>& poly, double margin) {
-        const std::size_t m = poly.size();
-        if (m < 3) return;
-        for (std::size_t k = 0; k < m; ++k) {
-            const Eigen::Vector2d& a = poly[k];
-            const Eigen::Vector2d e = poly[(k + 1) % m] - a;
-            const double len = e.norm();
-            if (!(len > 0)) continue;
-            const Eigen::Vector2d n(-e.y() / len, e.x() / len);  // inward for counter-clockwise
-            nx_.push_back(float(n.x()));
-            ny_.push_back(float(n.y()));
-            c_.push_back(float(n.dot(a) + margin));
-        }
-        // The margin (>= 0) only shrinks the polygon; 1 mm of slack covers the
-        // half-plane tests' rounding.
-        constexpr double kSlack = 1e-3;
-        double x0 = poly[0].x(), x1 = x0, y0 = poly[0].y(), y1 = y0;
-        for (const Eigen::Vector2d& v : poly) {
-            x0 = std::min(x0, v.x()), x1 = std::max(x1, v.x());
-            y0 = std::min(y0, v.y()), y1 = std::max(y1, v.y());
-        }
-        lo_x_ = float(x0 - kSlack), hi_x_ = float(x1 + kSlack), lo_y_ = float(y0 - kSlack), hi_y_ = float(y1 + kSlack);
-        if (nx_.size() < 3) return;
-        // Cells over the box, each known inside, outside or on the boundary:
-        // inside when its four corners pass every half-plane by kSure (a
-        // half-plane's test is linear, so the whole cell passes, and by more
-        // than float rounding), outside when they all fail one by kSure. Only
-        // a boundary cell's points take the test per edge.
-        constexpr double kSure = 1e-4;
-        cell_w_ = (double(hi_x_) - double(lo_x_)) / kCells, cell_h_ = (double(hi_y_) - double(lo_y_)) / kCells;
-        inv_w_ = float(1.0 / cell_w_), inv_h_ = float(1.0 / cell_h_);
-        const std::size_t e = nx_.size();
-        std::vector<double> corner(std::size_t(kCells + 1) * (kCells + 1) * e);  // n . corner - c per edge
-        for (int j = 0; j <= kCells; ++j)
-            for (int i = 0; i <= kCells; ++i) {
-                const double x = double(lo_x_) + i * cell_w_, y = double(lo_y_) + j * cell_h_;
-                for (std::size_t k = 0; k < e; ++k)
-                    corner[(std::size_t(j) * (kCells + 1) + std::size_t(i)) * e + k] = double(nx_[k]) * x + double(ny_[k]) * y - double(c_[k]);
-            }
-        for (int j = 0; j < kCells; ++j)
-            for (int i = 0; i < kCells; ++i) {
-                const double* at[4] = {&corner[(std::size_t(j) * (kCells + 1) + std::size_t(i)) * e],
-                                       &corner[(std::size_t(j) * (kCells + 1) + std::size_t(i + 1)) * e],
-                                       &corner[(std::size_t(j + 1) * (kCells + 1) + std::size_t(i)) * e],
-                                       &corner[(std::size_t(j + 1) * (kCells + 1) + std::size_t(i + 1)) * e]};
-                bool inside = true, outside = false;
-                for (std::size_t k = 0; k < e; ++k) {
-                    const double lo = std::min({at[0][k], at[1][k], at[2][k], at[3][k]});
-                    const double hi = std::max({at[0][k], at[1][k], at[2][k], at[3][k]});
-                    inside = inside && lo >= kSure;
-                    outside = outside || hi <= -kSure;
-                }
-                cell_[std::size_t(j) * kCells + std::size_t(i)] = outside ? kOutside : inside ? kInside : kBoundary;
-            }
-    }
-    /// The polygon's own box; every point inside the region is inside it.
-    struct Box {
-        float lo_x, hi_x, lo_y, hi_y;
-    };
-    /// An empty region has an inverted box (lo > hi): it holds nothing.
-    Box box() const noexcept { return nx_.size() < 3 ? Box{1.f, -1.f, 1.f, -1.f} : Box{lo_x_, hi_x_, lo_y_, hi_y_}; }
-
-    bool contains(float x, float y) const noexcept {
-        if (nx_.size() < 3 || x < lo_x_ || x > hi_x_ || y < lo_y_ || y > hi_y_) return false;
-        return contains_within_box(x, y);
-    }
-
-    /// contains() for a point already known inside box() (the caller tested
-    /// lo <= x <= hi, 4 points at a time).
-    bool contains_within_box(float x, float y) const noexcept {
-        const int i = std::min(kCells - 1, std::max(0, int((x - lo_x_) * inv_w_)));
-        const int j = std::min(kCells - 1, std::max(0, int((y - lo_y_) * inv_h_)));
-        const std::uint8_t state = cell_[std::size_t(j) * kCells + std::size_t(i)];
-        if (state != kBoundary) return state == kInside;
-        for (std::size_t k = 0; k < nx_.size(); ++k)
-            if (nx_[k] * x + ny_[k] * y < c_[k]) return false;
-        return true;
-    }
-
-private:
-    std::vector<float> nx_, ny_, c_;
-    // The polygon's own box (the margin only shrinks the region); inverted: holds nothing.
-    float lo_x_ = 1.f, hi_x_ = -1.f, lo_y_ = 1.f, hi_y_ = -1.f;
-    static constexpr int kCells = 16;  // per side of the box
-    static constexpr std::uint8_t kOutside = 0, kInside = 1, kBoundary = 2;
-    double cell_w_ = 0, cell_h_ = 0;
-    float inv_w_ = 0, inv_h_ = 0;
-    std::array<std::uint8_t, std::size_t(kCells) * kCells> cell_{};
-};
-
-/// The convex hull (x, y in the table frame, counter-clockwise) of the
-/// table's inliers. The hull's vertices are extreme points, so only the
-/// extremes of 1-cm strips go into the hull (spatial/plane_hull.hpp): a few
-/// hundred candidates instead of sorting every inlier of a VGA frame.
-inline std::vector<Eigen::Vector2d> table_outline(const PointCloud& cloud, const std::vector<Index>& inliers, const Eigen::Matrix3f& r,
-                                                  const Eigen::Vector3f& t) {
-    std::vector<Eigen::Vector2d> outline;
-    if (inliers.size() < 3) return outline;
-    const auto& P = cloud.points();
-    std::vector<float> xs(inliers.size()), ys(inliers.size());
-    float x0 = std::numeric_limits<float>::max(), y0 = x0, x1 = -x0, y1 = -x0;
-    for (std::size_t k = 0; k < inliers.size(); ++k) {
-        const Eigen::Vector3f p = P.row(inliers[k]).transpose();
-        xs[k] = r.row(0).dot(p) + t.x();
-        ys[k] = r.row(1).dot(p) + t.y();
-        x0 = std::min(x0, xs[k]), x1 = std::max(x1, xs[k]);
-        y0 = std::min(y0, ys[k]), y1 = std::max(y1, ys[k]);
-    }
-    const float strip = std::max({0.01f, (x1 - x0) / 1000.f, (y1 - y0) / 1000.f});
-    const std::size_t nx = std::size_t((x1 - x0) / strip) + 1, ny = std::size_t((y1 - y0) / strip) + 1;
-    constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
-    constexpr float kInf = std::numeric_limits<float>::infinity();
-    // Per x strip the lowest and highest y, per y strip the lowest and highest
-    // x: the first point reaching each, its value kept beside its index (a
-    // compare against ys[lo_y[bx]] would wait for a load through the index).
-    struct Extreme {
-        float value;
-        std::size_t at;
-    };
-    std::vector<Extreme> lo_y(nx, {kInf, kNone}), hi_y(nx, {-kInf, kNone}), lo_x(ny, {kInf, kNone}), hi_x(ny, {-kInf, kNone});
-    for (std::size_t k = 0; k < inliers.size(); ++k) {
-        const float x = xs[k], y = ys[k];  // finite: the cloud's points are
-        const std::size_t bx = std::min(nx - 1, std::size_t((x - x0) / strip));
-        const std::size_t by = std::min(ny - 1, std::size_t((y - y0) / strip));
-        if (y < lo_y[bx].value) lo_y[bx] = {y, k};
-        if (y > hi_y[bx].value) hi_y[bx] = {y, k};
-        if (x < lo_x[by].value) lo_x[by] = {x, k};
-        if (x > hi_x[by].value) hi_x[by] = {x, k};
-    }
-    std::vector<Index> candidates;
-    for (const auto* v : {&lo_y, &hi_y, &lo_x, &hi_x})
-        for (const Extreme& e : *v)
-            if (e.at != kNone) candidates.push_back(inliers[e.at]);
-    std::sort(candidates.begin(), candidates.end());
-    candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
-    // The hull in the table plane z = 0 of the table frame: project the candidates there.
-    PointMatrix flat(Eigen::Index(candidates.size()), 3);
-    for (std::size_t k = 0; k < candidates.size(); ++k) {
-        const Eigen::Vector3f p = P.row(candidates[k]).transpose();
-        flat.row(Eigen::Index(k)) << r.row(0).dot(p) + t.x(), r.row(1).dot(p) + t.y(), 0.f;
-    }
-    const PointCloud flat_cloud(std::move(flat));
-    const auto hull = spatial::plane_hull(flat_cloud, Eigen::Vector3f::UnitZ(), 0.f);
-    for (const Eigen::Vector3f& v : hull.polygon_3d) outline.emplace_back(double(v.x()), double(v.y()));
-    if (outline.size() >= 3) {  // counter-clockwise seen from +z
-        double area2 = 0;
-        for (std::size_t k = 0; k < outline.size(); ++k) {
-            const auto& a = outline[k];
-            const auto& b = outline[(k + 1) % outline.size()];
-            area2 += a.x() * b.y() - b.x() * a.y();
-        }
-        if (area2 < 0) std::reverse(outline.begin(), outline.end());
-    }
-    return outline;
+/// Normals of the object points, facing the sensor (NaN where unknown):
+/// from the image on a depth frame, from the 16 nearest points otherwise.
+inline PointMatrix object_normals(const PointCloud& objects) {
+    if (objects.is_organized()) return spatial::estimate_normals_organized(objects);
+    if (objects.size() < 3) return PointMatrix::Constant(objects.size(), 3, std::numeric_limits<float>::quiet_NaN());
+    spatial::KnnNormalOptions o;
+    o.k = std::min<Index>(16, objects.size());
+    return spatial::estimate_normals(objects, o).normals;
 }
 
-/// Points picked from a cloud, with their coordinates copied as they were
-/// read (a later gather of a sparse subset of a VGA frame misses the cache
-/// at every point).
-struct PickedPoints {
-    std::vector<Index> index;  ///< ascending indices into the cloud
-    std::vector<float> x, y, z;
-    void push(Index i, float px, float py, float pz) {
-        index.push_back(i);
-        x.push_back(px);
-        y.push_back(py);
-        z.push_back(pz);
+/// The object in the sensor's frame; `object_points` maps the objects'
+/// cloud to the input cloud.
+inline DetectedObject as_detected(const SolidObject& s, const Eigen::Isometry3d& sensor_from_table, const std::vector<Index>& object_points,
+                                  const TabletopObjectsOptions& o) {
+    DetectedObject d;
+    const SolidFit& f = s.fit;
+    d.shape = f.shape;
+    d.center = (sensor_from_table * f.center).cast<float>();
+    d.rotation = (sensor_from_table.linear() * f.rotation).cast<float>();
+    d.size = f.size.cast<float>();
+    d.axis = d.rotation.col(2);
+    d.radius = float(f.radius);
+    d.support = s.support;
+    d.inlier_share = f.inlier_share;
+    // The vertical extent: the half extents projected on the table normal.
+    d.height = float((f.rotation.transpose() * Eigen::Vector3d::UnitZ()).cwiseAbs().dot(f.size));
+    if (f.shape == SolidShape::cylinder) {  // the axis's share of the length, the cross-section's of the diameter
+        const double c = std::abs(f.rotation(2, 2)), sine = std::sqrt(std::max(0.0, 1.0 - c * c));
+        d.height = float(c * f.size.z() + 2.0 * f.radius * sine);
     }
-};
-
-/// The picked points as a cloud. A depth frame's subset stays organized, as
-/// an image cropped to the subset's pixel box: the clustering's pixel
-/// neighbours are the same, and the pixel map covers the few objects instead
-/// of the whole frame (a VGA frame's map is 1.2 MB to fill).
-inline PointCloud picked_cloud(const PointCloud& cloud, const PickedPoints& picked) {
-    const std::vector<Index>& indices = picked.index;
-    const std::size_t n = indices.size();
-    PointMatrix points(Eigen::Index(n), 3);
-    std::copy(picked.x.begin(), picked.x.end(), points.col(0).data());
-    std::copy(picked.y.begin(), picked.y.end(), points.col(1).data());
-    std::copy(picked.z.begin(), picked.z.end(), points.col(2).data());
-    if (!cloud.is_organized() || n == 0) return PointCloud(std::move(points));
-    const std::int64_t w = cloud.width();
-    // Rows and columns of the points, in pixel order (ascending indices, so
-    // ascending pixels: the row advances without a division).
-    std::vector<std::int32_t> rows(n), cols(n);
-    int row0 = std::numeric_limits<int>::max(), row1 = -1, col0 = row0, col1 = -1;
-    int row = 0;
-    std::int64_t row_start = 0;
-    for (std::size_t k = 0; k < n; ++k) {
-        const std::int64_t p = cloud.source_index(indices[k]);
-        while (p >= row_start + w) {
-            ++row;
-            row_start += w;
-        }
-        rows[k] = row;
-        cols[k] = std::int32_t(p - row_start);
-        row0 = std::min(row0, row), row1 = std::max(row1, row);
-        col0 = std::min(col0, cols[k]), col1 = std::max(col1, cols[k]);
+    if (f.shape == SolidShape::cuboid) {
+        d.label = ObjectLabel::Box;
+    } else {
+        // Paper 003's cup: an upright cylinder within the cup's radius and height limits.
+        const bool cup = f.upright && f.radius >= o.cup_radius_min && f.radius <= o.cup_radius_max && f.size.z() >= o.cup_height_min &&
+                         f.size.z() <= o.cup_height_max;
+        d.label = cup ? ObjectLabel::Cup : ObjectLabel::Cylinder;
     }
-    const int cw = col1 - col0 + 1, ch = row1 - row0 + 1;
-    std::vector<std::int32_t> pixel_to_point(std::size_t(cw) * std::size_t(ch), -1);
-    std::vector<std::uint32_t> pixels(n);
-    for (std::size_t k = 0; k < n; ++k) {
-        const std::uint32_t q = std::uint32_t(rows[k] - row0) * std::uint32_t(cw) + std::uint32_t(cols[k] - col0);
-        pixels[k] = q;
-        pixel_to_point[q] = std::int32_t(k);
-    }
-    return shapesac::detail::OrganizedCloudAssembly::adopt(cw, ch, std::move(points), std::move(pixels), std::move(pixel_to_point));
+    d.indices.reserve(s.members.size());
+    for (const std::int32_t i : s.members) d.indices.push_back(object_points[std::size_t(i)]);
+    std::sort(d.indices.begin(), d.indices.end());
+    return d;
 }
 
 }  // namespace tabletop
@@ -310,7 +151,6 @@ inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, co
     const Eigen::Isometry3d sensor_from_table = frame.sensor_from_table();
     const Eigen::Matrix3f r = table_from_sensor.linear().cast<float>();
     const Eigen::Vector3f t = table_from_sensor.translation().cast<float>();
-    const Eigen::Vector3d camera = table_from_sensor.translation();  // the sensor origin in the table frame
 
     // The table's outline in the table frame: its inliers' convex hull (on a
     // depth frame, of the inliers on the kept pixels: the extent is the same
@@ -318,174 +158,43 @@ inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, co
     const std::vector<Index>& outline_points = out.table.sampled_inliers.empty() ? out.table.inliers : out.table.sampled_inliers;
     const tabletop::ConvexRegion on_table(tabletop::table_outline(cloud, outline_points, r, t), options.outline_margin);
 
-    // Step 4: object points t < z < T above the outline (the band t grows with
-    // the depth noise). One pass over the frame, four points a step: the
-    // height test first (most points leave there: table, floor, walls below
-    // T), then for a step with a point in the band the outline's box, and the
-    // outline itself for the points left.
-    const auto& P = cloud.points();
-    const float* X = P.col(0).data();
-    const float* Y = P.col(1).data();
-    const float* Z = P.col(2).data();
-    const float ceiling = float(options.object_height_max + options.height_slack);
-    const float band_floor = float(options.table_band), band_gain = float(options.band_sigmas * options.depth_noise);
-    const Eigen::Vector3f hz = r.row(2).transpose(), hx = r.row(0).transpose(), hy = r.row(1).transpose();
-    tabletop::PickedPoints picked;
-    const std::size_t n = std::size_t(cloud.size());
-    std::size_t k = 0;
-    // The scalar and SSE2 tests do the same operations in the same order.
-#if defined(__SSE2__)
-    {
-        const __m128 hz_x = _mm_set1_ps(hz.x()), hz_y = _mm_set1_ps(hz.y()), hz_z = _mm_set1_ps(hz.z()), t_z = _mm_set1_ps(t.z());
-        const __m128 hx_x = _mm_set1_ps(hx.x()), hx_y = _mm_set1_ps(hx.y()), hx_z = _mm_set1_ps(hx.z()), t_x = _mm_set1_ps(t.x());
-        const __m128 hy_x = _mm_set1_ps(hy.x()), hy_y = _mm_set1_ps(hy.y()), hy_z = _mm_set1_ps(hy.z()), t_y = _mm_set1_ps(t.y());
-        const __m128 v_ceiling = _mm_set1_ps(ceiling), v_floor = _mm_set1_ps(band_floor), v_gain = _mm_set1_ps(band_gain);
-        const tabletop::ConvexRegion::Box box = on_table.box();
-        const __m128 lo_x = _mm_set1_ps(box.lo_x), hi_x = _mm_set1_ps(box.hi_x), lo_y = _mm_set1_ps(box.lo_y), hi_y = _mm_set1_ps(box.hi_y);
-        alignas(16) float txs[4], tys[4];
-        for (; k + 4 <= n; k += 4) {
-            const __m128 x = _mm_loadu_ps(X + k), y = _mm_loadu_ps(Y + k), z = _mm_loadu_ps(Z + k);
-            const __m128 height = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(hz_x, x), _mm_mul_ps(hz_y, y)), _mm_mul_ps(hz_z, z)), t_z);
-            const __m128 in = _mm_and_ps(_mm_and_ps(_mm_cmplt_ps(height, v_ceiling), _mm_cmpgt_ps(height, v_floor)),
-                                         _mm_cmpgt_ps(height, _mm_mul_ps(_mm_mul_ps(v_gain, z), z)));
-            int bits = _mm_movemask_ps(in);
-            if (bits == 0) continue;
-            const __m128 tx = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(hx_x, x), _mm_mul_ps(hx_y, y)), _mm_mul_ps(hx_z, z)), t_x);
-            const __m128 ty = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(hy_x, x), _mm_mul_ps(hy_y, y)), _mm_mul_ps(hy_z, z)), t_y);
-            bits &= _mm_movemask_ps(_mm_and_ps(_mm_and_ps(_mm_cmpge_ps(tx, lo_x), _mm_cmple_ps(tx, hi_x)),
-                                               _mm_and_ps(_mm_cmpge_ps(ty, lo_y), _mm_cmple_ps(ty, hi_y))));
-            if (bits == 0) continue;
-            _mm_store_ps(txs, tx);
-            _mm_store_ps(tys, ty);
-            for (; bits != 0; bits &= bits - 1) {
-                const std::size_t lane = spatial::detail::lowest_bit(std::uint32_t(bits)), i = k + lane;
-                if (on_table.contains_within_box(txs[lane], tys[lane])) picked.push(Index(i), X[i], Y[i], Z[i]);
-            }
-        }
-    }
-#endif
-    for (; k < n; ++k) {
-        const float x = X[k], y = Y[k], z = Z[k];
-        const float height = hz.x() * x + hz.y() * y + hz.z() * z + t.z();
-        if (!((height < ceiling) & (height > band_floor) & (height > band_gain * z * z))) continue;
-        const float tx = hx.x() * x + hx.y() * y + hx.z() * z + t.x(), ty = hy.x() * x + hy.y() * y + hy.z() * z + t.y();
-        if (on_table.contains(tx, ty)) picked.push(Index(k), x, y, z);
-    }
+    // Step 4: object points t < z < T above the outline.
+    const tabletop::PickedPoints picked = tabletop::pick_object_points(cloud, r, t, on_table, options);
     const std::vector<Index>& object_points = picked.index;
     if (object_points.size() < options.min_cluster_points)
         return finish("no objects: " + std::to_string(object_points.size()) + " points above the table");
 
-    // Algorithm 1: Euclidean regions of the object points.
+    // Step 5: the object points split into surfaces, grouped into solids,
+    // each solid a cuboid or a cylinder (Algorithm 2, any pose).
     const PointCloud objects_cloud = tabletop::picked_cloud(cloud, picked);
-    spatial::ClusteringOptions co;
-    co.tolerance = options.cluster_tolerance;
-    co.min_size = Index(options.min_cluster_points);
-    co.search = spatial::ClusterSearch::automatic;  // the organized fast path on depth frames
-    co.pixel_window = options.cluster_pixel_window;
-    const auto regions = spatial::euclidean_clusters(objects_cloud, co);
-    out.clusters = regions.size();
-
-    // Algorithm 2 on one region (indices into objects_cloud).
-    const auto classify = [&](const std::vector<Index>& region, std::uint64_t seed, std::string& reason) -> std::optional<DetectedObject> {
-        PointMatrix q(Eigen::Index(region.size()), 3);
+    const PointMatrix normals = tabletop::object_normals(objects_cloud);
+    const tabletop::SurfaceGraph graph = tabletop::surface_graph(objects_cloud, options.surface_graph);
+    const tabletop::Segmentation seg = tabletop::segment_surfaces(objects_cloud, normals, graph, options.segmentation);
+    std::vector<tabletop::SolidObject> solids;
+    std::vector<std::int32_t> members;
+    for (std::size_t k = 0; k < seg.solids.size(); ++k) {
+        const tabletop::SolidPoints s =
+            tabletop::solid_points(objects_cloud, normals, seg, seg.solids[k], table_from_sensor.linear(), table_from_sensor.translation(), members);
+        if (members.size() < options.min_cluster_points) continue;  // ThresSizeRegion: clutter, not an object
+        ++out.clusters;
         double depth = 0;
-        for (std::size_t k = 0; k < region.size(); ++k) {
-            const Eigen::Vector3f p = objects_cloud.point(region[k]);
-            q.row(Eigen::Index(k)) = (r * p + t).transpose();
-            depth += double(p.z());
+        for (const std::int32_t i : members) depth += double(objects_cloud.point(Index(i)).norm());
+        depth /= double(members.size());
+        std::string why;
+        auto obj = tabletop::classify_solid(s, depth, options, options.seed + 7919 * std::uint64_t(k), why);
+        if (!obj) {
+            out.rejected.push_back(std::to_string(members.size()) + " points: " + why);
+            continue;
         }
-        depth /= double(region.size());
-        std::vector<double> zs(region.size());
-        for (std::size_t k = 0; k < region.size(); ++k) zs[k] = double(q(Eigen::Index(k), 2));
-        const double height = tabletop::upper_quantile(zs, 0.99);
-        // Line 3: HeighObject <= ThreHeObject (a region reaching the crop is taller).
-        if (height > options.object_height_max + 0.5 * options.height_slack) {
-            reason = "region taller than T";
-            return std::nullopt;
-        }
-        // The footprint's diameter bounds what the region can be before any fit.
-        const Eigen::Vector2f lo = q.leftCols<2>().colwise().minCoeff(), hi = q.leftCols<2>().colwise().maxCoeff();
-        const double span = double((hi - lo).norm());
-        const double cup_thr = options.threshold_at(depth, options.cup_threshold);
-        const double box_thr = options.threshold_at(depth, options.box_threshold);
-        std::string why_cup = "footprint too wide", why_box = "footprint too wide";
-        std::optional<tabletop::CupFit> cup;
-        std::optional<tabletop::BoxFit> box;
-        if (span <= 2 * (options.cup_radius_max + cup_thr) * std::sqrt(2.0))
-            cup = tabletop::check_cup(q, height, cup_thr, options, seed, why_cup);
-        if (span <= std::hypot(options.box_width_max, options.box_length_max) + 2 * box_thr)
-            box = tabletop::check_box(q, height, box_thr, camera, options, seed + 1, why_box);
-        // A region both models explain (a small flat box, a wide cup) takes
-        // the one with the lower cost: the paper's cup-first order labels
-        // every such box a cup (Sec. IV.B: "the size of small boxes and cups
-        // is similar").
-        const bool is_cup = cup && (!box || cup->cost <= box->cost);
-        DetectedObject obj;
-        if (is_cup) {
-            obj.label = ObjectLabel::Cup;
-            const Eigen::Vector3d centre(cup->circle.center().x(), cup->circle.center().y(), 0.5 * cup->height);
-            obj.center = (sensor_from_table * centre).cast<float>();
-            obj.radius = float(cup->circle.radius());
-            obj.height = float(cup->height);
-            obj.size = Eigen::Vector3f(2 * obj.radius, 2 * obj.radius, obj.height);
-            obj.rotation = sensor_from_table.linear().cast<float>();
-            obj.inlier_share = cup->inlier_share;
-        } else if (box) {
-            obj.label = ObjectLabel::Box;
-            obj.center = (sensor_from_table * box->center).cast<float>();
-            obj.height = float(box->size.z());
-            obj.size = box->size.cast<float>();
-            obj.rotation = (sensor_from_table.linear() * box->rotation).cast<float>();
-            obj.inlier_share = box->inlier_share;
-        } else {
-            reason = "not a cup: " + why_cup + "; not a box: " + why_box;
-            return std::nullopt;
-        }
-        // Regions ascend (euclidean_clusters sorts them), and so do the
-        // object points: the input indices come out ascending.
-        obj.indices.resize(region.size());
-        for (std::size_t k = 0; k < region.size(); ++k) obj.indices[k] = object_points[region[k]];
-        if (!std::is_sorted(obj.indices.begin(), obj.indices.end())) std::sort(obj.indices.begin(), obj.indices.end());
-        return obj;
-    };
-
-    std::string last_reason;
-    std::vector<DetectedObject> found;
-    std::vector<std::vector<Index>> found_regions;
-    for (std::size_t c = 0; c < regions.size(); ++c) {
-        if (auto obj = classify(regions[c], options.seed + 7919 * std::uint64_t(c), last_reason)) {
-            found.push_back(std::move(*obj));
-            found_regions.push_back(regions[c]);
-        } else {
-            out.rejected.push_back(std::to_string(regions[c].size()) + " points: " + last_reason);
-        }
+        obj->members = members;
+        solids.push_back(std::move(*obj));
     }
-    // Two cups on one circle are one cup that a dropout split into two
-    // regions (a glossy mug's highlight): classify their union.
-    for (bool merged = true; merged;) {
-        merged = false;
-        for (std::size_t a = 0; a < found.size() && !merged; ++a)
-            for (std::size_t b = a + 1; b < found.size() && !merged; ++b) {
-                if (found[a].label != ObjectLabel::Cup || found[b].label != ObjectLabel::Cup) continue;
-                Eigen::Vector3d d = table_from_sensor.linear() * (found[a].center - found[b].center).cast<double>();
-                if (std::hypot(d.x(), d.y()) >= double(std::max(found[a].radius, found[b].radius))) continue;
-                std::vector<Index> joined = found_regions[a];
-                joined.insert(joined.end(), found_regions[b].begin(), found_regions[b].end());
-                std::sort(joined.begin(), joined.end());
-                std::string why;
-                auto obj = classify(joined, options.seed + 7919 * std::uint64_t(regions.size() + a), why);
-                if (!obj) continue;
-                found[a] = std::move(*obj);
-                found_regions[a] = std::move(joined);
-                found.erase(found.begin() + std::ptrdiff_t(b));
-                found_regions.erase(found_regions.begin() + std::ptrdiff_t(b));
-                merged = true;
-            }
-    }
-    out.objects = std::move(found);
+    tabletop::assign_support(solids, options);
+    tabletop::claim_leftovers(graph, seg.label, solids, 2 * options.segmentation.absorb_rings);
+    for (const tabletop::SolidObject& s : solids) out.objects.push_back(tabletop::as_detected(s, sensor_from_table, object_points, options));
     if (out.objects.empty())
-        return finish("no cup or box among " + std::to_string(regions.size()) + " regions" +
-                      (last_reason.empty() ? std::string() : " (last: " + last_reason + ")"));
+        return finish("no cup, box or cylinder among " + std::to_string(out.clusters) + " solids" +
+                      (out.rejected.empty() ? std::string() : " (last: " + out.rejected.back() + ")"));
     return finish("");
 }
 

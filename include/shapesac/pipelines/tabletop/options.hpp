@@ -11,6 +11,8 @@
 
 #include <shapesac/core/error.hpp>
 #include <shapesac/pipelines/table_plane.hpp>
+#include <shapesac/pipelines/tabletop/surface_graph.hpp>
+#include <shapesac/pipelines/tabletop/surface_segments.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -66,6 +68,23 @@ struct TabletopObjectsOptions {
     double face_angle_tolerance_deg = 12.0;  ///< faces horizontal / vertical / perpendicular within this
     std::size_t min_face_points = 15;
 
+    // Solids in any pose (beyond paper 003's upright cups and boxes on the table).
+    /// Cylinders (cans, mugs, tins, bottles, lying or upright): the thinnest a
+    /// Kinect resolves as curved at 1 m (1.5 cm: 8 pixels across the
+    /// diameter, the normal turning 15 degrees a pixel)...
+    double cylinder_radius_min = 0.015;
+    /// ... to the widest a hand or a parallel gripper encloses (a 24 cm tin or pot).
+    double cylinder_radius_max = 0.12;
+    /// No edge of a tabletop object is longer (a tray, a shoebox); a longer
+    /// solid is furniture, a wall or the table's own rim.
+    double object_edge_max = 0.5;
+    /// A solid stands on a surface (the table, or an object's top) when its
+    /// lowest points are within this of it: the table band, plus the Kinect's
+    /// noise and the lower edge its shadow hides.
+    double support_tolerance = 0.03;
+    tabletop::SurfaceGraphOptions surface_graph;   ///< the neighbours of the object points (depth discontinuities)
+    tabletop::SegmentationOptions segmentation;    ///< surfaces and solids
+
     double fit_sigmas = 2.5;           ///< inlier thresholds are max(floor, fit_sigmas * sigma(depth))
     /// ... but at most this: beyond it a cup's wall (3 cm radius) and a box's
     /// corner blur into each other, and far regions stay unlabelled.
@@ -111,6 +130,29 @@ struct TabletopObjectsOptions {
         require(min_inlier_share > 0 && min_inlier_share <= 1, "min_inlier_share", "in (0, 1]", min_inlier_share);
         require(max_iterations >= 1, "max_iterations", ">= 1", max_iterations);
         require(confidence > 0 && confidence < 1, "confidence", "in (0, 1)", confidence);
+        require(cylinder_radius_min > 0 && cylinder_radius_min <= cylinder_radius_max && std::isfinite(cylinder_radius_max),
+                "cylinder radius range", "finite with 0 < min <= max", cylinder_radius_max);
+        require(object_edge_max > 0 && std::isfinite(object_edge_max), "object_edge_max", "finite and > 0", object_edge_max);
+        require(support_tolerance >= 0 && std::isfinite(support_tolerance), "support_tolerance", "finite and >= 0", support_tolerance);
+        require(surface_graph.jump_ratio > 0 && std::isfinite(surface_graph.jump_ratio), "surface_graph.jump_ratio", "finite and > 0",
+                surface_graph.jump_ratio);
+        require(surface_graph.knn >= 3, "surface_graph.knn", ">= 3", surface_graph.knn);
+        require(surface_graph.knn_radius > 0 && std::isfinite(surface_graph.knn_radius), "surface_graph.knn_radius", "finite and > 0",
+                surface_graph.knn_radius);
+        require(segmentation.plane_threshold > 0 && std::isfinite(segmentation.plane_threshold), "segmentation.plane_threshold",
+                "finite and > 0", segmentation.plane_threshold);
+        require(segmentation.plane_normal_deg > 0 && segmentation.plane_normal_deg < 90, "segmentation.plane_normal_deg", "in (0, 90)",
+                segmentation.plane_normal_deg);
+        require(segmentation.plane_max_curvature > 0 && std::isfinite(segmentation.plane_max_curvature), "segmentation.plane_max_curvature",
+                "finite and > 0", segmentation.plane_max_curvature);
+        require(segmentation.curved_normal_deg > 0 && segmentation.curved_normal_deg < 90, "segmentation.curved_normal_deg",
+                "in (0, 90)", segmentation.curved_normal_deg);
+        require(segmentation.coplanar_deg >= 0 && segmentation.coplanar_deg < 90, "segmentation.coplanar_deg", "in [0, 90)",
+                segmentation.coplanar_deg);
+        require(segmentation.min_plane_points >= 3 && segmentation.min_curved_points >= 3, "segmentation piece sizes", ">= 3",
+                std::min(segmentation.min_plane_points, segmentation.min_curved_points));
+        require(segmentation.absorb_rings >= 0 && segmentation.absorb_rings <= 16, "segmentation.absorb_rings", "in [0, 16]",
+                segmentation.absorb_rings);
     }
 
     /// The depth-dependent noise sigma(d), metres.
