@@ -161,7 +161,7 @@ double process_cpu_ms() {
     return 1e3 * double(ts.tv_sec) + 1e-6 * double(ts.tv_nsec);
 }
 
-/// Issue 11's scaling pair: the whole RANSAC fit of a 1M-point frame (50 % on
+/// The thread-scaling pair: the whole RANSAC fit of a 1M-point frame (50 % on
 /// the dominant plane) with options.threads = 1 and 2, wall time (UseRealTime)
 /// in the same run. One estimator serves all iterations, so its pool is
 /// started once, as in a per-frame loop. cpu_ms: CPU time of all threads per fit.

@@ -1,4 +1,4 @@
-// Deadline overshoot (issue 12): with a time budget set, how far past it does
+// Deadline overshoot: with a time budget set, how far past it does
 // each engine return? One simulated Kinect VGA frame (640 x 480, a tabletop
 // scene); every engine is given work that cannot finish within the budget
 // (a fixed-iteration loop, many planes wanted, a full Hough vote, region

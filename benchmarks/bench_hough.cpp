@@ -1,4 +1,4 @@
-// Hough engines against RANSAC on the same synthetic frames (issue 6):
+// Hough engines against RANSAC on the same synthetic frames:
 //
 //  * a 30k-point LiDAR-like frame after paper 002 (hallway: ground r_s = 0.145 m
 //    below a tilted sensor, two side walls, an end wall, clutter, the

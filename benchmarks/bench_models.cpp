@@ -1,4 +1,4 @@
-// Benchmarks of the cylinder, circle and cuboid models (issue 5): scoring
+// Benchmarks of the cylinder, circle and cuboid models: scoring
 // throughput (hypotheses per second over a cloud, the engine's hot loop) and
 // full fits per model and estimator on synthetic scenes from
 // shapesac/testing/shape_scenes.hpp: a mug-sized cylinder (r = 4 cm, half

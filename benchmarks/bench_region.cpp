@@ -1,7 +1,7 @@
 // Paper 001 (PSO-seeded region growing over the simplified plane detector):
 // one simulated SR-3000 frame (176 x 144) through the detector facade, and
 // SPD + region growing on a simulated Kinect frame (640 x 480).
-// Targets (issue 7): detection <= 1 ms and extraction <= 2 ms at 176 x 144,
+// Targets: detection <= 1 ms and extraction <= 2 ms at 176 x 144,
 // detection <= 10 ms at 640 x 480, one core (paper 001: 45 ms and 886 ms in MATLAB).
 #include <shapesac/region/pso_plane_detector.hpp>
 #include <shapesac/sim/depth_camera.hpp>

@@ -1,4 +1,4 @@
-// The roofline of the plane residual kernel on this machine (issue 11).
+// The roofline of the plane residual kernel on this machine.
 //
 // Williams, Waterman & Patterson's roofline: a kernel's rate is bounded by
 // min(peak compute, bandwidth x arithmetic intensity). The kernel

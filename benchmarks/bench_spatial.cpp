@@ -1,17 +1,23 @@
 // Benchmarks of shapesac/spatial on a synthetic VGA depth frame (pinhole
 // fx = fy = 525, a table with four objects in front of a wall, ~298k valid
 // points; the renderer is tests/unit/spatial_synthetic_frame.hpp). Targets
-// (issue 3, one core): voxel grid 1 cm <= 3 ms, clustering after table removal
+// (one core): voxel grid 1 cm <= 3 ms, clustering after table removal
 // <= 5 ms, organized normals <= 5 ms, kd-tree build on 300k points <= 30 ms.
+// The plane hull is timed on the frame's table top (the tabletop pipeline's
+// outline of the table, paper 001's hull of a plane's inliers).
 #include <shapesac/core/random.hpp>
 #include <shapesac/spatial/euclidean_clustering.hpp>
 #include <shapesac/spatial/kd_tree.hpp>
 #include <shapesac/spatial/normal_estimation.hpp>
+#include <shapesac/spatial/plane_hull.hpp>
 #include <shapesac/spatial/voxel_grid.hpp>
 
 #include "../tests/unit/spatial_synthetic_frame.hpp"
 
 #include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <vector>
 
 namespace {
 
@@ -187,5 +193,29 @@ void BM_NormalsKnn16_30k(benchmark::State& state) {
     state.counters["points"] = double(cloud.size());
 }
 BENCHMARK(BM_NormalsKnn16_30k)->Unit(benchmark::kMillisecond);
+
+/// Convex hull of the table top's points (y = 0.3 m in the camera frame, the
+/// camera above it) projected onto its plane: every point of the top, as a
+/// plane's inlier list gives them.
+void BM_PlaneHullTableTop(benchmark::State& state) {
+    const PointCloud& cloud = frame().cloud;
+    std::vector<Index> top;
+    for (Index i = 0; i < cloud.size(); ++i)
+        if (frame().synth.label[std::size_t(cloud.source_index(i))] == test::kTable && std::abs(cloud.point(i).y() - 0.3f) < 0.005f)
+            top.push_back(i);
+    const Eigen::Vector3f n(0.f, 1.f, 0.f);
+    std::size_t vertices = 0;
+    double area = 0;
+    for (auto _ : state) {
+        const PlaneHull h = plane_hull(cloud, top, n, -0.3f);
+        vertices = h.vertices.size();
+        area = h.area;
+        benchmark::DoNotOptimize(h.vertices.data());
+    }
+    state.counters["points"] = double(top.size());
+    state.counters["vertices"] = double(vertices);
+    state.counters["area_m2"] = area;
+}
+BENCHMARK(BM_PlaneHullTableTop)->Unit(benchmark::kMillisecond);
 
 }  // namespace

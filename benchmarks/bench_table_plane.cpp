@@ -1,6 +1,6 @@
 // Paper 000's table plane per simulated Kinect VGA frame (sim::make_sample,
 // tabletop: table, chairs, walls, cups and boxes; ~300k valid points), one
-// core. Target (issue 9): <= 3 ms end to end with the defaults; paper 000:
+// core. Target: <= 3 ms end to end with the defaults; paper 000:
 // 344 ms per frame (275 s for 800 frames, Core i5). Also each row of its
 // Table 1, and the stages: pixel stride + voxel grid of the whole frame (arg:
 // the stride; 1 = the full VGA voxel grid), Algorithm 1 on the voxels (kd-tree).

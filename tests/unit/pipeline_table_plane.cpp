@@ -170,7 +170,7 @@ TEST_CASE("paper 000 Table 1: approach names") {
 
 TEST_CASE("paper 000 Table 1: every approach on simulated frames") {
     using pipelines::TableApproach;
-    std::vector<int> true_count(pipelines::all_table_approaches().size(), 0);
+    std::vector<int> true_count(pipelines::all_table_approaches().size(), 0), found_count(true_count.size(), 0);
     int frames = 0;
     for (std::uint64_t seed = 40; frames < 6 && seed < 60; ++seed) {
         const Frame f = render_tabletop(seed);
@@ -189,15 +189,30 @@ TEST_CASE("paper 000 Table 1: every approach on simulated frames") {
             }
             CHECK(r.fits >= 1);
             CHECK(r.support > 0);
+            ++found_count[k];
+            // Every approach but the baseline returns only planes that satisfy the constraints
+            // (least squares included: its one plane per region is tested, not trusted).
+            if (*o.approach != TableApproach::baseline) CHECK(pipelines::TableGeometry(o).accept_hypothesis(*r.plane));
             true_count[k] += eval::is_true_table_detection(r.plane->normal().cast<double>(), double(r.plane->offset()), f.truth);
         }
     }
     REQUIRE(frames == 6);
+    const auto index_of = [](TableApproach a) {
+        const auto& all = pipelines::all_table_approaches();
+        return std::size_t(std::find(all.begin(), all.end(), a) - all.begin());
+    };
     for (std::size_t k = 0; k < true_count.size(); ++k) {
         const auto a = pipelines::all_table_approaches()[k];
-        MESSAGE(std::string(pipelines::to_string(a)) << ": " << true_count[k] << " / " << frames);
+        MESSAGE(std::string(pipelines::to_string(a)) << ": " << true_count[k] << " / " << frames << " true, " << found_count[k]
+                                                     << " found");
         if (a != TableApproach::baseline && a != TableApproach::least_squares) CHECK(true_count[k] >= frames - 1);
     }
+    // The baseline has no constraint to fail: it returns the largest plane of every frame.
+    CHECK(found_count[index_of(TableApproach::baseline)] == frames);
+    // Paper 000's ranking: neither the unconstrained baseline nor one least-squares plane per
+    // region (which a wall or an object in the region tilts) beats the constraints inside MSAC.
+    CHECK(true_count[index_of(TableApproach::baseline)] <= true_count[index_of(TableApproach::msac)]);
+    CHECK(true_count[index_of(TableApproach::least_squares)] <= true_count[index_of(TableApproach::msac)]);
 }
 
 TEST_CASE("paper 000 Algorithm 3: PROSAC repeated until the plane satisfies the constraints") {
