@@ -9,6 +9,17 @@ jobs="${SHAPESAC_JOBS:-$(nproc)}"
 data="$(cd "$root/.." && pwd)/shared/data/real"
 common=(-G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSHAPESAC_BUILD_BENCHMARKS=OFF
         -DSHAPESAC_BUILD_EXAMPLES=OFF -DSHAPESAC_DATA_DIR="$data")
+# CTest with its log kept; then the number of cases CTest reports as Skipped
+# (real data or an optional tool absent: tests/support/skip.hpp), also when
+# some failed. Exits with CTest's status.
+run_ctest() {
+  local dir="$1"
+  local status=0
+  ctest --test-dir "$dir" --output-on-failure -j "$jobs" 2>&1 | tee "$dir/ctest.log" || status=$?
+  echo "skipped: $(grep -c '(Skipped)$' "$dir/ctest.log" || true) (in $dir; listed above under 'The following tests did not run')"
+  return "$status"
+}
+
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 export TSAN_OPTIONS="halt_on_error=1"
@@ -16,7 +27,7 @@ export TSAN_OPTIONS="halt_on_error=1"
 echo "== ASan + UBSan (clang) =="
 cmake -S . -B build/asan "${common[@]}" -DSHAPESAC_SANITIZE=address,undefined
 cmake --build build/asan -j "$jobs"
-ctest --test-dir build/asan --output-on-failure -j "$jobs"
+run_ctest build/asan
 
 # Readers (pcd, ply, depth) and engines (consensus, hough_region, spatial);
 # each target's seeds are tests/fuzz/corpus/<name>/ (docs/reliability.md).
@@ -36,4 +47,4 @@ done
 echo "== TSan (clang), multi-threaded tests =="
 cmake -S . -B build/tsan "${common[@]}" -DSHAPESAC_SANITIZE=thread
 cmake --build build/tsan -j "$jobs"
-ctest --test-dir build/tsan --output-on-failure -j "$jobs"
+run_ctest build/tsan

@@ -16,11 +16,16 @@ if(SHAPESAC_SANITIZE MATCHES "thread")
   set(SHAPESAC_UNIT_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/unit/threads.cpp ${CMAKE_CURRENT_SOURCE_DIR}/unit/consensus_estimators.cpp
       ${CMAKE_CURRENT_SOURCE_DIR}/unit/deadlines.cpp)
 endif()
+# One CTest test per doctest case, named "unit/<case>", "io/<case>" (`ctest -R "^io/"`,
+# `ctest -L unit`; support/doctest_discovery.cmake lists the cases after each build). A
+# case that calls SHAPESAC_SKIP (its real data file is absent, say: support/skip.hpp)
+# is reported by CTest as Skipped. Property tests are seeded: the same run every time
+# (override RC_PARAMS to explore).
+include(${CMAKE_CURRENT_SOURCE_DIR}/support/doctest_discovery.cmake)
+
 add_executable(shapesac_tests main.cpp ${SHAPESAC_UNIT_TESTS})
 target_link_libraries(shapesac_tests PRIVATE shapesac_test_support)
-# Property tests are seeded: the same run every time (override RC_PARAMS to explore).
-add_test(NAME unit COMMAND shapesac_tests)
-set_tests_properties(unit PROPERTIES ENVIRONMENT "RC_PARAMS=seed=20261213 noshrink=0")
+shapesac_discover_doctest_cases(shapesac_tests PREFIX unit PROPERTIES ENVIRONMENT "RC_PARAMS=seed=20261213 noshrink=0")
 
 if(SHAPESAC_HAVE_IO AND NOT SHAPESAC_SANITIZE MATCHES "thread")
   file(GLOB SHAPESAC_IO_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
@@ -31,8 +36,7 @@ if(SHAPESAC_HAVE_IO AND NOT SHAPESAC_SANITIZE MATCHES "thread")
     if(TARGET nlohmann_json::nlohmann_json)
       target_link_libraries(shapesac_io_tests PRIVATE nlohmann_json::nlohmann_json)
     endif()
-    add_test(NAME io COMMAND shapesac_io_tests)
-    set_tests_properties(io PROPERTIES ENVIRONMENT "RC_PARAMS=seed=20261213")
+    shapesac_discover_doctest_cases(shapesac_io_tests PREFIX io PROPERTIES ENVIRONMENT "RC_PARAMS=seed=20261213")
     # PCL adapter (issue 4): Debian keeps PCL's headers in /usr/include/pcl-1.13, off the default
     # include path. Where they are found, io/test_pcl_adapter.cpp alone gets that folder (as a
     # system folder: PCL's warnings are not ours) and SHAPESAC_TEST_PCL_FOUND=1, so the adapter

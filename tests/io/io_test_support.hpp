@@ -3,6 +3,7 @@
 #pragma once
 
 #include <doctest/doctest.h>
+#include <support/skip.hpp>
 #include <shapesac/core/random.hpp>
 #include <shapesac/io/cloud_data.hpp>
 

@@ -55,10 +55,7 @@ void write_recording(const std::filesystem::path& dir, const std::vector<io::Dep
 
 TEST_CASE("freenect adapter: a fakenect recording streams back as organized clouds") {
     const auto lib = fakenect_library();
-    if (!lib) {
-        MESSAGE("skipped: libfreenect's fakenect library (Debian libfreenect-bin) is not installed");
-        return;
-    }
+    if (!lib) SHAPESAC_SKIP("libfreenect's fakenect library (Debian libfreenect-bin) is not installed");
     const auto dir = iotest::scratch_dir() / "fakenect_recording";
     std::filesystem::remove_all(dir);
     const std::vector<io::DepthImage> frames{kinect_frame(61), kinect_frame(62)};
@@ -106,6 +103,8 @@ TEST_CASE("freenect adapter: clear errors — no device, missing library, missin
 
 #else
 
-TEST_CASE("freenect adapter: skipped") { MESSAGE("skipped: <libfreenect.h> (Debian libfreenect-dev) not found; the libfreenect adapter is not compiled"); }
+TEST_CASE("freenect adapter: skipped") {
+    SHAPESAC_SKIP("<libfreenect.h> (Debian libfreenect-dev) not found; the libfreenect adapter is not compiled");
+}
 
 #endif

@@ -269,10 +269,8 @@ TEST_CASE("pcd writer: channels of the wrong length are an InvalidArgument") {
 }
 
 TEST_CASE("pcd: PCL's own tools read our files (when pcl-tools is installed)") {
-    if (std::system("command -v pcl_convert_pcd_ascii_binary > /dev/null 2>&1") != 0) {
-        MESSAGE("skipped: pcl_convert_pcd_ascii_binary (Debian pcl-tools) is not installed");
-        return;
-    }
+    if (std::system("command -v pcl_convert_pcd_ascii_binary > /dev/null 2>&1") != 0)
+        SHAPESAC_SKIP("pcl_convert_pcd_ascii_binary (Debian pcl-tools) is not installed");
     const auto dir = iotest::scratch_dir();
     const auto s = make_sample(10, 0, true, true, 16, 12);
     for (PcdEncoding e : all_encodings) {

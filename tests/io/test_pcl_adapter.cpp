@@ -196,6 +196,6 @@ TEST_CASE("pcl adapter: a PCL cloud down-sampled through the adapter equals our 
 
 #else
 
-TEST_CASE("pcl adapter: skipped") { MESSAGE("skipped: PCL headers (<pcl/point_cloud.h>) not found; the PCL adapter is not compiled"); }
+TEST_CASE("pcl adapter: skipped") { SHAPESAC_SKIP("PCL headers (<pcl/point_cloud.h>) not found; the PCL adapter is not compiled"); }
 
 #endif

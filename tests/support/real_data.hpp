@@ -1,7 +1,10 @@
-// Locating the real frames of ../shared/data/real. Tests skip cleanly (with a
-// message saying so) when the folder is absent; SHAPESAC_DATA overrides the
-// path configured at build time.
+// Locating the real frames of ../shared/data/real. A case whose file is
+// absent is skipped (support/skip.hpp: CTest reports it as Skipped, not as
+// passed); SHAPESAC_DATA overrides the path configured at build time, e.g.
+// SHAPESAC_DATA=/nonexistent ctest ... shows every real-data case skipped.
 #pragma once
+
+#include <support/skip.hpp>
 
 #include <cstdlib>
 #include <filesystem>
@@ -24,12 +27,11 @@ inline std::optional<std::filesystem::path> real_file(const std::string& relativ
 
 }  // namespace shapesac::test
 
-/// Skips the rest of a doctest case when a real file is missing.
-#define SHAPESAC_REQUIRE_REAL_FILE(var, relative)                                   \
-    const auto var##_opt = ::shapesac::test::real_file(relative);                   \
-    if (!var##_opt) {                                                              \
-        MESSAGE("skipped: real data file " << (relative) << " not found under "    \
-                                           << ::shapesac::test::real_data_dir());  \
-        return;                                                                    \
-    }                                                                              \
+/// Declares `var`, the path of the real file `relative`, or skips the rest of
+/// the doctest case (SHAPESAC_SKIP) when the file is absent.
+#define SHAPESAC_REQUIRE_REAL_FILE(var, relative)                                                 \
+    const auto var##_opt = ::shapesac::test::real_file(relative);                                 \
+    if (!var##_opt)                                                                                \
+        SHAPESAC_SKIP("real data file " << (relative) << " not found under "                       \
+                                        << ::shapesac::test::real_data_dir().string());            \
     const std::filesystem::path var = *var##_opt
