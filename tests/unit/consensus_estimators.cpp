@@ -43,6 +43,21 @@ void check_recovered(const R& result, const PlaneScene& scene, double max_angle_
     CHECK(std::is_sorted(result.inliers.begin(), result.inliers.end()));
 }
 
+/// Outliers fill a cube of half-size a around the patch. A plane cuts the cube in at most
+/// its diagonal rectangle, 4 sqrt(2) a^2, so a band of half-width t holds at most the share
+/// 4 sqrt(2) a^2 * 2 t / (2 a)^3 = sqrt(2) t / a of them. The inliers may hold twice that
+/// many outliers, plus 10 for small counts: an estimator that takes in points off the band
+/// (a threshold read wrong, a sloppy refit) fails here even when its plane is right.
+template <class R>
+void check_outliers_taken(const R& result, const PlaneScene& scene, double threshold, double outlier_extent) {
+    std::size_t false_positive = 0;
+    for (const Index i : result.inliers) false_positive += !scene.is_inlier[i];
+    const double outliers = double(scene.is_inlier.size() - scene.inlier_count);
+    const double band_share = std::sqrt(2.0) * threshold / outlier_extent;
+    CAPTURE(false_positive);
+    CHECK(double(false_positive) <= 2.0 * band_share * outliers + 10.0);
+}
+
 Result<Plane<float>> run(Estimator e, const PointCloud& cloud, const ConsensusOptions& o, std::uint64_t seed,
                          const std::vector<float>* quality) {
     return fit_with<Plane<float>>(e, cloud, o, seed, NoConstraint{}, EstimatorInputs{quality});
@@ -69,8 +84,10 @@ TEST_CASE("every estimator recovers the plane across inlier shares and noise") {
                     const auto r = run(e, cloud, o, seed, &quality);
                     check_recovered(r, scene, 1.0, 0.9);
                     CHECK(r.stop_reason == StopReason::Converged);
+                    check_outliers_taken(r, scene, o.threshold, 1.0);
                     CHECK(r.iterations > 0);
-                    CHECK(r.elapsed_ms >= 0.0);
+                    CHECK(std::isfinite(r.elapsed_ms));
+                    CHECK(r.elapsed_ms > 0.0);
                 }
             }
     }

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <utility>
 
 using namespace shapesac;
 using namespace shapesac::region;
@@ -32,6 +33,33 @@ int majority_label(const region_test::Frame& fr, const PixelGrid& grid, const st
     return best;
 }
 int box_of(int label) { return label <= 0 ? -1 : (label - 1) / 5; }
+
+/// The exact plane of a label of region_test::render, in the camera frame:
+/// unit normal m and n . p = rho. World plane m_w . P = k with the camera at
+/// `origin` and axes xc, yc, zc (region_scene.hpp) becomes m = (m_w . xc,
+/// m_w . yc, m_w . zc), rho = k - m_w . origin.
+std::pair<Eigen::Vector3d, double> true_plane(const std::vector<region_test::Box>& boxes, int label,
+                                              const region_test::Camera& cam = {}) {
+    const double a = cam.tilt_deg * 3.14159265358979323846 / 180.0;
+    const Eigen::Vector3d xc(1, 0, 0), zc(0, std::cos(a), -std::sin(a)), yc = zc.cross(xc);
+    const Eigen::Vector3d origin(0, 0, cam.height_m);
+    Eigen::Vector3d m_w(0, 0, 1);
+    double k = 0.0;
+    if (label > 0) {
+        const region_test::Box& b = boxes[std::size_t(box_of(label))];
+        const int face = (label - 1) % 5;
+        const Eigen::Vector3d ex(std::cos(b.yaw), std::sin(b.yaw), 0), ey(-std::sin(b.yaw), std::cos(b.yaw), 0);
+        const Eigen::Vector3d centre(b.cx, b.cy, 0);
+        const double half[2] = {b.sx / 2, b.sy / 2};
+        if (face == 4) {
+            k = b.h;
+        } else {
+            m_w = (face < 2 ? ex : ey) * (face % 2 == 0 ? -1.0 : 1.0);
+            k = m_w.dot(centre) + half[face / 2];
+        }
+    }
+    return {Eigen::Vector3d(m_w.dot(xc), m_w.dot(yc), m_w.dot(zc)), k - m_w.dot(origin)};
+}
 }  // namespace
 
 TEST_CASE("Eqs. 10-12: intersection line and residual by hand") {
@@ -114,9 +142,20 @@ TEST_CASE("detector: one box, its faces are one object, the floor another") {
     REQUIRE(r.planes.size() == 4);
     std::set<int> labels;
     for (const auto& p : r.planes) {
-        labels.insert(majority_label(fr, grid, p.region));
-        CHECK(p.result.found());
+        const int label = majority_label(fr, grid, p.region);
+        CAPTURE(label);
+        labels.insert(label);
+        std::size_t on_label = 0;
+        for (const Index i : p.region) on_label += fr.label[grid.pixel_of(i)] == label;
+        CHECK(double(on_label) >= 0.95 * double(p.region.size()));  // regions do not leak across edges
+        REQUIRE(p.result.found());
         CHECK(p.result.model->offset() <= 0.f);  // n . p = rho >= 0
+        // Exact points: each plane is its face's to a small fraction of a degree and a millimetre.
+        const auto [m, rho] = true_plane(region_test::one_box(), label);
+        const Eigen::Vector3d n = p.result.model->normal().cast<double>();
+        const double sign = n.dot(m) < 0 ? -1.0 : 1.0;
+        CHECK(std::abs(n.dot(m)) > std::cos(0.2 * 3.14159265358979323846 / 180.0));
+        CHECK(std::abs(-double(p.result.model->offset()) - sign * rho) < 0.002);
         CHECK(p.hull);
         // The gravity position is inside the image and the plane is labelled there.
         CHECK(p.gravity.w >= 0.0);
@@ -134,7 +173,8 @@ TEST_CASE("detector: one box, its faces are one object, the floor another") {
     CHECK(r.labels.size() == 176u * 144u);
     CHECK(r.steady.size() == 176u * 144u);
     CHECK(r.integration.same_plane > 20000);  // frame 3: the planes are steady
-    CHECK(r.detection_ms >= 0.0);
+    CHECK(std::isfinite(r.detection_ms));
+    CHECK(r.detection_ms > 0.0);
 }
 
 TEST_CASE("detector: two separate boxes are never merged") {
