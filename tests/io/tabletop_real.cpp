@@ -52,10 +52,7 @@ TEST_CASE("paper 003 pipeline on mOSD learn scenes: the table and the objects ag
             false_detections += !ok;
         }
     }
-    if (files == 0) {
-        MESSAGE("skipped: no mOSD learn scene under " << test::real_data_dir());
-        return;
-    }
+    if (files == 0) SHAPESAC_SKIP("no mOSD learn scene under " << test::real_data_dir().string());
     const double precision = double(true_detections) / double(std::max<std::size_t>(1, true_detections + false_detections));
     const double recall = double(true_detections) / double(std::max<std::size_t>(1, objects));
     MESSAGE("mOSD learn: " << files << " scenes, " << objects << " objects, " << true_detections << " true and " << false_detections
