@@ -1,4 +1,4 @@
-// Paper 002's ground-normal pipeline end to end (issue 10): a simulated Hesai
+// Paper 002's ground-normal pipeline end to end: a simulated Hesai
 // XT32 frame inside the rolling sphere (hallway A: floor, two walls, ceiling,
 // the shell's reflections and the operator's hands), ~30k points.
 //

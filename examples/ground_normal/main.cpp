@@ -7,14 +7,21 @@
 // INPUT is a simulator LiDAR dataset (shapesac_simulate --kind lidar: PCD
 // frames with ground truth), a folder of PCD / KITTI .bin frames (sorted by
 // name, one sequence), or one such file. The previous frame's normal seeds the
-// next frame's sub-cloud; for simulated frames the truth pose stands in for
-// the IMU (world-frame tracking and gravity), unless --no-imu.
+// next frame's sub-cloud. For simulated frames --imu picks the orientation the
+// tracker is given: exact (the truth pose), realistic (the truth with an IMU
+// filter's tilt error: eval::SimulatedImu) or none (the normal carried in the
+// sensor frame, alpha_max against the previous normal).
 //
 // --evaluate runs all 6 pre-processing combinations x 4 methods over a
-// simulated dataset and prints paper 002's Table II (pre-processing runtime)
-// and Table III (runtime, MAE, MedAE, fail rate), the per-experiment errors of
-// geo-geo + RANSAC, and plots their angle error over time like Fig. 6 (PNG
-// through gnuplot; skipped with a message when gnuplot is absent).
+// simulated dataset with each of the three IMUs and prints paper 002's
+// Table II (pre-processing runtime) and Table III (runtime, MAE, MedAE, fail
+// rate) per IMU, the per-experiment errors of geo-geo + RANSAC, a single-frame
+// check of `shapesac ground --prev-normal` (prior 10 deg off, no gravity), and
+// plots the exact-IMU angle error over time like Fig. 6 (PNG through gnuplot;
+// skipped with a message when gnuplot is absent). The error is Eq. 6's in the
+// world frame of the IMU the tracker had (paper 002 step 4), so an IMU's tilt
+// error shows in it as it does on the robot; without an IMU there is no world
+// frame, and the error is the 3-D angle to the true normal.
 #include <shapesac/eval/ground_normal_metrics.hpp>
 #include <shapesac/eval/progress.hpp>
 #include <shapesac/io/read_input.hpp>
@@ -97,11 +104,6 @@ double deg(double rad) { return rad * 180.0 / 3.14159265358979323846; }
 
 double full_angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return deg(std::atan2(a.cross(b).norm(), a.dot(b))); }
 
-/// Paper 002's per-frame error: |alpha(est) - alpha(truth)| in the world frame (Eq. 6).
-double inclination_error_deg(const Eigen::Vector3d& n, const sim::GroundTruth& t) {
-    const Eigen::Matrix3d r = t.world_from_sensor.linear();
-    return deg(eval::inclination_error(r * n, r * *t.ground_normal));
-}
 
 struct Combination {
     GroundFilter filter;
@@ -126,7 +128,38 @@ struct Cell {
     eval::AngleErrorAccumulator full;         // 3-D angle between the normals
     double total_ms = 0, pre_ms = 0;
     std::size_t frames = 0;
+
+    void add(const GroundNormalResult& r, double inclination_err_deg, double full_err_deg) {
+        ++frames;
+        total_ms += r.elapsed_ms;
+        pre_ms += r.preprocess_ms;
+        if (r.failed) {
+            inclination.add_failure();
+            full.add_failure();
+            return;
+        }
+        inclination.add(inclination_err_deg * 3.14159265358979323846 / 180.0);
+        full.add(full_err_deg * 3.14159265358979323846 / 180.0);
+    }
 };
+
+/// Where the tracker's orientation comes from (see the file comment).
+enum class ImuMode { Exact, Realistic, None };
+const char* to_string(ImuMode m) { return m == ImuMode::Exact ? "exact" : m == ImuMode::Realistic ? "realistic" : "none"; }
+ImuMode imu_mode_from_string(const std::string& s) {
+    if (s == "exact") return ImuMode::Exact;
+    if (s == "realistic") return ImuMode::Realistic;
+    if (s == "none") return ImuMode::None;
+    throw InvalidArgument("--imu: expected exact, realistic or none (got '" + s + "')");
+}
+
+/// `n` turned by `deg` degrees about an axis perpendicular to it, drawn from `rng`.
+Eigen::Vector3d tilted(const Eigen::Vector3d& n, double deg_off, Random& rng) {
+    const Eigen::Vector3d u = n.unitOrthogonal(), v = n.cross(u);
+    const double a = rng.uniform(0.0, 2.0 * 3.14159265358979323846);
+    const Eigen::Vector3d axis = std::cos(a) * u + std::sin(a) * v;
+    return Eigen::AngleAxisd(deg_off * 3.14159265358979323846 / 180.0, axis.normalized()) * n;
+}
 
 /// Fig. 6: the angle error of geo-geo + RANSAC over time, one panel per experiment.
 void plot_errors(const fs::path& png, const std::vector<std::pair<std::string, std::vector<double>>>& runs, double rate_hz) {
@@ -163,83 +196,23 @@ void plot_errors(const fs::path& png, const std::vector<std::pair<std::string, s
     std::printf("plot: %s (data %s)\n", png.string().c_str(), dat.string().c_str());
 }
 
-int evaluate(const fs::path& dir, const GroundNormalOptions& base, bool use_imu, std::size_t max_frames, const fs::path& plot_file) {
-    std::vector<Frame> frames = list_frames(dir);
-    if (max_frames && frames.size() > max_frames) frames.resize(max_frames);
-    for (const auto& f : frames)
-        if (!f.truth || !f.truth->ground_normal)
-            throw InvalidArgument("--evaluate needs a simulator LiDAR dataset with ground truth (" + f.cloud_file.string() + " has none)");
-    const std::size_t nc = kCombinations.size(), nm = kMethods.size();
-    std::vector<GroundNormalTracker> trackers;
-    for (const auto& c : kCombinations)
-        for (const auto m : kMethods) {
-            GroundNormalOptions o = base;
-            o.filter = c.filter;
-            o.subcloud = c.subcloud;
-            o.method = m;
-            trackers.emplace_back(o);
-        }
-    std::vector<Cell> cells(nc * nm);
-    std::vector<std::pair<std::string, std::vector<double>>> fig6;  // geo-geo + RANSAC per run
-    std::map<std::string, Cell> per_experiment;
-    const std::size_t fig6_cell = 3 * nm + 2;  // geo-geo, RANSAC
-    for (std::size_t i = 0; i < frames.size(); ++i) {
-        const sim::GroundTruth& t = *frames[i].truth;
-        if (starts_run(frames, i)) {
-            for (auto& tr : trackers) tr.reset();
-            fig6.emplace_back(t.environment, std::vector<double>{});
-        }
-        const PointCloud cloud = load_cloud(frames[i].cloud_file);
-        const Eigen::Matrix3d rot = t.world_from_sensor.linear();
-        for (std::size_t k = 0; k < trackers.size(); ++k) {
-            const GroundNormalResult r = use_imu ? trackers[k].update(cloud, rot) : trackers[k].update(cloud);
-            Cell& c = cells[k];
-            ++c.frames;
-            c.total_ms += r.elapsed_ms;
-            c.pre_ms += r.preprocess_ms;
-            Cell* e = k == fig6_cell ? &per_experiment[t.environment] : nullptr;
-            if (e) {
-                ++e->frames;
-                e->total_ms += r.elapsed_ms;
-            }
-            if (r.failed) {
-                c.inclination.add_failure();
-                c.full.add_failure();
-                if (e) {
-                    e->inclination.add_failure();
-                    e->full.add_failure();
-                    fig6.back().second.push_back(std::nan(""));
-                }
-                continue;
-            }
-            const double err = inclination_error_deg(r.normal, t), full = full_angle_deg(r.normal, *t.ground_normal);
-            c.inclination.add(err * 3.14159265358979323846 / 180.0);
-            c.full.add(full * 3.14159265358979323846 / 180.0);
-            if (e) {
-                e->inclination.add(err * 3.14159265358979323846 / 180.0);
-                e->full.add(full * 3.14159265358979323846 / 180.0);
-                fig6.back().second.push_back(err);
-            }
-        }
-        eval::print_progress(i + 1, frames.size(), "frames");
-    }
+/// What --evaluate runs and how (the IMU model and the single-frame check).
+struct EvaluationSetup {
+    eval::ImuErrorModel imu;
+    std::uint64_t imu_seed = 1;
+    double prior_off_deg = 10.0;     ///< no-IMU runs and the single-frame check: the first prior's error
+    double wrong_plane_deg = 10.0;   ///< an accepted plane farther than this from the truth is the wrong plane
+};
 
-    std::printf("\n%zu frames of %s, %s; runtimes are wall time per frame on this machine, one thread\n\n", frames.size(),
-                dir.string().c_str(), use_imu ? "normal carried in the world frame (truth pose as IMU)" : "normal carried in the sensor frame");
-    // Table II.
-    std::printf("TABLE II: pre-processing runtime and total time, averaged over all experiments and methods\n");
-    std::printf("%-10s %14s %12s %11s\n", "", "Pre-Proc. [ms]", "Complexity", "Total [ms]");
-    for (std::size_t c = 0; c < nc; ++c) {
-        double pre = 0, total = 0, n = 0;
-        for (std::size_t m = 0; m < nm; ++m) {
-            pre += cells[c * nm + m].pre_ms;
-            total += cells[c * nm + m].total_ms;
-            n += double(cells[c * nm + m].frames);
-        }
-        std::printf("%-10s %14.3f %12s %11.3f\n", kCombinations[c].name().c_str(), pre / n, kCombinations[c].complexity(), total / n);
-    }
-    // Table III.
-    std::printf("\nTABLE III: total runtime [ms], MAE [deg], MedAE [deg] (inclination error, Eq. 6) and fail rate [%%]\n");
+/// Table III (runtime, MAE, MedAE, fail rate, 3-D MedAE) of one IMU mode.
+void print_table_iii(const std::vector<Cell>& cells, ImuMode mode) {
+    const std::size_t nc = kCombinations.size(), nm = kMethods.size();
+    const char* what = mode == ImuMode::Exact ? "exact IMU (the simulator's pose)"
+                       : mode == ImuMode::Realistic ? "realistic IMU (tilt bias + random walk)"
+                                                    : "no IMU (the previous normal only)";
+    std::printf("\nTABLE III, %s: total runtime [ms], MAE [deg], MedAE [deg] (%s) and fail rate [%%]\n", what,
+                mode == ImuMode::None ? "3-D angle to the true normal: without an IMU there is no world frame for Eq. 6"
+                                      : "inclination error, Eq. 6, in the world frame of this IMU");
     std::printf("%-10s %-14s %9s %9s %9s %9s\n", "", "Avg. Results", "LSF", "PCA", "RAN", "RHT");
     for (std::size_t c = 0; c < nc; ++c) {
         const auto row = [&](const char* label, auto value) {
@@ -253,34 +226,169 @@ int evaluate(const fs::path& dir, const GroundNormalOptions& base, bool use_imu,
         row("Fail rate [%]", [](const Cell& x) { return 100.0 * x.inclination.summary().fail_rate(); });
         row("3-D MedAE", [](const Cell& x) { return x.full.summary().medae_deg(); });
     }
-    std::printf("(3-D MedAE: median angle between estimated and true normal, which Eq. 6 does not see)\n");
-    // Per experiment, geo-geo + RANSAC.
-    std::printf("\ngeo-geo + RANSAC per experiment\n%-14s %7s %9s %9s %9s %9s %11s\n", "experiment", "frames", "MAE", "MedAE", "fail [%]",
-                "3-D MedAE", "time [ms]");
-    for (const auto& [name, e] : per_experiment) {
-        const auto s = e.inclination.summary();
-        std::printf("%-14s %7zu %9.3f %9.3f %9.2f %9.3f %11.3f\n", name.c_str(), e.frames, s.mae_deg(), s.medae_deg(), 100.0 * s.fail_rate(),
-                    e.full.summary().medae_deg(), e.total_ms / double(e.frames));
+}
+
+int evaluate(const fs::path& dir, const GroundNormalOptions& base, const EvaluationSetup& setup, std::size_t max_frames, const fs::path& plot_file) {
+    std::vector<Frame> frames = list_frames(dir);
+    if (max_frames && frames.size() > max_frames) frames.resize(max_frames);
+    for (const auto& f : frames)
+        if (!f.truth || !f.truth->ground_normal)
+            throw InvalidArgument("--evaluate needs a simulator LiDAR dataset with ground truth (" + f.cloud_file.string() + " has none)");
+    const std::size_t nc = kCombinations.size(), nm = kMethods.size();
+    const std::vector<ImuMode> modes = {ImuMode::Exact, ImuMode::Realistic, ImuMode::None};
+    const auto options_of = [&](std::size_t k, ImuMode mode) {
+        GroundNormalOptions o = base;
+        o.filter = kCombinations[k / nm].filter;
+        o.subcloud = kCombinations[k / nm].subcloud;
+        o.method = kMethods[k % nm];
+        if (mode == ImuMode::None) o.reference = InclinationReference::PreviousNormal;
+        return o;
+    };
+    // trackers[mode][combination * methods + method]
+    std::vector<std::vector<GroundNormalTracker>> trackers(modes.size());
+    std::vector<std::vector<Cell>> cells(modes.size(), std::vector<Cell>(nc * nm));
+    std::vector<eval::SimulatedImu> imus(modes.size(), eval::SimulatedImu(setup.imu, setup.imu_seed));
+    // geo-geo + RANSAC per experiment and mode, and Fig. 6's series (exact IMU).
+    const std::size_t fig6_cell = 3 * nm + 2;
+    std::vector<std::pair<std::string, std::vector<double>>> fig6;
+    std::vector<std::map<std::string, Cell>> per_experiment(modes.size());
+    // The single-frame check of `shapesac ground --prev-normal` (prior 10 deg off, no --gravity)
+    // against the old sensor -z reference and the true gravity: failures, wrong planes.
+    struct Check {
+        const char* name;
+        std::size_t frames = 0, failed = 0, wrong = 0, frames_planar = 0, failed_planar = 0, wrong_planar = 0;
+    };
+    std::vector<Check> checks = {{"previous_normal"}, {"sensor_z"}, {"gravity"}};
+    std::size_t run = 0;
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+        const sim::GroundTruth& t = *frames[i].truth;
+        const Eigen::Matrix3d rot = t.world_from_sensor.linear();
+        const Eigen::Vector3d truth = *t.ground_normal;
+        if (starts_run(frames, i)) {
+            ++run;
+            Random prior_rng(setup.imu_seed * 7919u + run);
+            const Eigen::Vector3d first_prior = tilted(truth, setup.prior_off_deg, prior_rng);
+            for (std::size_t m = 0; m < modes.size(); ++m) {
+                trackers[m].clear();
+                for (std::size_t k = 0; k < nc * nm; ++k) {
+                    GroundNormalOptions o = options_of(k, modes[m]);
+                    if (modes[m] == ImuMode::None) o.prev_normal = first_prior;  // the robot starts 10 deg off its ground
+                    trackers[m].emplace_back(o);
+                }
+                imus[m].reset(setup.imu_seed + 1000003u * run);
+            }
+            fig6.emplace_back(t.environment, std::vector<double>{});
+        }
+        const PointCloud cloud = load_cloud(frames[i].cloud_file);
+        for (std::size_t m = 0; m < modes.size(); ++m) {
+            const Eigen::Matrix3d reported = modes[m] == ImuMode::Exact ? rot : imus[m].next(rot);
+            for (std::size_t k = 0; k < nc * nm; ++k) {
+                const GroundNormalResult r = modes[m] == ImuMode::None ? trackers[m][k].update(cloud) : trackers[m][k].update(cloud, reported);
+                const double full = r.failed ? 0.0 : full_angle_deg(r.normal, truth);
+                // Paper 002 step 4 with the robot's own orientation; no IMU: the 3-D angle.
+                const double incl = r.failed ? 0.0
+                                    : modes[m] == ImuMode::None ? full
+                                                                : deg(eval::inclination_error(reported * r.normal, rot * truth));
+                cells[m][k].add(r, incl, full);
+                if (k != fig6_cell) continue;
+                per_experiment[m][t.environment].add(r, incl, full);
+                if (modes[m] == ImuMode::Exact) fig6.back().second.push_back(r.failed ? std::nan("") : incl);
+            }
+        }
+        {
+            Random prior_rng(setup.imu_seed * 104729u + i);
+            GroundNormalOptions o = base;
+            o.prev_normal = tilted(truth, setup.prior_off_deg, prior_rng);
+            const bool planar = t.environment != "H_tunnel";
+            for (auto& c : checks) {
+                GroundNormalOptions co = o;
+                const std::string name = c.name;
+                co.reference = name == "previous_normal" ? InclinationReference::PreviousNormal : InclinationReference::Gravity;
+                co.gravity = name == "gravity" ? t.gravity : Eigen::Vector3d(-Eigen::Vector3d::UnitZ());
+                const GroundNormalResult r = estimate_ground_normal(cloud, co);
+                const bool wrong = !r.failed && full_angle_deg(r.normal, truth) > setup.wrong_plane_deg;
+                ++c.frames;
+                c.failed += r.failed;
+                c.wrong += wrong;
+                if (planar) {
+                    ++c.frames_planar;
+                    c.failed_planar += r.failed;
+                    c.wrong_planar += wrong;
+                }
+            }
+        }
+        eval::print_progress(i + 1, frames.size(), "frames");
     }
+
+    std::printf("\n%zu frames of %s; runtimes are wall time per frame on this machine, one thread\n", frames.size(), dir.string().c_str());
+    std::printf("realistic IMU: tilt bias %.2f deg (random horizontal direction per run) + random walk %.2f deg/sqrt(s), seed %llu\n",
+                setup.imu.bias_deg, setup.imu.drift_deg_per_sqrt_s, static_cast<unsigned long long>(setup.imu_seed));
+    std::printf("no IMU: normal carried in the sensor frame, alpha_max against the previous normal, first prior %.1f deg off\n\n",
+                setup.prior_off_deg);
+    // Table II (exact IMU).
+    std::printf("TABLE II: pre-processing runtime and total time, averaged over all experiments and methods (exact IMU)\n");
+    std::printf("%-10s %14s %12s %11s\n", "", "Pre-Proc. [ms]", "Complexity", "Total [ms]");
+    for (std::size_t c = 0; c < nc; ++c) {
+        double pre = 0, total = 0, n = 0;
+        for (std::size_t m = 0; m < nm; ++m) {
+            pre += cells[0][c * nm + m].pre_ms;
+            total += cells[0][c * nm + m].total_ms;
+            n += double(cells[0][c * nm + m].frames);
+        }
+        std::printf("%-10s %14.3f %12s %11.3f\n", kCombinations[c].name().c_str(), pre / n, kCombinations[c].complexity(), total / n);
+    }
+    for (std::size_t m = 0; m < modes.size(); ++m) print_table_iii(cells[m], modes[m]);
+    std::printf("(3-D MedAE: median angle between estimated and true normal, which Eq. 6 does not see)\n");
+    // Per experiment, geo-geo + RANSAC, each IMU mode.
+    std::printf("\ngeo-geo + RANSAC per experiment (MAE, MedAE as in Table III of each mode)\n%-14s %-9s %7s %9s %9s %9s %9s %11s\n", "experiment",
+                "IMU", "frames", "MAE", "MedAE", "fail [%]", "3-D MedAE", "time [ms]");
+    for (const auto& [name, e0] : per_experiment[0]) {
+        (void)e0;
+        for (std::size_t m = 0; m < modes.size(); ++m) {
+            const Cell& e = per_experiment[m].at(name);
+            const auto s = e.inclination.summary();
+            std::printf("%-14s %-9s %7zu %9.3f %9.3f %9.2f %9.3f %11.3f\n", name.c_str(), to_string(modes[m]), e.frames, s.mae_deg(), s.medae_deg(),
+                        100.0 * s.fail_rate(), e.full.summary().medae_deg(), e.total_ms / double(e.frames));
+        }
+    }
+    // The single-frame check.
+    std::printf("\nsingle frames, geo-geo + RANSAC, prior %.1f deg off the truth (shapesac ground --prev-normal); alpha_max against:\n",
+                setup.prior_off_deg);
+    std::printf("%-16s %13s %15s %16s %18s\n", "reference", "failed [%]", "wrong plane [%]", "failed A-G [%]", "wrong plane A-G [%]");
+    for (const auto& c : checks)
+        std::printf("%-16s %13.2f %15.2f %16.2f %18.2f\n", c.name, 100.0 * double(c.failed) / double(c.frames), 100.0 * double(c.wrong) / double(c.frames),
+                    100.0 * double(c.failed_planar) / double(std::max<std::size_t>(c.frames_planar, 1)),
+                    100.0 * double(c.wrong_planar) / double(std::max<std::size_t>(c.frames_planar, 1)));
+    std::printf("(wrong plane: accepted, and more than %.1f deg from the true normal; A-G: without the tunnel, which has no planar ground)\n",
+                setup.wrong_plane_deg);
     plot_errors(plot_file.empty() ? dir / "ground_normal_errors.png" : plot_file, fig6, 20.0);
     return 0;
 }
 
-int run_sequence(const fs::path& input, const GroundNormalOptions& o, bool use_imu) {
+int run_sequence(const fs::path& input, GroundNormalOptions o, ImuMode mode, const EvaluationSetup& setup) {
     const std::vector<Frame> frames = list_frames(input);
     GroundNormalTracker tracker(o);
+    eval::SimulatedImu imu(setup.imu, setup.imu_seed);
     eval::AngleErrorAccumulator acc;
+    std::size_t run = 0;
     std::printf("# frame nx ny nz inclination_deg failed inliers time_ms [error_deg] [message]\n");
     for (std::size_t i = 0; i < frames.size(); ++i) {
-        if (starts_run(frames, i)) tracker.reset();
+        if (starts_run(frames, i)) {
+            tracker.reset();
+            imu.reset(setup.imu_seed + 1000003u * ++run);
+        }
         const PointCloud cloud = load_cloud(frames[i].cloud_file);
         const auto& t = frames[i].truth;
-        const bool imu = use_imu && t.has_value();
-        const GroundNormalResult r = imu ? tracker.update(cloud, t->world_from_sensor.linear()) : tracker.update(cloud);
+        const bool with_imu = mode != ImuMode::None && t.has_value();
+        const Eigen::Matrix3d reported = !with_imu ? Eigen::Matrix3d::Identity()
+                                         : mode == ImuMode::Exact ? Eigen::Matrix3d(t->world_from_sensor.linear())
+                                                                  : imu.next(t->world_from_sensor.linear());
+        const GroundNormalResult r = with_imu ? tracker.update(cloud, reported) : tracker.update(cloud);
         std::printf("%s %.6f %.6f %.6f %.3f %d %zu %.3f", frames[i].cloud_file.filename().string().c_str(), r.normal.x(), r.normal.y(),
                     r.normal.z(), r.inclination_deg, int(r.failed), r.inliers, r.elapsed_ms);
         if (t && t->ground_normal && !r.failed) {
-            const double e = inclination_error_deg(r.normal, *t);
+            const double e = with_imu ? deg(eval::inclination_error(reported * r.normal, t->world_from_sensor.linear() * *t->ground_normal))
+                                      : full_angle_deg(r.normal, *t->ground_normal);
             acc.add(e * 3.14159265358979323846 / 180.0);
             std::printf(" %.3f", e);
         } else if (t && t->ground_normal) {
@@ -290,7 +398,10 @@ int run_sequence(const fs::path& input, const GroundNormalOptions& o, bool use_i
         std::printf("\n");
     }
     const auto s = acc.summary();
-    if (s.frames) std::printf("# MAE %.3f deg, MedAE %.3f deg, fail rate %.2f %% over %zu frames\n", s.mae_deg(), s.medae_deg(), 100 * s.fail_rate(), s.frames);
+    if (s.frames)
+        std::printf("# %s: MAE %.3f deg, MedAE %.3f deg, fail rate %.2f %% over %zu frames\n",
+                    mode == ImuMode::None ? "3-D angle to the true normal" : "inclination error (Eq. 6)", s.mae_deg(), s.medae_deg(),
+                    100 * s.fail_rate(), s.frames);
     return 0;
 }
 
@@ -311,9 +422,12 @@ int main(int argc, char** argv) {
     GroundNormalOptions o;
     double contact = 0.0;
     bool no_imu = false;
+    std::string imu = "exact";
+    EvaluationSetup setup;
     std::size_t max_frames = 0;
     app.add_option("input", input, "simulator LiDAR dataset, folder of .pcd/.bin frames, or one file");
-    app.add_option("--evaluate", evaluate_dir, "print Tables II and III over a simulated dataset and plot Fig. 6");
+    app.add_option("--evaluate", evaluate_dir,
+                   "print Tables II and III (exact, realistic and no IMU) over a simulated dataset, the single-frame check, and plot Fig. 6");
     app.add_option("--plot", plot, "PNG for --evaluate's error plot (default DIR/ground_normal_errors.png)");
     app.add_option("--max-frames", max_frames, "--evaluate: use only the first N frames");
     app.add_option("--filter", filter, "none, geo or kdtree")->check(CLI::IsMember({"none", "geo", "kdtree", "kdt"}));
@@ -330,8 +444,16 @@ int main(int argc, char** argv) {
     app.add_option("--ransac-threshold", o.ransac_threshold, "RANSAC dist_thresh [m]");
     app.add_option("--contact-tolerance", contact, "accept only planes r_s +- this from the sensor [m] (not in the paper; 0 = off)");
     app.add_option("--prev-normal", prev, "initial normal X,Y,Z in the sensor frame (default 0,0,1)");
-    app.add_option("--gravity", gravity, "gravity X,Y,Z in the sensor frame without an IMU (default 0,0,-1)");
-    app.add_flag("--no-imu", no_imu, "ignore the simulated orientation: carry the normal in the sensor frame");
+    app.add_option("--gravity", gravity,
+                   "gravity X,Y,Z in the sensor frame without an IMU (a level-mounted sensor); without it and without an IMU, alpha_max "
+                   "bounds the angle to the previous normal");
+    app.add_option("--imu", imu, "sequences: the orientation of simulated frames: exact (the truth pose), realistic (tilt bias + random walk) or none")
+        ->check(CLI::IsMember({"exact", "realistic", "none"}));
+    app.add_flag("--no-imu", no_imu, "the same as --imu none: carry the normal in the sensor frame");
+    app.add_option("--imu-bias-deg", setup.imu.bias_deg, "realistic IMU: constant tilt error [deg] (default 1.5)");
+    app.add_option("--imu-drift", setup.imu.drift_deg_per_sqrt_s, "realistic IMU: tilt random walk [deg/sqrt(s)] (default 0.3)");
+    app.add_option("--imu-seed", setup.imu_seed, "realistic IMU and the priors of --evaluate: random seed (default 1)");
+    app.add_option("--prior-off-deg", setup.prior_off_deg, "--evaluate: error of the first prior without an IMU and of the single-frame check's prior (default 10)");
     app.add_flag("--paper-order", [&o](std::int64_t) { o.crop_before_downsampling = false; },
                  "down-sample the whole filtered frame before the geometric sub-cloud");
     app.add_option("--seed", o.seed, "random seed");
@@ -344,12 +466,17 @@ int main(int argc, char** argv) {
         if (!gravity.empty()) o.gravity = parse_vector(gravity);
         if (contact > 0) o.contact_tolerance = contact;
         o.validate();
-        if (!evaluate_dir.empty()) return evaluate(evaluate_dir, o, !no_imu, max_frames, plot);
+        setup.imu.validate();
+        if (!(setup.prior_off_deg >= 0 && setup.prior_off_deg < 90)) throw InvalidArgument("--prior-off-deg must be in [0, 90)");
+        if (!evaluate_dir.empty()) return evaluate(evaluate_dir, o, setup, max_frames, plot);
         if (input.empty()) {
             std::fprintf(stderr, "shapesac_ground_normal: give INPUT or --evaluate DIR (--help)\n");
             return 2;
         }
-        return run_sequence(input, o, !no_imu);
+        const ImuMode mode = no_imu ? ImuMode::None : imu_mode_from_string(imu);
+        // No IMU and no fixed gravity: the previous normal is the only reference.
+        if (mode == ImuMode::None && gravity.empty()) o.reference = InclinationReference::PreviousNormal;
+        return run_sequence(input, o, mode, setup);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "shapesac_ground_normal: %s\n", e.what());
         return 1;
