@@ -105,10 +105,10 @@ nlohmann::json result_json(const Result<Model>& r) {
 }
 
 /// What refines a winning hypothesis, as "refiner" in the JSON.
-std::string refiner_name(const std::string& engine, const std::string& model) {
+std::string refiner_name(const std::string& engine, const std::string& model, const std::string& plane_refiner) {
     if (engine == "lsq") return "none";  // the least-squares fit is the result
     if (engine == "rht") return "pca";   // RandomizedHough's two PCA refits
-    return model == "plane" ? LocalOptimization::kName : LeastSquares::kName;
+    return model == "plane" ? plane_refiner : LeastSquares::kName;
 }
 
 PointClass class_of(const std::string& model) {
@@ -168,12 +168,16 @@ CLI::App* FitCommand::attach(CLI::App& parent) {
         "fit",
         "fit one plane, cylinder or cuboid (JSON: model, inliers, iterations, stop_reason, refiner, time_ms = the fit alone, "
         "total_ms = reading + normals + fit). Sample-consensus planes are refined by LO-RANSAC (local optimisation on every "
-        "new best, then a least-squares refit); cylinders and cuboids by one least-squares refit on the final inliers");
+        "new best, then a least-squares refit; --refiner changes it); cylinders and cuboids by one least-squares refit on the final inliers");
     app->add_option("--model", options.model, "plane, cylinder or cuboid")->required()->check(CLI::IsMember({"plane", "cylinder", "cuboid"}));
     app->add_option("--engine", options.engine,
                     "ransac, msac, mlesac, lmeds, prosac (refiner: LO-RANSAC for planes, least squares otherwise), rht (planes; "
                     "its own two PCA refits) or lsq (planes, cylinders: every point); default msac")
         ->check(CLI::IsMember({"ransac", "msac", "mlesac", "lmeds", "prosac", "rht", "lsq"}, CLI::ignore_case));
+    app->add_option("--refiner", options.refiner,
+                    "sample-consensus planes: local_optimization (LO-RANSAC, default), least_squares (one refit on the final inliers, "
+                    "the library's default) or none")
+        ->check(CLI::IsMember({"local_optimization", "least_squares", "none"}));
     app->add_option("--threshold", options.threshold, "inlier distance, metres (default 0.02)")->check(CLI::PositiveNumber);
     app->add_option("--confidence", options.confidence, "stopping confidence in (0, 1) (default 0.99)")->check(CLI::Range(1e-9, 1.0 - 1e-12));
     app->add_option("--max-iterations", options.max_iterations, "hypotheses at most (default 10000)")
@@ -203,6 +207,8 @@ void FitCommand::validate() const {
     if (engine == "lsq" && o.model == "cuboid")
         throw UsageError("--engine lsq fits planes and cylinders; a cuboid needs a sample-consensus engine to tell its faces apart");
     if (engine == "lsq" && (axis || radius)) throw UsageError("--engine lsq fits every point and takes no --axis or --radius constraint");
+    if (o.refiner != LocalOptimization::kName && (o.model != "plane" || engine == "rht" || engine == "lsq"))
+        throw UsageError("--refiner applies to planes by a sample-consensus engine (ransac, msac, mlesac, lmeds, prosac)");
 }
 
 CommandOutput FitCommand::run(const LoadedInput& input) const {
@@ -246,7 +252,9 @@ CommandOutput FitCommand::run(const LoadedInput& input) const {
         const Estimator e = estimator_from_string(engine);
         Result<Model> r;
         if constexpr (std::is_same_v<Model, Plane<float>>)
-            r = fit_with<Model, LocalOptimization>(e, cloud, consensus, o.seed, constraint, EstimatorInputs{&quality});
+            r = o.refiner == LeastSquares::kName ? fit_with<Model, LeastSquares>(e, cloud, consensus, o.seed, constraint, EstimatorInputs{&quality})
+                : o.refiner == NoRefit::kName    ? fit_with<Model, NoRefit>(e, cloud, consensus, o.seed, constraint, EstimatorInputs{&quality})
+                                                  : fit_with<Model, LocalOptimization>(e, cloud, consensus, o.seed, constraint, EstimatorInputs{&quality});
         else
             r = fit_with<Model>(e, cloud, consensus, o.seed, constraint, EstimatorInputs{&quality});
         inliers = r.inliers;
@@ -318,7 +326,7 @@ CommandOutput FitCommand::run(const LoadedInput& input) const {
     const double fit_ms = fit_clock.elapsed_ms();
     doc.update(fit);
     doc["engine"] = engine;
-    doc["refiner"] = refiner_name(engine, o.model);
+    doc["refiner"] = refiner_name(engine, o.model, o.refiner);
     doc["time_ms"] = fit_ms;
     doc["total_ms"] = input.load_ms + total_clock.elapsed_ms();
     CommandOutput out{doc, Overlay(input.cloud().size())};

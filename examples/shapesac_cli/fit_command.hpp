@@ -17,6 +17,10 @@ namespace shapesac::cli {
 struct FitOptions {
     std::string model;               ///< plane, cylinder, cuboid
     std::string engine = "msac";     ///< ransac msac mlesac lmeds prosac rht lsq
+    /// Sample-consensus planes: LO-RANSAC by default, because a wide plane's
+    /// best minimal sample tilts within the inlier band, and local
+    /// optimisation returns the inlier set the threshold allows.
+    std::string refiner = "local_optimization";  ///< local_optimization, least_squares, none
     double threshold = 0.02;         ///< inlier distance, metres
     double confidence = 0.99;
     std::size_t max_iterations = 10000;

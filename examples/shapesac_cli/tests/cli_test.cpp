@@ -140,6 +140,16 @@ TEST_CASE("fit: every engine recovers a generated plane's normal and offset") {
         CHECK(d["total_ms"].get<double>() >= d["time_ms"].get<double>());
         CHECK(d["refiner"] == (std::string(engine) == "rht" ? "pca" : "local_optimization"));
     }
+    SUBCASE("--refiner: least squares or none instead of local optimisation, said in the JSON") {
+        for (const char* refiner : {"least_squares", "none"}) {
+            CAPTURE(refiner);
+            const json d = shapesac_run(std::string("fit --model plane --engine msac --threshold 0.01 --refiner ") + refiner + " --json " + q(file)).doc();
+            CHECK(d["refiner"] == refiner);
+            REQUIRE(d["model"].is_object());
+            CHECK(line_angle_deg(vec(d["model"]["normal"]), truth.normal()) < (std::string(refiner) == "none" ? 5.0 : 1.0));
+        }
+        check_clean_failure(shapesac_run("fit --model cylinder --refiner none " + q(file)), 2, "--refiner");
+    }
     SUBCASE("same seed, same answer") {
         const json a = shapesac_run("fit --model plane --engine msac --seed 9 --json " + q(file)).doc();
         const json b = shapesac_run("fit --model plane --engine msac --seed 9 --json " + q(file)).doc();
