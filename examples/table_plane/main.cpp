@@ -299,6 +299,10 @@ int main(int argc, char** argv) {
     app.add_option("--threshold", options.threshold, "inlier distance, metres")->check(CLI::PositiveNumber);
     app.add_option("--min-share", options.min_scene_share, "share of the scene's points the table must hold (paper 000: 0.1)")
         ->check(CLI::Range(0.0, 1.0));
+    std::vector<double> height_range;
+    app.add_option("--height-range", height_range, "camera height above the table the plane may have, metres (MIN,MAX; default 0.3,1.0)")
+        ->delimiter(',')
+        ->expected(2);
     app.add_option("--pixel-stride", options.pixel_stride, "depth frames: keep every N-th row and column")->check(CLI::Range(1, 16));
     app.add_option("--evaluate", evaluate_dir, "reproduce Table 1 over a dataset folder (shapesac_simulate --kind tabletop)");
     app.add_option("--approaches", approaches_csv, "--evaluate: comma-separated approaches (default: all of Table 1)");
@@ -321,6 +325,7 @@ int main(int argc, char** argv) {
     try {
         if (approach_name != "default") options.approach = pipelines::table_approach_from_string(approach_name);
         if (!gravity.empty()) options.gravity = Eigen::Vector3d(gravity[0], gravity[1], gravity[2]);
+        if (!height_range.empty()) std::tie(options.height_min, options.height_max) = range_of(height_range);
         options.validate();
         if (!evaluate_dir.empty() || simulate) {
             std::vector<pipelines::TableApproach> approaches;

@@ -104,11 +104,11 @@ struct TablePlaneOptions {
     /// The camera above the table, metres (the plane's offset). Tables are 0.7-0.9 m high
     /// (dining tables and desks 0.72-0.76 m, counters 0.9 m); the cameras that look at them
     /// sit 1.1-1.6 m above the floor (robot heads, e.g. PR2, Fetch, TIAGo at 1.1-1.5 m; a
-    /// person's chest or head, 1.3-1.6 m), so 0.3-0.9 m above the table. The window stops
+    /// camera on a person's chest, 1.2-1.4 m), so 0.3-0.9 m above the table. The window stops
     /// at 1.0 m because it is what separates the table from the floor, the table's height
     /// further down: such a camera is more than 1.0 m above the floor. A camera higher
-    /// above a low table (a standing person over a coffee table) needs a larger
-    /// height_max, at the price of that separation.
+    /// above the table (a standing adult's head camera, 1.6-1.8 m, over a desk) needs a
+    /// larger height_max, at the price of that separation.
     double height_min = 0.3;
     double height_max = 1.0;
     /// Unit gravity in the camera frame, when known (the accelerometer); replaces the pitch range.
