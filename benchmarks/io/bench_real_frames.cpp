@@ -159,9 +159,10 @@ void BM_Region_Detection_Real_Mug(benchmark::State& state) {
 BENCHMARK(BM_Region_Detection_Real_Mug)->Arg(0)->Arg(1)->ArgName("raw_tof")->Unit(benchmark::kMillisecond);
 
 /// The unorganized path on a LiDAR frame: kd-tree, SPD from the 10 nearest
-/// neighbours, growing over the 8 nearest neighbours (a radius would hold
-/// hundreds of points near the car, where the HDL-64E's rings crowd, and a
-/// handful far away), from every point.
+/// neighbours, growing over a 30 cm radius, from every point. The radius must
+/// reach across the HDL-64E's rings (10-30 cm apart on the road near the car):
+/// the nearest neighbours of a point lie on its own ring, along which nothing
+/// grows.
 void BM_Region_GrowKdTree_Real_KITTI(benchmark::State& state) {
     const RealFrame& f = real_frame("kitti/velodyne/000000.bin");
     if (!f.missing.empty()) return state.SkipWithError(f.missing.c_str());
@@ -169,7 +170,7 @@ void BM_Region_GrowKdTree_Real_KITTI(benchmark::State& state) {
     for (auto _ : state) {
         const spatial::KdTree tree(f.cloud);
         const region::SpdField field = region::spd_field(f.cloud, tree);
-        const region::KdTreeNeighbours query(tree, 0.f, 8);
+        const region::KdTreeNeighbours query(tree, 0.3f);
         region::IndexOrder order(f.cloud.size());
         const region::PlaneRegions planes = region::grow_planes(query, f.cloud, field, order);
         regions += double(planes.regions.size());
