@@ -42,8 +42,9 @@ if(SHAPESAC_BUILD_TESTS)
                                SHAPESAC_DATA_DIR="${SHAPESAC_DATA_DIR}")
     target_include_directories(shapesac_cli_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # support/real_data.hpp
     add_dependencies(shapesac_cli_tests shapesac_cli)
-    add_test(NAME cli COMMAND shapesac_cli_tests)
-    set_tests_properties(cli PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    # One CTest test per case, "cli/<case>"; a case without its real data reports Skipped.
+    include(${PROJECT_SOURCE_DIR}/tests/support/doctest_discovery.cmake)
+    shapesac_discover_doctest_cases(shapesac_cli_tests PREFIX cli WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
     # The plain contract of the tool, without the checker: help exits 0, a
     # bad flag and a missing file exit non-zero.
     add_test(NAME cli_help COMMAND shapesac_cli --help)

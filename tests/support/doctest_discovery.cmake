@@ -11,14 +11,18 @@
 # The same idea as doctest_discover_tests of doctest's own doctest.cmake, which
 # splits the listing into a CMake list: our case names hold ';' and '[', which
 # that splits or merges. This one quotes each name as a bracket argument.
-include_guard(GLOBAL)
 
+# Set in the scope of every directory that includes this file (the function runs there).
 set(SHAPESAC_DOCTEST_ADD_CASES_SCRIPT "${CMAKE_CURRENT_LIST_DIR}/doctest_add_cases.cmake")
+include_guard(GLOBAL)
 
 function(shapesac_discover_doctest_cases target)
   cmake_parse_arguments(PARSE_ARGV 1 arg "" "PREFIX;WORKING_DIRECTORY" "PROPERTIES")
   if(NOT arg_PREFIX)
     message(FATAL_ERROR "shapesac_discover_doctest_cases(${target}): PREFIX is required")
+  endif()
+  if(NOT EXISTS "${SHAPESAC_DOCTEST_ADD_CASES_SCRIPT}")
+    message(FATAL_ERROR "shapesac_discover_doctest_cases: include tests/support/doctest_discovery.cmake in this directory first")
   endif()
   if(NOT arg_WORKING_DIRECTORY)
     set(arg_WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
