@@ -255,10 +255,11 @@ int evaluate(const fs::path& dir, const GroundNormalOptions& base, const Evaluat
     // The single-frame check of `shapesac ground --prev-normal` (prior 10 deg off, no --gravity)
     // against the old sensor -z reference and the true gravity: failures, wrong planes.
     struct Check {
+        explicit Check(const char* n) : name(n) {}
         const char* name;
         std::size_t frames = 0, failed = 0, wrong = 0, frames_planar = 0, failed_planar = 0, wrong_planar = 0;
     };
-    std::vector<Check> checks = {{"previous_normal"}, {"sensor_z"}, {"gravity"}};
+    std::vector<Check> checks = {Check("previous_normal"), Check("sensor_z"), Check("gravity")};
     std::size_t run = 0;
     for (std::size_t i = 0; i < frames.size(); ++i) {
         const sim::GroundTruth& t = *frames[i].truth;
