@@ -70,6 +70,18 @@ void BM_Region_Detection_SR3000_Ideal(benchmark::State& state) {
 }
 BENCHMARK(BM_Region_Detection_SR3000_Ideal)->Unit(benchmark::kMillisecond);
 
+/// Detection only on the noisy SR-3000 frame with the raw-ToF preset (smoothing,
+/// refits, the point-by-point walk).
+void BM_Region_Detection_SR3000_RawTof(benchmark::State& state) {
+    static const PointCloud frame = tabletop_frame(sim::DepthCameraModel::sr3000(), 7);
+    PsoPlaneDetectorOptions o = PsoPlaneDetectorOptions::for_raw_tof();
+    o.extract = false;
+    o.synthesize = false;
+    o.temporal_integration = false;
+    run_detector(state, frame, o);
+}
+BENCHMARK(BM_Region_Detection_SR3000_RawTof)->Unit(benchmark::kMillisecond);
+
 /// Detection only (PSO + SPD + growing) on a VGA frame.
 void BM_Region_Detection_VGA(benchmark::State& state) {
     static const PointCloud frame = tabletop_frame(sim::DepthCameraModel::kinect_v1().ideal(), 7);
