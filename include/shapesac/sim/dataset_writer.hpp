@@ -71,6 +71,17 @@ inline void write_dataset(const std::filesystem::path& folder, std::uint64_t cou
     index["count"] = count;
     index["seed"] = seed;
     index["sensor"] = kind == DatasetKind::lidar ? "hesai_xt32" : kind == DatasetKind::tabletop_tof ? "sr3000" : "kinect_v1";
+    if (kind != DatasetKind::lidar) {
+        // Camera ranges other than the defaults are recorded, so the folder says how it was drawn
+        // (a default dataset's index stays as it was).
+        const TabletopParams defaults;
+        const TabletopParams& p = opt.tabletop.scene;
+        if (p.camera_pitch_min_deg != defaults.camera_pitch_min_deg || p.camera_pitch_max_deg != defaults.camera_pitch_max_deg)
+            index["camera_pitch_deg"] = {p.camera_pitch_min_deg, p.camera_pitch_max_deg};
+        if (p.camera_above_table_min != defaults.camera_above_table_min || p.camera_above_table_max != defaults.camera_above_table_max)
+            index["camera_above_table"] = {p.camera_above_table_min, p.camera_above_table_max};
+        if (opt.tabletop.camera_pan_max_deg > 0) index["camera_pan_max_deg"] = opt.tabletop.camera_pan_max_deg;
+    }
     nlohmann::json scenes = nlohmann::json::array();
     int run = -1;  // LiDAR: build each run's sequence once, not once per frame
     LidarSequence seq;
