@@ -72,6 +72,7 @@ struct SolidPoints {
     };
     std::vector<Face> faces;
     std::size_t curved = 0;  ///< points on curved pieces
+    Eigen::Vector3d camera = Eigen::Vector3d::Zero();  ///< the sensor's centre in the table frame
 };
 
 namespace detail {
@@ -90,42 +91,47 @@ inline double box_surface_distance(const Eigen::Vector3d& q, const Eigen::Vector
     return (h - a).minCoeff();
 }
 
-/// The box axes from its face directions (table frame, z up).
-inline std::optional<Eigen::Matrix3d> box_axes(const std::vector<Eigen::Vector3d>& dirs, const SolidPoints& s, double cos_tol,
-                                               double sin_tol) {
+/// The box axes from its face directions (table frame, z up; `weights`:
+/// the faces' point counts). Two or three directions: the rotation nearest
+/// to them in least squares (orthogonal Procrustes: the SVD of
+/// sum w_k d_k e_k^T), so that no one face's noise sets the others. One
+/// direction: a top's yaw from its minimum-area rectangle, a side's from
+/// the table normal. Column 2 is the axis nearest the table normal,
+/// pointing up.
+inline std::optional<Eigen::Matrix3d> box_axes(const std::vector<Eigen::Vector3d>& dirs, const std::vector<double>& weights,
+                                               const SolidPoints& s, double cos_tol) {
     const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
-    const Eigen::Vector3d* side = nullptr;
-    bool has_top = false;
-    for (const auto& d : dirs) {
-        if (std::abs(d.z()) >= cos_tol) has_top = true;
-        else if (std::abs(d.z()) <= sin_tol && !side) side = &d;
-    }
     Eigen::Matrix3d r;
-    if (has_top || side) {  // resting flat: one axis is the table normal
-        Eigen::Vector3d x;
-        if (side) {
-            x = Eigen::Vector3d(side->x(), side->y(), 0.0).normalized();
-        } else {  // the top alone: its minimum-area rectangle gives the yaw
-            Eigen::Matrix<double, Eigen::Dynamic, 2> top(Eigen::Index(s.q.rows()), 2);
-            Eigen::Index m = 0;
-            for (Eigen::Index i = 0; i < s.q.rows(); ++i)
-                if (s.face[std::size_t(i)] >= 0) top.row(m++) = s.q.row(i).head<2>();
-            if (m < 3) return std::nullopt;
-            top.conservativeResize(m, 2);
-            const double th = shapesac::detail::min_area_rectangle_angle(top);
-            x = Eigen::Vector3d(std::cos(th), std::sin(th), 0.0);
-        }
-        r.col(0) = x;
-        r.col(1) = up.cross(x);
-        r.col(2) = up;
-        return r;
+    if (dirs.size() >= 2) {
+        Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+        for (std::size_t k = 0; k < dirs.size(); ++k) m += weights[k] * dirs[k] * Eigen::Vector3d::Unit(int(k)).transpose();
+        const Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
+        Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+        d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+        r = svd.matrixU() * d * svd.matrixV().transpose();
+    } else if (std::abs(dirs[0].z()) >= cos_tol) {  // the top alone: its minimum-area rectangle gives the yaw
+        Eigen::Matrix<double, Eigen::Dynamic, 2> top(Eigen::Index(s.q.rows()), 2);
+        Eigen::Index m = 0;
+        for (Eigen::Index i = 0; i < s.q.rows(); ++i)
+            if (s.face[std::size_t(i)] >= 0) top.row(m++) = s.q.row(i).head<2>();
+        if (m < 3) return std::nullopt;
+        top.conservativeResize(m, 2);
+        const double th = shapesac::detail::min_area_rectangle_angle(top);
+        const Eigen::Vector3d z = dirs[0].z() > 0 ? dirs[0] : Eigen::Vector3d(-dirs[0]);
+        const Eigen::Vector3d x0(std::cos(th), std::sin(th), 0.0);
+        const Eigen::Vector3d x = (x0 - x0.dot(z) * z).normalized();
+        r << x, z.cross(x), z;
+    } else {  // one side: the table normal, made perpendicular to it, is the box's vertical
+        const Eigen::Vector3d x = dirs[0];
+        const Eigen::Vector3d z = (up - up.dot(x) * x).normalized();
+        r << x, z.cross(x), z;
     }
-    // Tilted: the first direction, the second made perpendicular to it.
-    r.col(0) = dirs[0];
-    Eigen::Vector3d y = dirs.size() > 1 ? dirs[1] : shapesac::detail::complete_basis(dirs[0]).first;
-    y = (y - y.dot(r.col(0)) * r.col(0)).normalized();
-    r.col(1) = y;
-    r.col(2) = r.col(0).cross(y);
+    // Column 2 the most vertical axis, pointing up; a right-handed frame.
+    Eigen::Index k = 0;
+    r.row(2).cwiseAbs().maxCoeff(&k);
+    if (k != 2) r.col(k).swap(r.col(2));
+    if (r(2, 2) < 0) r.col(2) = -r.col(2);
+    if (r.determinant() < 0) r.col(0) = -r.col(0);
     return r;
 }
 
@@ -174,11 +180,10 @@ inline bool settle_axis(const SolidPoints& s, double threshold, const TabletopOb
 
 /// The solid as a box, or nothing (and `why`).
 inline std::optional<SolidFit> fit_solid_cuboid(const SolidPoints& s, double threshold, const TabletopObjectsOptions& o, std::string& why) {
+    // The faces' directions set the box; every point of the solid, on a face
+    // or on a piece found curved (a top seen at a grazing angle, bent by the
+    // depth edge's smear), counts in its inlier share.
     const Eigen::Index n = s.q.rows();
-    if (double(s.curved) > (1.0 - o.min_inlier_share) * double(n)) {
-        why = "curved (" + std::to_string(s.curved) + " of " + std::to_string(n) + " points)";
-        return std::nullopt;
-    }
     const double cos_tol = std::cos(deg_to_rad(o.face_angle_tolerance_deg)), sin_tol = std::sin(deg_to_rad(o.face_angle_tolerance_deg));
     // Face directions, the largest faces first: each face parallel to a
     // direction so far, or perpendicular to all of them.
@@ -186,27 +191,40 @@ inline std::optional<SolidFit> fit_solid_cuboid(const SolidPoints& s, double thr
     for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
     std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return s.faces[a].points > s.faces[b].points; });
     std::vector<Eigen::Vector3d> dirs;
+    std::vector<double> weights;
+    // A face sets a direction when it holds a few per cent of the solid (a
+    // box's top seen at a grazing angle holds that much); a smaller piece (a
+    // crease, a label's edge) only counts in the share. A face that fits no
+    // direction fails the box when it is a tenth of the solid or more.
+    const std::size_t setting = std::max(o.min_face_points, std::size_t(0.03 * double(n)));
+    const std::size_t conflicting = std::max(o.min_face_points, std::size_t(0.10 * double(n)));
     for (const std::size_t k : order) {
         const SolidPoints::Face& f = s.faces[k];
-        if (f.points < o.min_face_points) continue;
+        if (f.points < setting) continue;
         bool placed = false, perpendicular = true;
-        for (const auto& d : dirs) {
-            const double c = std::abs(d.dot(f.normal));
-            if (c >= cos_tol) placed = true;
-            if (c > sin_tol) perpendicular = false;
+        for (std::size_t j = 0; j < dirs.size() && !placed; ++j) {
+            const double c = dirs[j].dot(f.normal);
+            if (std::abs(c) >= cos_tol) {  // one more face along that direction (its opposite side, or a piece of it)
+                dirs[j] = (weights[j] * dirs[j] + double(f.points) * (c < 0 ? -f.normal : f.normal)).normalized();
+                weights[j] += double(f.points);
+                placed = true;
+            }
+            if (std::abs(c) > sin_tol) perpendicular = false;
         }
         if (placed) continue;
         if (!perpendicular || dirs.size() == 3) {
+            if (f.points < conflicting) continue;
             why = "faces neither parallel nor perpendicular";
             return std::nullopt;
         }
         dirs.push_back(f.normal);
+        weights.push_back(double(f.points));
     }
     if (dirs.empty()) {
         why = "no face";
         return std::nullopt;
     }
-    const auto axes = detail::box_axes(dirs, s, cos_tol, sin_tol);
+    const auto axes = detail::box_axes(dirs, weights, s, cos_tol);
     if (!axes) {
         why = "too few points on the top";
         return std::nullopt;
@@ -249,7 +267,8 @@ inline std::optional<SolidFit> fit_solid_cuboid(const SolidPoints& s, double thr
 inline std::optional<SolidFit> fit_solid_cylinder(const SolidPoints& s, double threshold, const TabletopObjectsOptions& o, std::uint64_t seed,
                                                   std::string& why) {
     const Eigen::Index n = s.q.rows();
-    if (double(s.curved) < 0.3 * double(n)) {
+    // A wall: a curved piece (a short wide tin seen from above shows mostly its lid).
+    if (s.curved < o.segmentation.min_curved_points) {
         why = "flat (" + std::to_string(s.curved) + " of " + std::to_string(n) + " points curved)";
         return std::nullopt;
     }
@@ -311,10 +330,15 @@ inline std::optional<SolidFit> fit_solid_cylinder(const SolidPoints& s, double t
         const double beyond = std::max({0.0, t0 - ti, ti - t1});
         const double to_wall = std::hypot(rho - rad, beyond);
         const double to_end = std::hypot(std::max(0.0, rho - rad), std::min(std::abs(ti - t0), std::abs(ti - t1)));
-        const double d = std::min(to_wall, to_end);
+        double d = std::min(to_wall, to_end);
+        // The camera sees a closed cylinder's wall on its own side of the
+        // axis only; a point behind the axis, inside the wall, is the inside
+        // of an open one (a cup's far inner wall above its rim).
+        const bool near_side = radial.dot(s.camera - s.q.row(i).transpose()) > 0;
+        if (!near_side && rho <= rad + threshold && beyond <= threshold) d = 0;
         on += d <= threshold;
         cost += std::min(d * d, threshold * threshold);
-        if (to_wall <= threshold && rho > 0 && std::isfinite(s.nq(i, 0))) {
+        if (near_side && to_wall <= threshold && rho > 0 && std::isfinite(s.nq(i, 0))) {
             outward += s.nq.row(i).dot(radial / rho);
             ++wall;
         }

@@ -40,6 +40,7 @@ inline SolidPoints solid_points(const PointCloud& cloud, const PointMatrix& norm
                                 const std::vector<std::size_t>& solid, const Eigen::Matrix3d& r, const Eigen::Vector3d& t,
                                 std::vector<std::int32_t>& members) {
     SolidPoints s;
+    s.camera = t;  // the sensor's origin, moved into the table frame
     members.clear();
     for (const std::size_t k : solid) members.insert(members.end(), seg.segments[k].members.begin(), seg.segments[k].members.end());
     const auto n = Eigen::Index(members.size());

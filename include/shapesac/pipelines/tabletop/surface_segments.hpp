@@ -56,6 +56,15 @@ struct SegmentationOptions {
     /// radius (12 cm) bends twice as much. A strip grown on a cylinder is
     /// curved, and its points are left to the curved pass.
     double plane_max_curvature = 4.0;
+    /// ... and when the bend explains at least this share of the residuals
+    /// about the plane: on a cylinder strip the sagitta dominates them, on a
+    /// face seen at a grazing angle (few pixels deep, noisy along the rays)
+    /// the fitted curvature is noise and explains little.
+    double plane_min_explained = 0.3;
+    /// Bent more than this (1/m: a 4 cm radius, a can's), a piece is curved
+    /// whatever share of the residuals the bend explains: a crease between
+    /// two faces, or a cup's wall.
+    double plane_sure_curvature = 25.0;
     /// Curved pieces: neighbouring normals (a pixel apart) within this. A
     /// can of 3.3 cm radius at 1.2 m turns by 4 degrees per pixel.
     double curved_normal_deg = 10.0;
@@ -93,6 +102,7 @@ struct Segmentation {
 namespace detail {
 
 constexpr double kDegToRad = 0.017453292519943295;
+constexpr std::int32_t kNotFace = -3;  ///< during the face pass: on a piece found curved
 
 /// Least-squares plane of points (sums about a reference point, for float
 /// coordinates far from the origin).
@@ -117,16 +127,25 @@ struct PlaneSums {
     }
 };
 
-/// The largest principal curvature (1/m) of the quadric w = a u^2 + b uv +
-/// c v^2 + d u + e v + f fitted to points in the frame of their plane: 0 on a
-/// plane, 1 / r across a cylinder of radius r.
+/// The bend of points about their plane: the largest principal curvature
+/// (1/m) of the quadric w = a u^2 + b uv + c v^2 + d u + e v + f fitted to
+/// them in the frame of the plane (0 on a plane, 1 / r across a cylinder of
+/// radius r), and the share of the plane's squared residuals the quadric
+/// explains (near 0 when the curvature is the noise's: a face seen at a
+/// grazing angle, few pixels deep; near 1 on a cylinder).
+struct Bend {
+    double curvature = 0.0;
+    double explained = 0.0;
+};
+
 template <class Points>
-double largest_curvature(const Points& pts, const Eigen::Vector3d& centre, const Eigen::Vector3d& normal) {
+Bend bend_of(const Points& pts, const Eigen::Vector3d& centre, const Eigen::Vector3d& normal) {
     const Eigen::Vector3d e1 =
         (std::abs(normal.x()) < 0.9 ? normal.cross(Eigen::Vector3d::UnitX()) : normal.cross(Eigen::Vector3d::UnitY())).normalized();
     const Eigen::Vector3d f2 = normal.cross(e1);
     Eigen::Matrix<double, 6, 6> ata = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> atb = Eigen::Matrix<double, 6, 1>::Zero();
+    double ww = 0;
     std::size_t n = 0;
     pts([&](const Eigen::Vector3d& p) {
         const Eigen::Vector3d d = p - centre;
@@ -135,14 +154,21 @@ double largest_curvature(const Points& pts, const Eigen::Vector3d& centre, const
         row << u * u, u * v, v * v, u, v, 1.0;
         ata.noalias() += row * row.transpose();
         atb += row * w;
+        ww += w * w;
         ++n;
     });
-    if (n < 6) return 0.0;
+    if (n < 6) return {};
     const Eigen::Matrix<double, 6, 1> x = ata.ldlt().solve(atb);
-    if (!x.allFinite()) return 0.0;
+    if (!x.allFinite()) return {};
     Eigen::Matrix2d hess;
     hess << 2 * x(0), x(1), x(1), 2 * x(2);
-    return Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(hess).eigenvalues().cwiseAbs().maxCoeff();
+    Bend b;
+    b.curvature = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(hess).eigenvalues().cwiseAbs().maxCoeff();
+    // Residual sums: the plane's is sum w^2 (w measured from the plane
+    // itself); the quadric's is sum w^2 - x . A^T w at its least squares.
+    const double rss_quadric = std::max(0.0, ww - x.dot(atb));
+    b.explained = ww > 0 ? 1.0 - rss_quadric / ww : 0.0;
+    return b;
 }
 
 inline Eigen::Vector3d point_of(const PointCloud& c, std::size_t i) { return c.point(Index(i)).cast<double>(); }
@@ -197,23 +223,28 @@ inline bool grow_face(const PointCloud& cloud, const PointMatrix& N, const Surfa
         }
     }
     const bool big = members.size() >= o.min_plane_points;
-    double spread = 90.0, bend = 0.0;
+    double spread = 90.0;
+    Bend bend;
     if (big) {
         normal = sums.normal();
         centre = sums.centroid();
         double s = 0;
         for (const auto m : members) s += std::acos(std::min(1.0, std::abs(normal.dot(normal_of(N, std::size_t(m))))));
         spread = s / double(members.size()) / kDegToRad;
-        bend = largest_curvature(
+        bend = bend_of(
             [&](auto&& f) {
                 for (const auto m : members) f(point_of(cloud, std::size_t(m)));
             },
             centre, normal);
     }
-    if (!big || bend > o.plane_max_curvature) {
+    // Curved: it bends more than a face does, and the bend is the surface's, not the noise's.
+    const bool curved = bend.curvature > o.plane_max_curvature && (bend.explained >= o.plane_min_explained || bend.curvature > o.plane_sure_curvature);
+    if (!big || curved) {
+        // Small: left to the next seeds. Curved: no face takes these points
+        // (a cylinder's wall would be tried strip by strip); the curved pass does.
         for (const auto m : members) {
-            label[std::size_t(m)] = -1;
-            seedable[std::size_t(m)] = 0;  // a fan of normals: a curved surface, no face seeds here
+            label[std::size_t(m)] = curved ? kNotFace : -1;
+            seedable[std::size_t(m)] = 0;
         }
         return false;
     }
@@ -223,7 +254,7 @@ inline bool grow_face(const PointCloud& cloud, const PointMatrix& N, const Surfa
     out.normal = normal;
     out.offset = normal.dot(centre);
     out.spread_deg = spread;
-    out.curvature = bend;
+    out.curvature = bend.curvature;
     return true;
 }
 
@@ -376,6 +407,8 @@ inline Segmentation segment_surfaces(const PointCloud& cloud, const PointMatrix&
         if (detail::grow_face(cloud, normals, g, std::size_t(s), std::int32_t(out.segments.size()), o, out.label, seedable, face))
             out.segments.push_back(std::move(face));
     }
+    for (auto& l : out.label)
+        if (l == detail::kNotFace) l = -1;
     detail::absorb_creases(cloud, g, o, out.label, out.segments);
     detail::grow_curved(cloud, normals, g, o, out.label, out.segments);
 
