@@ -6,6 +6,7 @@
 #include <shapesac/eval/plane_metrics.hpp>
 #include <shapesac/eval/scene_metrics.hpp>
 #include <shapesac/pipelines/table_plane.hpp>
+#include <shapesac/sim/dataset.hpp>
 #include <shapesac/sim/depth_camera.hpp>
 #include <shapesac/sim/tabletop_scene.hpp>
 
@@ -392,4 +393,37 @@ TEST_CASE("paper 000 pipeline: the 4-wide inlier pass keeps exactly the points t
     // Both outcomes occur, or the comparison proves nothing.
     CHECK(kept > tested / 10);
     CHECK(kept < tested - tested / 10);
+}
+
+TEST_CASE("paper 000 pipeline: a table outside the height window gives no plane rather than a wrong one") {
+    // Held-out scenes with the camera 1.0-1.4 m above the table (seed 7, pitch 10-60 degrees,
+    // panned up to 25 degrees): beyond height_max. A plane tilted through the table (or the
+    // floor) can satisfy the constraints with the strip it crosses; the least-squares check
+    // refuses it, so a returned plane is the table. These indices returned such planes before.
+    sim::TabletopDatasetOptions wide;
+    wide.scene.camera_pitch_min_deg = 10;
+    wide.scene.camera_pitch_max_deg = 60;
+    wide.scene.camera_above_table_min = 0.3;
+    wide.scene.camera_above_table_max = 1.4;
+    wide.camera_pan_max_deg = 25;
+    std::size_t outside = 0;
+    for (const std::uint64_t i : {4, 17, 35, 40, 56, 64}) {
+        const auto s = sim::make_sample(sim::DatasetKind::tabletop, 7, i, 200, wide);
+        REQUIRE(s.truth.table_plane);
+        const double above = std::abs(s.truth.table_plane->signed_distance(Eigen::Vector3d::Zero()));
+        CAPTURE(i);
+        CAPTURE(above);
+        outside += above > 1.0;
+        const auto r = pipelines::detect_table_plane(s.cloud);
+        if (r.found()) CHECK(eval::is_true_table_detection(r.plane->normal().cast<double>(), double(r.plane->offset()), s.truth));
+        // With the window widened to the camera's height the same frames give the table.
+        pipelines::TablePlaneOptions high;
+        high.height_max = 1.5;
+        const auto h = pipelines::detect_table_plane(s.cloud, high);
+        REQUIRE(h.found());
+        CHECK(eval::is_true_table_detection(h.plane->normal().cast<double>(), double(h.plane->offset()), s.truth));
+    }
+    CHECK(outside == 6);
+    wide.camera_pan_max_deg = -1;
+    CHECK_THROWS_AS(sim::make_sample(sim::DatasetKind::tabletop, 7, 0, 1, wide), InvalidArgument);
 }
