@@ -28,3 +28,17 @@ if(SHAPESAC_BUILD_TESTS)
   set_tests_properties(example_pso_region_growing_missing_input PROPERTIES
     PASS_REGULAR_EXPRESSION "no_such_frame.pcd")
 endif()
+
+# --evaluate on a small simulated SR-3000 set written by shapesac_simulate
+# (a fixture): the table top must be found in all 4 scenes.
+if(SHAPESAC_BUILD_TESTS)
+  add_test(NAME example_pso_region_growing_dataset
+           COMMAND $<TARGET_FILE:shapesac_simulate> --kind tabletop_tof --count 4 --seed 5
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/tof_dataset)
+  set_tests_properties(example_pso_region_growing_dataset PROPERTIES FIXTURES_SETUP pso_tof_dataset)
+  add_test(NAME example_pso_region_growing_evaluate
+           COMMAND shapesac_pso_region_growing --evaluate ${CMAKE_CURRENT_BINARY_DIR}/tof_dataset --steps 2)
+  set_tests_properties(example_pso_region_growing_evaluate PROPERTIES
+    FIXTURES_REQUIRED pso_tof_dataset
+    PASS_REGULAR_EXPRESSION "table +4 +[0-9.]+% +100\\.0%")
+endif()
