@@ -152,7 +152,7 @@ void register_cylinder() {
         double threshold;
     };
     // The 1-4 cm rows look for the threshold at which PCL's inlier count
-    // matches ours (issue 5 compares times at the same inlier count): PCL's
+    // matches ours (times are compared at the same inlier count): PCL's
     // residual mixes metres with 0.1 x radians, so at our 5 mm it keeps a
     // tenth of the mug.
     for (const PclCase c : {PclCase{"pcl_ransac_tutorial_5cm", pcl::SAC_RANSAC, 0.05}, PclCase{"pcl_ransac_5mm", pcl::SAC_RANSAC, 0.005},
@@ -178,7 +178,7 @@ void register_cylinder() {
                                              cylinder_counters);
                                      })
             ->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(5);
-    // Issue 5's ratio, paired: every iteration runs PCL (at the threshold
+    // The time ratio, paired: every iteration runs PCL (at the threshold
     // where its inlier count is nearest ours, and the tutorial's) and our
     // MSAC back to back, alternating which goes first, so the ratio is not
     // the quotient of two rows taken in different minutes of a VM whose

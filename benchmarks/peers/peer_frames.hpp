@@ -27,7 +27,7 @@
 
 namespace shapesac::peers {
 
-/// Nominal sizes of the simulated frames (the 30k, 300k, 1M, 10M).
+/// Nominal sizes of the simulated frames (30k, 300k, 1M, 10M points).
 inline const std::vector<std::size_t>& simulated_sizes() {
     static const std::vector<std::size_t> sizes{30000, 300000, 1000000, 10000000};
     return sizes;
