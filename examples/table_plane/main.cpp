@@ -304,7 +304,9 @@ int main(int argc, char** argv) {
         ->delimiter(',')
         ->expected(2);
     app.add_option("--pixel-stride", options.pixel_stride, "depth frames: keep every N-th row and column")->check(CLI::Range(1, 16));
-    app.add_option("--evaluate", evaluate_dir, "reproduce Table 1 over a dataset folder (shapesac_simulate --kind tabletop)");
+    app.add_option("--evaluate", evaluate_dir,
+                   "reproduce Table 1 over a dataset folder (shapesac_simulate --kind tabletop) or a folder of labelled PCDs "
+                   "(mOSD: label 1-9 = table)");
     app.add_option("--approaches", approaches_csv, "--evaluate: comma-separated approaches (default: all of Table 1)");
     app.add_option("--limit", limit, "--evaluate: at most this many scenes");
     app.add_flag("--truth-gravity", use_truth_gravity, "--evaluate: give each approach the scene's true gravity (an accelerometer)");
