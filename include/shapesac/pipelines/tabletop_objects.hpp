@@ -189,6 +189,19 @@ inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, co
         obj->members = members;
         solids.push_back(std::move(*obj));
     }
+    // Solids no visible point contradicts, the parts of one occluded object joined.
+    Points3d objects_in_table(Eigen::Index(objects_cloud.size()), 3);
+    for (Index i = 0; i < objects_cloud.size(); ++i)
+        objects_in_table.row(Eigen::Index(i)) = (table_from_sensor * objects_cloud.point(i).cast<double>()).transpose();
+    tabletop::SeeThroughFrame frame_view;
+    frame_view.cloud = &cloud;
+    frame_view.object_points = &object_points;
+    frame_view.objects = &objects_in_table;
+    frame_view.table_from_sensor = table_from_sensor;
+    // Mixed pixels float up to a centimetre off a depth edge (more on the far table).
+    frame_view.margin = std::max(0.01, options.threshold_at(1.0, options.box_threshold));
+    tabletop::drop_see_through(solids, frame_view, out.rejected);
+    tabletop::merge_parts(solids, frame_view, options, options.seed + 104729);
     tabletop::assign_support(solids, options);
     tabletop::claim_leftovers(graph, seg.label, solids, 2 * options.segmentation.absorb_rings);
     for (const tabletop::SolidObject& s : solids) out.objects.push_back(tabletop::as_detected(s, sensor_from_table, object_points, options));

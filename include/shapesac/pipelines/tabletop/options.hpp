@@ -75,6 +75,10 @@ struct TabletopObjectsOptions {
     double cylinder_radius_min = 0.015;
     /// ... to the widest a hand or a parallel gripper encloses (a 24 cm tin or pot).
     double cylinder_radius_max = 0.12;
+    /// The least arc of a cylinder's wall seen (degrees): a camera sees
+    /// about half a cylinder's wall, an occluder can hide some; a narrower
+    /// strip is as well a plane.
+    double cylinder_min_arc_deg = 60.0;
     /// No edge of a tabletop object is longer (a tray, a shoebox); a longer
     /// solid is furniture, a wall or the table's own rim.
     double object_edge_max = 0.5;
@@ -132,6 +136,7 @@ struct TabletopObjectsOptions {
         require(confidence > 0 && confidence < 1, "confidence", "in (0, 1)", confidence);
         require(cylinder_radius_min > 0 && cylinder_radius_min <= cylinder_radius_max && std::isfinite(cylinder_radius_max),
                 "cylinder radius range", "finite with 0 < min <= max", cylinder_radius_max);
+        require(cylinder_min_arc_deg >= 0 && cylinder_min_arc_deg <= 360, "cylinder_min_arc_deg", "in [0, 360]", cylinder_min_arc_deg);
         require(object_edge_max > 0 && std::isfinite(object_edge_max), "object_edge_max", "finite and > 0", object_edge_max);
         require(support_tolerance >= 0 && std::isfinite(support_tolerance), "support_tolerance", "finite and >= 0", support_tolerance);
         require(surface_graph.jump_ratio > 0 && std::isfinite(surface_graph.jump_ratio), "surface_graph.jump_ratio", "finite and > 0",

@@ -224,6 +224,13 @@ inline std::optional<SolidFit> fit_solid_cuboid(const SolidPoints& s, double thr
         why = "no face";
         return std::nullopt;
     }
+    // A box rests on a surface: a face seen alone is its top or one of its
+    // sides. A lone face tilted from both is a patch of something else (the
+    // inside of a bowl, a bag's side).
+    if (dirs.size() == 1 && std::abs(dirs[0].z()) < cos_tol && std::abs(dirs[0].z()) > sin_tol) {
+        why = "a lone face neither horizontal nor vertical";
+        return std::nullopt;
+    }
     const auto axes = detail::box_axes(dirs, weights, s, cos_tol);
     if (!axes) {
         why = "too few points on the top";
@@ -242,14 +249,23 @@ inline std::optional<SolidFit> fit_solid_cuboid(const SolidPoints& s, double thr
         for (Eigen::Index i = 0; i < n; ++i) along[std::size_t(i)] = local(i, k);
         std::tie(lo(k), hi(k)) = detail::spread_of(std::move(along), 0.01);
     }
+    // ProcedureInlierCuboid, below, on the box as seen.
+    const Eigen::Vector3d seen_centre = 0.5 * (lo + hi), h = 0.5 * (hi - lo);
+    // An axis the visible faces do not span (a side face seen alone) has no
+    // seen depth: the box reaches away from the camera by the least side a
+    // box has (paper 003 assumes a (b_w, b_h, b_w) box instead).
+    const Eigen::Vector3d view = fit.rotation.transpose() * (fit.rotation * seen_centre - s.camera);
+    for (int k = 0; k < 3; ++k)
+        if (hi(k) - lo(k) < o.box_side_min) {
+            if (view(k) > 0) hi(k) = lo(k) + o.box_side_min;
+            else lo(k) = hi(k) - o.box_side_min;
+        }
     fit.size = hi - lo;
     fit.center = fit.rotation * (0.5 * (lo + hi));
-    // ProcedureInlierCuboid: the share of the solid on the box's surface.
-    const Eigen::Vector3d h = 0.5 * fit.size;
     std::size_t on = 0;
     double cost = 0;
     for (Eigen::Index i = 0; i < n; ++i) {
-        const Eigen::Vector3d qi = local.row(i).transpose() - 0.5 * (lo + hi);
+        const Eigen::Vector3d qi = local.row(i).transpose() - seen_centre;
         const double d = detail::box_surface_distance(qi, h);
         on += d <= threshold;
         cost += std::min(d * d, threshold * threshold);
@@ -369,9 +385,30 @@ inline std::optional<SolidFit> fit_solid_cylinder(const SolidPoints& s, double t
         why = outward < 0 ? "the curved surface is concave" : "the wall's normals are not radial (a bowl, a ball or a cone)";
         return std::nullopt;
     }
-    const Eigen::Vector3d x = shapesac::detail::complete_basis(axis).first;
+    // The wall must turn: a strip a few degrees wide of a wide cylinder is
+    // as well a plane, and its radius is the noise's. Paper 003 asks the
+    // same of a cup's circle (cup_min_arc_deg); an occluded cylinder shows
+    // less than the half a camera sees, but no less than cylinder_min_arc_deg.
+    const Eigen::Vector3d x = shapesac::detail::complete_basis(axis).first, y = axis.cross(x);
+    {
+        constexpr int kBins = 36;
+        bool seen[kBins] = {};
+        for (Eigen::Index i = 0; i < n; ++i) {
+            if (s.face[std::size_t(i)] >= 0) continue;
+            const Eigen::Vector3d v = s.q.row(i).transpose() - p0;
+            const Eigen::Vector3d radial = v - v.dot(axis) * axis;
+            if (std::abs(radial.norm() - rad) > threshold) continue;
+            const double a = std::atan2(radial.dot(y), radial.dot(x));
+            seen[std::min(kBins - 1, std::max(0, int((a / (2 * 3.141592653589793) + 0.5) * kBins)))] = true;
+        }
+        const double arc = 360.0 * double(std::count(seen, seen + kBins, true)) / kBins;
+        if (arc < o.cylinder_min_arc_deg) {
+            why = "the wall turns by " + std::to_string(int(arc)) + " degrees only";
+            return std::nullopt;
+        }
+    }
     fit.rotation.col(0) = x;
-    fit.rotation.col(1) = axis.cross(x);
+    fit.rotation.col(1) = y;
     fit.rotation.col(2) = axis;
     fit.center = p0 + 0.5 * (t0 + t1) * axis;
     fit.size = Eigen::Vector3d(2 * rad, 2 * rad, t1 - t0);

@@ -28,6 +28,7 @@ namespace shapesac::pipelines::tabletop {
 /// One solid accepted as an object, in the table frame.
 struct SolidObject {
     SolidFit fit;
+    SolidPoints points;                 ///< what it was fitted to
     std::vector<std::int32_t> members;  ///< points of the objects' cloud
     double bottom = 0.0, top = 0.0;     ///< z of its lowest and highest points (1 % trimmed)
     Eigen::Vector2d lo = Eigen::Vector2d::Zero(), hi = Eigen::Vector2d::Zero();  ///< its footprint's box on the table
@@ -94,11 +95,142 @@ inline std::optional<SolidObject> classify_solid(const SolidPoints& s, double de
     SolidObject obj;
     // Both hold (a short can seen from above, a box with rounded edges): the lower cost.
     obj.fit = box && (!cylinder || box->cost <= cylinder->cost) ? *box : *cylinder;
+    obj.points = s;
     obj.bottom = bottom;
     obj.top = top;
     obj.lo = s.q.leftCols<2>().colwise().minCoeff().transpose();
     obj.hi = s.q.leftCols<2>().colwise().maxCoeff().transpose();
     return obj;
+}
+
+/// The points a solid must not hide: where the frame is a depth image, the
+/// input frame's pixels around the solid's own (table points included: a
+/// table seen between two parts of a "solid" refutes it); otherwise every
+/// object point. Table frame; `own` is what the solid was fitted to.
+struct SeeThroughFrame {
+    const PointCloud* cloud = nullptr;          ///< the input frame
+    const std::vector<Index>* object_points = nullptr;  ///< objects' cloud -> input indices
+    const Points3d* objects = nullptr;          ///< the objects' cloud in the table frame (unorganized frames)
+    Eigen::Isometry3d table_from_sensor = Eigen::Isometry3d::Identity();
+    double margin = 0.01;
+
+    template <class F>
+    void for_each_around(const std::vector<std::int32_t>& own, F&& f) const {
+        if (!cloud->is_organized()) {
+            for (Eigen::Index i = 0; i < objects->rows(); ++i) f(objects->row(i).transpose().eval(), Index((*object_points)[std::size_t(i)]));
+            return;
+        }
+        const int W = cloud->width(), H = cloud->height();
+        int r0 = H, r1 = -1, c0 = W, c1 = -1;
+        for (const std::int32_t m : own) {
+            const std::int64_t p = cloud->source_index((*object_points)[std::size_t(m)]);
+            r0 = std::min(r0, int(p / W)), r1 = std::max(r1, int(p / W));
+            c0 = std::min(c0, int(p % W)), c1 = std::max(c1, int(p % W));
+        }
+        const int pad = 4;  // the volume's outline beyond its points' (a hidden depth, a rounded edge)
+        for (int r = std::max(0, r0 - pad); r <= std::min(H - 1, r1 + pad); ++r)
+            for (int c = std::max(0, c0 - pad); c <= std::min(W - 1, c1 + pad); ++c) {
+                const std::int64_t i = cloud->index_at_pixel(r, c);
+                if (i >= 0) f((table_from_sensor * cloud->point(Index(i)).cast<double>()).eval(), Index(i));
+            }
+    }
+};
+
+/// How many visible points a solid would hide or hold: a visible point
+/// cannot lie inside a solid object, nor behind it along the ray from the
+/// camera. The test volume is the solid shrunk by the margin (the Kinect's
+/// mixed pixels along a depth edge float between the object and what lies
+/// behind it); a cylinder's is the square prism inscribed in it.
+inline std::size_t points_seen_through(const SolidFit& f, const std::vector<std::int32_t>& own, const SeeThroughFrame& frame) {
+    Eigen::Vector3d h = 0.5 * f.size;
+    if (f.shape == SolidShape::cylinder) h.x() = h.y() = f.radius * 0.7071067811865476;
+    h.array() -= frame.margin;
+    if ((h.array() <= 0.0).any()) return 0;
+    const Eigen::Vector3d camera = frame.table_from_sensor.translation();
+    const Eigen::Vector3d c = f.rotation.transpose() * (camera - f.center);
+    std::vector<Index> mine;
+    mine.reserve(own.size());
+    for (const std::int32_t m : own) mine.push_back((*frame.object_points)[std::size_t(m)]);
+    std::sort(mine.begin(), mine.end());
+    std::size_t count = 0;
+    frame.for_each_around(own, [&](const Eigen::Vector3d& p, Index i) {
+        const Eigen::Vector3d d = f.rotation.transpose() * (p - f.center) - c;
+        // The segment camera -> point against the box's slabs.
+        double t0 = 0.0, t1 = 1.0;
+        for (int k = 0; k < 3 && t0 <= t1; ++k) {
+            if (std::abs(d(k)) < 1e-12) {
+                if (std::abs(c(k)) > h(k)) t0 = 2.0;
+                continue;
+            }
+            double a = (-h(k) - c(k)) / d(k), b = (h(k) - c(k)) / d(k);
+            if (a > b) std::swap(a, b);
+            t0 = std::max(t0, a);
+            t1 = std::min(t1, b);
+        }
+        if (t0 <= t1 && !std::binary_search(mine.begin(), mine.end(), i)) ++count;
+    });
+    return count;
+}
+
+/// Whether no visible point contradicts the solid (points_seen_through): at
+/// most a few per cent of its own points' worth, for the noise of its fit.
+inline bool solid_holds(const SolidFit& f, const std::vector<std::int32_t>& own, const SeeThroughFrame& frame, std::size_t& through) {
+    through = points_seen_through(f, own, frame);
+    return double(through) <= std::max(20.0, 0.05 * double(own.size()));
+}
+
+inline void drop_see_through(std::vector<SolidObject>& objects, const SeeThroughFrame& frame, std::vector<std::string>& rejected) {
+    std::vector<SolidObject> kept;
+    for (SolidObject& obj : objects) {
+        std::size_t through = 0;
+        if (!solid_holds(obj.fit, obj.members, frame, through)) {
+            rejected.push_back(std::to_string(obj.members.size()) + " points: " + std::to_string(through) + " points seen through its " +
+                               (obj.fit.shape == SolidShape::cylinder ? "cylinder" : "box"));
+            continue;
+        }
+        kept.push_back(std::move(obj));
+    }
+    objects = std::move(kept);
+}
+
+/// Two objects of one shape that one solid explains, and that no visible
+/// point refutes, are the parts of one object an occluder cuts in two (a
+/// box behind a can): each is reported once.
+inline void merge_parts(std::vector<SolidObject>& objects, const SeeThroughFrame& frame, const TabletopObjectsOptions& o,
+                        std::uint64_t seed) {
+    for (bool merged = true; merged;) {
+        merged = false;
+        for (std::size_t a = 0; a < objects.size() && !merged; ++a)
+            for (std::size_t b = a + 1; b < objects.size() && !merged; ++b) {
+                const SolidObject &A = objects[a], &B = objects[b];
+                if (A.fit.shape != B.fit.shape) continue;
+                const Eigen::Vector2d lo = A.lo.cwiseMin(B.lo), hi = A.hi.cwiseMax(B.hi);
+                if ((hi - lo).norm() > o.object_edge_max) continue;
+                SolidPoints u = A.points;
+                const Eigen::Index na = u.q.rows(), nb = B.points.q.rows();
+                u.q.conservativeResize(na + nb, 3);
+                u.nq.conservativeResize(na + nb, 3);
+                u.q.bottomRows(nb) = B.points.q;
+                u.nq.bottomRows(nb) = B.points.nq;
+                const int shift = int(u.faces.size());
+                for (const int f : B.points.face) u.face.push_back(f < 0 ? f : f + shift);
+                u.faces.insert(u.faces.end(), B.points.faces.begin(), B.points.faces.end());
+                u.curved += B.points.curved;
+                std::vector<std::int32_t> members = A.members;
+                members.insert(members.end(), B.members.begin(), B.members.end());
+                double depth = 0;
+                for (Eigen::Index i = 0; i < u.q.rows(); ++i) depth += (u.q.row(i).transpose() - u.camera).norm();
+                depth /= double(u.q.rows());
+                std::string why;
+                auto obj = classify_solid(u, depth, o, seed + a * 131 + b, why);
+                std::size_t through = 0;
+                if (!obj || obj->fit.shape != A.fit.shape || !solid_holds(obj->fit, members, frame, through)) continue;
+                obj->members = std::move(members);
+                objects[a] = std::move(*obj);
+                objects.erase(objects.begin() + std::ptrdiff_t(b));
+                merged = true;
+            }
+    }
 }
 
 /// What each object stands on (see the file's comment), and the upright
