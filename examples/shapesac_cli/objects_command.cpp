@@ -41,19 +41,22 @@ CommandOutput ObjectsCommand::run(const LoadedInput& input) const {
     out.overlay.mark(result.table.inliers, PointClass::Plane, 1);
     std::uint32_t label = 2;
     for (const auto& o : result.objects) {
-        nlohmann::json j{{"label", pipelines::to_string(o.label)}, {"center", vec_json(o.center)}};
-        if (o.label == pipelines::ObjectLabel::Cup) {
+        const bool cylinder = o.shape == pipelines::SolidShape::cylinder;
+        nlohmann::json j{{"label", pipelines::to_string(o.label)}, {"shape", pipelines::to_string(o.shape)}, {"center", vec_json(o.center)}};
+        if (cylinder) {
             j["radius"] = number_json(o.radius);
-            j["height"] = number_json(o.height);
+            j["axis"] = vec_json(o.axis);
+            j["length"] = number_json(o.size.z());
         } else {
             j["size"] = vec_json(o.size);
             j["rotation"] = matrix_json(o.rotation);
-            j["height"] = number_json(o.height);
         }
+        j["height"] = number_json(o.height);
+        j["support"] = o.support < 0 ? nlohmann::json("table") : nlohmann::json(o.support);
         j["points"] = o.indices.size();
         j["inlier_share"] = number_json(o.inlier_share);
         objects.push_back(j);
-        out.overlay.mark(o.indices, o.label == pipelines::ObjectLabel::Cup ? PointClass::Cylinder : PointClass::Box, label++);
+        out.overlay.mark(o.indices, cylinder ? PointClass::Cylinder : PointClass::Box, label++);
     }
     doc["objects"] = objects;
     if (!result.message.empty()) doc["message"] = result.message;
@@ -64,15 +67,15 @@ CommandOutput ObjectsCommand::run(const LoadedInput& input) const {
 }
 
 std::string ObjectsCommand::summary(const nlohmann::json& doc) const {
-    std::size_t cups = 0, boxes = 0;
-    for (const auto& o : doc["objects"]) (o["label"] == "cup" ? cups : boxes)++;
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "; %zu cup(s), %zu box(es), %.2f ms", cups, boxes, doc["time_ms"].get<double>());
+    std::size_t cups = 0, boxes = 0, cylinders = 0;
+    for (const auto& o : doc["objects"]) (o["label"] == "cup" ? cups : o["label"] == "box" ? boxes : cylinders)++;
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "; %zu cup(s), %zu box(es), %zu other cylinder(s), %.2f ms", cups, boxes, cylinders, doc["time_ms"].get<double>());
     std::string s = doc["input"].get<std::string>() + ": " + table_summary(doc["table"], doc) + buf;
-    if (cups + boxes == 0 && doc.contains("message")) s += " (" + doc["message"].get<std::string>() + ")";
+    if (cups + boxes + cylinders == 0 && doc.contains("message")) s += " (" + doc["message"].get<std::string>() + ")";
     for (const auto& o : doc["objects"]) {
         char line[160];
-        if (o["label"] == "cup")
+        if (o["shape"] == "cylinder")
             std::snprintf(line, sizeof line, " radius %.3f m height %.3f m, %zu points", o["radius"].is_number() ? o["radius"].get<double>() : NAN,
                           o["height"].is_number() ? o["height"].get<double>() : NAN, o["points"].get<std::size_t>());
         else

@@ -64,7 +64,7 @@ void write_overlay(const fs::path& file, const PointCloud& cloud, const pipeline
     for (const auto& o : r.objects)
         for (const Index i : o.indices) {
             std::uint8_t* p = px(i);
-            const bool cup = o.label == pipelines::ObjectLabel::Cup;
+            const bool cup = o.shape == pipelines::SolidShape::cylinder;
             p[0] = std::uint8_t(p[0] / 5);
             p[1] = std::uint8_t(cup ? 230 : p[1] / 3);
             p[2] = std::uint8_t(cup ? p[2] / 5 : 240);
@@ -113,7 +113,7 @@ int evaluate(const fs::path& dir, std::size_t groups, std::size_t limit, std::si
         if (!r.table.found()) ++no_table;
         std::vector<eval::DetectedObject> dets;
         for (const auto& o : r.objects)
-            dets.push_back({o.label == pipelines::ObjectLabel::Cup ? sim::ObjectClass::cup : sim::ObjectClass::box, o.center.cast<double>()});
+            dets.push_back({o.shape == pipelines::SolidShape::cylinder ? sim::ObjectClass::cup : sim::ObjectClass::box, o.center.cast<double>()});
         eval::MatchRule rule;
         rule.min_visible_points = min_visible;
         if (truth.table_plane) rule.table_normal = truth.table_plane->normal;
@@ -312,15 +312,18 @@ int main(int argc, char** argv) {
                         r.table.inliers.size());
         }
         for (const auto& o : r.objects) {
-            if (o.label == pipelines::ObjectLabel::Cup)
-                std::printf("cup: centre (%.3f, %.3f, %.3f) m, radius %.3f m, height %.3f m, %zu points, inlier share %.2f\n",
-                            o.center.x(), o.center.y(), o.center.z(), o.radius, o.height, o.indices.size(), o.inlier_share);
+            const std::string on = o.support < 0 ? std::string("the table") : "object " + std::to_string(o.support);
+            if (o.shape == pipelines::SolidShape::cylinder)
+                std::printf("%s: centre (%.3f, %.3f, %.3f) m, axis (%.2f, %.2f, %.2f), radius %.3f m, length %.3f m, on %s, %zu points, inlier share %.2f\n",
+                            pipelines::to_string(o.label), o.center.x(), o.center.y(), o.center.z(), o.axis.x(), o.axis.y(), o.axis.z(), o.radius,
+                            o.size.z(), on.c_str(), o.indices.size(), o.inlier_share);
             else
-                std::printf("box: centre (%.3f, %.3f, %.3f) m, size %.3f x %.3f x %.3f m, %zu points, inlier share %.2f\n", o.center.x(),
+                std::printf("box (on %s): centre (%.3f, %.3f, %.3f) m, size %.3f x %.3f x %.3f m, %zu points, inlier share %.2f\n", on.c_str(), o.center.x(),
                             o.center.y(), o.center.z(), o.size.x(), o.size.y(), o.size.z(), o.indices.size(), o.inlier_share);
         }
+        for (const auto& why : r.rejected) std::printf("not an object: %s\n", why.c_str());
         if (!r.message.empty()) std::printf("%s\n", r.message.c_str());
-        std::printf("%zu regions, %.2f ms\n", r.clusters, r.elapsed_ms);
+        std::printf("%zu solids, %.2f ms\n", r.clusters, r.elapsed_ms);
         if (!output.empty()) write_overlay(output, cloud, r);
         return 0;
     } catch (const std::exception& e) {

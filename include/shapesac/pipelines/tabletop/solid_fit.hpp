@@ -32,8 +32,6 @@
 #include <shapesac/spatial/plane_hull.hpp>
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <optional>
 #include <string>
@@ -141,7 +139,7 @@ inline std::optional<Eigen::Matrix3d> box_axes(const std::vector<Eigen::Vector3d
 /// seen (a lying tin's lid); then the circle across the axis refitted to the
 /// wall (geometric least squares, models/circle2.hpp). False when the wall
 /// leaves no circle.
-inline bool settle_axis(const SolidPoints& s, double threshold, const TabletopObjectsOptions& o, Eigen::Vector3d& axis,
+inline bool settle_axis(const SolidPoints& s, double threshold, const TabletopObjectsOptions& o, bool walls_only, Eigen::Vector3d& axis,
                         Eigen::Vector3d& p0, double& rad) {
     const double cos_tol = std::cos(deg_to_rad(o.face_angle_tolerance_deg));
     if (axis.z() < 0) axis = -axis;
@@ -157,7 +155,7 @@ inline bool settle_axis(const SolidPoints& s, double threshold, const TabletopOb
     const auto [b1, b2] = shapesac::detail::complete_basis(settled);
     std::vector<Eigen::Index> wall;
     for (Eigen::Index i = 0; i < s.q.rows(); ++i) {
-        if (s.face[std::size_t(i)] >= 0) continue;
+        if (walls_only && s.face[std::size_t(i)] >= 0) continue;
         const Eigen::Vector3d v = s.q.row(i).transpose() - p0;
         if (std::abs((v - v.dot(axis) * axis).norm() - rad) <= 2.0 * threshold) wall.push_back(i);
     }
@@ -283,18 +281,19 @@ inline std::optional<SolidFit> fit_solid_cuboid(const SolidPoints& s, double thr
 inline std::optional<SolidFit> fit_solid_cylinder(const SolidPoints& s, double threshold, const TabletopObjectsOptions& o, std::uint64_t seed,
                                                   std::string& why) {
     const Eigen::Index n = s.q.rows();
-    // A wall: a curved piece (a short wide tin seen from above shows mostly its lid).
-    if (s.curved < o.segmentation.min_curved_points) {
-        why = "flat (" + std::to_string(s.curved) + " of " + std::to_string(n) + " points curved)";
-        return std::nullopt;
-    }
+    // The wall: the curved pieces (a short wide tin seen from above shows
+    // mostly its lid). A far cup's wall can come out of the split as narrow
+    // "faces" (the depth noise's distance spans a third of its circle): with
+    // no curved piece, every point is a wall candidate, and the share, the
+    // arc and the wall's normals below decide.
+    const bool walls_only = s.curved >= o.segmentation.min_curved_points;
     // Hypotheses from the wall: the curved pieces' points with normals (an
     // even stride through them); the flat ends count in the share below.
     PointMatrix pts, nrm;
     {
         std::vector<Eigen::Index> rows;
         for (Eigen::Index i = 0; i < n; ++i)
-            if (s.face[std::size_t(i)] < 0 && std::isfinite(s.nq(i, 0))) rows.push_back(i);
+            if ((!walls_only || s.face[std::size_t(i)] < 0) && std::isfinite(s.nq(i, 0))) rows.push_back(i);
         const std::size_t m = std::min(rows.size(), o.max_fit_points);
         if (m < 20) {
             why = "too few normals";
@@ -317,7 +316,7 @@ inline std::optional<SolidFit> fit_solid_cylinder(const SolidPoints& s, double t
     }
     Eigen::Vector3d axis = r.model->axis().cast<double>(), p0 = r.model->point().cast<double>();
     double rad = double(r.model->radius());
-    if (!detail::settle_axis(s, threshold, o, axis, p0, rad)) {
+    if (!detail::settle_axis(s, threshold, o, walls_only, axis, p0, rad)) {
         why = "no circle across the axis";
         return std::nullopt;
     }
@@ -361,17 +360,6 @@ inline std::optional<SolidFit> fit_solid_cylinder(const SolidPoints& s, double t
     }
     fit.inlier_share = double(on) / double(n);
     fit.cost = cost / (threshold * threshold * double(n));
-    if (std::getenv("DBG_CYL")) {
-        std::size_t won = 0, wn = 0;
-        for (Eigen::Index i = 0; i < n; ++i) {
-            if (s.face[std::size_t(i)] >= 0) continue;
-            ++wn;
-            const Eigen::Vector3d v = s.q.row(i).transpose() - p0;
-            const double ti = v.dot(axis);
-            won += std::abs((v - ti * axis).norm() - rad) <= threshold;
-        }
-        std::fprintf(stderr, "cyl: r %.4f axis (%.2f %.2f %.2f) t %.3f..%.3f thr %.4f share %.3f out %.3f wall %zu/%zu inl-fit %zu/%ld\n", rad, axis.x(), axis.y(), axis.z(), t0, t1, threshold, fit.inlier_share, wall ? outward / double(wall) : 0.0, won, wn, r.inliers.size(), long(pts.rows()));
-    }
     if (fit.inlier_share < o.min_inlier_share) {
         why = "cylinder inlier share " + std::to_string(fit.inlier_share) + " below " + std::to_string(o.min_inlier_share);
         return std::nullopt;
@@ -394,7 +382,7 @@ inline std::optional<SolidFit> fit_solid_cylinder(const SolidPoints& s, double t
         constexpr int kBins = 36;
         bool seen[kBins] = {};
         for (Eigen::Index i = 0; i < n; ++i) {
-            if (s.face[std::size_t(i)] >= 0) continue;
+            if (walls_only && s.face[std::size_t(i)] >= 0) continue;
             const Eigen::Vector3d v = s.q.row(i).transpose() - p0;
             const Eigen::Vector3d radial = v - v.dot(axis) * axis;
             if (std::abs(radial.norm() - rad) > threshold) continue;
