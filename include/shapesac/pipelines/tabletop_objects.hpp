@@ -20,7 +20,9 @@
 #include <shapesac/pipelines/table_plane.hpp>
 #include <shapesac/pipelines/tabletop/object_points.hpp>
 #include <shapesac/pipelines/tabletop/options.hpp>
+#include <shapesac/pipelines/tabletop/paper_check.hpp>
 #include <shapesac/pipelines/tabletop/solids.hpp>
+#include <shapesac/spatial/euclidean_clustering.hpp>
 #include <shapesac/pipelines/tabletop/surface_graph.hpp>
 #include <shapesac/pipelines/tabletop/surface_segments.hpp>
 #include <shapesac/spatial/normal_estimation.hpp>
@@ -170,12 +172,37 @@ inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, co
     const PointMatrix normals = tabletop::object_normals(objects_cloud);
     const tabletop::SurfaceGraph graph = tabletop::surface_graph(objects_cloud, options.surface_graph);
     const tabletop::Segmentation seg = tabletop::segment_surfaces(objects_cloud, normals, graph, options.segmentation);
+    const Eigen::Matrix3d tr = table_from_sensor.linear();
+    const Eigen::Vector3d tt = table_from_sensor.translation();
+    // Algorithm 1's regions, each first judged whole by Algorithm 2 (one cup
+    // or one box standing on the table); the regions it refuses are left to
+    // the solids.
     std::vector<tabletop::SolidObject> solids;
+    std::vector<char> taken(std::size_t(objects_cloud.size()), 0);
+    {
+        spatial::ClusteringOptions co;
+        co.tolerance = options.cluster_tolerance;
+        co.min_size = Index(options.min_cluster_points);
+        co.search = spatial::ClusterSearch::automatic;  // the organized fast path on depth frames
+        co.pixel_window = options.cluster_pixel_window;
+        const auto regions = spatial::euclidean_clusters(objects_cloud, co);
+        for (std::size_t c = 0; c < regions.size(); ++c) {
+            std::string why;
+            auto obj = tabletop::paper_region_object(objects_cloud, regions[c], r, t, options, options.seed + 7919 * std::uint64_t(c), why);
+            if (!obj) continue;
+            for (const Index i : regions[c]) taken[std::size_t(i)] = 1;
+            obj->points = tabletop::points_of_members(objects_cloud, normals, seg, obj->members, tr, tt);
+            ++out.clusters;
+            solids.push_back(std::move(*obj));
+        }
+    }
     std::vector<std::int32_t> members;
     for (std::size_t k = 0; k < seg.solids.size(); ++k) {
-        const tabletop::SolidPoints s =
-            tabletop::solid_points(objects_cloud, normals, seg, seg.solids[k], table_from_sensor.linear(), table_from_sensor.translation(), members);
+        const tabletop::SolidPoints s = tabletop::solid_points(objects_cloud, normals, seg, seg.solids[k], tr, tt, members);
         if (members.size() < options.min_cluster_points) continue;  // ThresSizeRegion: clutter, not an object
+        std::size_t in_taken = 0;
+        for (const std::int32_t i : members) in_taken += taken[std::size_t(i)];
+        if (2 * in_taken > members.size()) continue;  // a region Algorithm 2 explained whole
         ++out.clusters;
         double depth = 0;
         for (const std::int32_t i : members) depth += double(objects_cloud.point(Index(i)).norm());

@@ -18,6 +18,7 @@
 #include <shapesac/pipelines/tabletop/surface_segments.hpp>
 
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <optional>
 #include <string>
@@ -33,35 +34,48 @@ struct SolidObject {
     double bottom = 0.0, top = 0.0;     ///< z of its lowest and highest points (1 % trimmed)
     Eigen::Vector2d lo = Eigen::Vector2d::Zero(), hi = Eigen::Vector2d::Zero();  ///< its footprint's box on the table
     int support = -1;                   ///< -1: the table; else the index of the object it stands on
+    bool paper = false;                 ///< found by paper 003's test on a whole region (paper_check.hpp), standing on the table
 };
 
-/// The points of solid `solid` of `seg` in the table frame (rotation `r`,
-/// translation `t` from the sensor's), with their normals.
-inline SolidPoints solid_points(const PointCloud& cloud, const PointMatrix& normals, const Segmentation& seg,
-                                const std::vector<std::size_t>& solid, const Eigen::Matrix3d& r, const Eigen::Vector3d& t,
-                                std::vector<std::int32_t>& members) {
+/// Points of the objects' cloud (`members`) in the table frame (rotation
+/// `r`, translation `t` from the sensor's), with their normals and the
+/// planar pieces of `seg` they lie on.
+inline SolidPoints points_of_members(const PointCloud& cloud, const PointMatrix& normals, const Segmentation& seg,
+                                     const std::vector<std::int32_t>& members, const Eigen::Matrix3d& r, const Eigen::Vector3d& t) {
     SolidPoints s;
     s.camera = t;  // the sensor's origin, moved into the table frame
-    members.clear();
-    for (const std::size_t k : solid) members.insert(members.end(), seg.segments[k].members.begin(), seg.segments[k].members.end());
     const auto n = Eigen::Index(members.size());
     s.q.resize(n, 3);
     s.nq.resize(n, 3);
     s.face.assign(std::size_t(n), -1);
-    Eigen::Index row = 0;
-    for (const std::size_t k : solid) {
-        const SurfaceSegment& piece = seg.segments[k];
-        const int face = piece.planar ? int(s.faces.size()) : -1;
-        if (piece.planar) s.faces.push_back({r * piece.normal, piece.members.size()});
-        else s.curved += piece.members.size();
-        for (const std::int32_t i : piece.members) {
-            s.q.row(row) = (r * cloud.point(Index(i)).cast<double>() + t).transpose();
-            s.nq.row(row) = (r * normals.row(Eigen::Index(i)).transpose().cast<double>()).transpose();
-            s.face[std::size_t(row)] = face;
-            ++row;
+    std::map<std::int32_t, int> face_of;  // planar segment -> face index
+    for (Eigen::Index row = 0; row < n; ++row) {
+        const std::int32_t i = members[std::size_t(row)];
+        s.q.row(row) = (r * cloud.point(Index(i)).cast<double>() + t).transpose();
+        s.nq.row(row) = (r * normals.row(Eigen::Index(i)).transpose().cast<double>()).transpose();
+        const std::int32_t l = seg.label[std::size_t(i)];
+        if (l < 0 || !seg.segments[std::size_t(l)].planar) {
+            ++s.curved;
+            continue;
         }
+        auto it = face_of.find(l);
+        if (it == face_of.end()) {
+            it = face_of.emplace(l, int(s.faces.size())).first;
+            s.faces.push_back({r * seg.segments[std::size_t(l)].normal, 0});
+        }
+        s.face[std::size_t(row)] = it->second;
+        ++s.faces[std::size_t(it->second)].points;
     }
     return s;
+}
+
+/// The points of solid `solid` of `seg` (its segments' members, into `members`).
+inline SolidPoints solid_points(const PointCloud& cloud, const PointMatrix& normals, const Segmentation& seg,
+                                const std::vector<std::size_t>& solid, const Eigen::Matrix3d& r, const Eigen::Vector3d& t,
+                                std::vector<std::int32_t>& members) {
+    members.clear();
+    for (const std::size_t k : solid) members.insert(members.end(), seg.segments[k].members.begin(), seg.segments[k].members.end());
+    return points_of_members(cloud, normals, seg, members, r, t);
 }
 
 /// One solid as an object, or nothing and why. `depth`: its mean distance
@@ -183,7 +197,7 @@ inline void drop_see_through(std::vector<SolidObject>& objects, const SeeThrough
     std::vector<SolidObject> kept;
     for (SolidObject& obj : objects) {
         std::size_t through = 0;
-        if (!solid_holds(obj.fit, obj.members, frame, through)) {
+        if (!obj.paper && !solid_holds(obj.fit, obj.members, frame, through)) {
             rejected.push_back(std::to_string(obj.members.size()) + " points: " + std::to_string(through) + " points seen through its " +
                                (obj.fit.shape == SolidShape::cylinder ? "cylinder" : "box"));
             continue;
@@ -206,6 +220,13 @@ inline void merge_parts(std::vector<SolidObject>& objects, const SeeThroughFrame
                 if (A.fit.shape != B.fit.shape) continue;
                 const Eigen::Vector2d lo = A.lo.cwiseMin(B.lo), hi = A.hi.cwiseMax(B.hi);
                 if ((hi - lo).norm() > o.object_edge_max) continue;
+                // Parts of one object share its top and its axes (up to their order).
+                if (std::abs(A.top - B.top) > o.support_tolerance) continue;
+                const Eigen::Matrix3d turn = A.fit.rotation.transpose() * B.fit.rotation;
+                const double cos_tol = std::cos(deg_to_rad(o.face_angle_tolerance_deg));
+                if (A.fit.shape == SolidShape::cuboid ? turn.cwiseAbs().colwise().maxCoeff().minCoeff() < cos_tol
+                                                      : std::abs(turn(2, 2)) < cos_tol)
+                    continue;
                 SolidPoints u = A.points;
                 const Eigen::Index na = u.q.rows(), nb = B.points.q.rows();
                 u.q.conservativeResize(na + nb, 3);
