@@ -44,7 +44,7 @@ PointCloud load_frame(const fs::path& file, const io::PinholeIntrinsics& k, doub
     return io::read_input(file, k, depth_scale).data.cloud;
 }
 
-/// The frame in grey by depth, the table red (as in the papers' figures), cups green, boxes blue.
+/// The frame in grey by depth, the table red (as in the papers' figures), each cylinder a green, each box a blue.
 void write_overlay(const fs::path& file, const PointCloud& cloud, const pipelines::TabletopObjectsResult& r) {
     if (!cloud.is_organized())
         detail::throw_invalid("--output needs an organized input (a depth image or an organized PCD); " + file.string() + " not written");
@@ -61,14 +61,18 @@ void write_overlay(const fs::path& file, const PointCloud& cloud, const pipeline
         p[0] = std::uint8_t(std::min(255, p[0] / 3 + 200));
         p[1] = p[2] = std::uint8_t(p[1] / 4);
     }
-    for (const auto& o : r.objects)
+    // Each object its own shade: boxes blue, cylinders green, lighter and darker by index.
+    for (std::size_t k = 0; k < r.objects.size(); ++k) {
+        const auto& o = r.objects[k];
+        const bool cylinder = o.shape == pipelines::SolidShape::cylinder;
+        const auto shade = std::uint8_t(40 + (k * 97) % 160);
         for (const Index i : o.indices) {
             std::uint8_t* p = px(i);
-            const bool cup = o.shape == pipelines::SolidShape::cylinder;
-            p[0] = std::uint8_t(p[0] / 5);
-            p[1] = std::uint8_t(cup ? 230 : p[1] / 3);
-            p[2] = std::uint8_t(cup ? p[2] / 5 : 240);
+            p[0] = shade / 2;
+            p[1] = cylinder ? 230 : shade;
+            p[2] = cylinder ? shade / 2 : 240;
         }
+    }
     io::write_png_rgb(file, w, h, rgb);
 }
 

@@ -1,24 +1,30 @@
-// Paper 003's tabletop objects on the real Kinect frames of mOSD's learn set
-// (skipped when ../shared/data/real is absent), with the per-point labels as
-// truth: 1-9 the table, 10 k ... 10 k + 9 object k. learn0-24 hold boxes,
-// learn33-44 cylindrical objects (cups, cans, bowls).
+// Paper 003's tabletop objects on the real Kinect frames of the whole mOSD
+// learn set (skipped when ../shared/data/real is absent), judged by the
+// per-point labels (eval/labelled_detection.hpp): 1-9 the table, 10 k ...
+// 10 k + 9 the parts of object k, merged. A detection is true when at least
+// half its points are one object's and it holds at least half of that
+// object's points; every labelled object counts, a missed one is a miss.
+//
+// The floors below are what the detector achieves now, per OSD category,
+// less a margin of one or two objects: a change that loses objects fails
+// here. docs/tabletop_objects.md has the table and the targets still ahead.
 #include <doctest/doctest.h>
 #include <support/real_data.hpp>
 
+#include <shapesac/eval/labelled_detection.hpp>
 #include <shapesac/io/pcd.hpp>
 #include <shapesac/pipelines/tabletop_objects.hpp>
 
 #include <map>
-#include <set>
 #include <string>
 #include <vector>
 
 using namespace shapesac;
 
-TEST_CASE("paper 003 pipeline on mOSD learn scenes: the table and the objects against the labels") {
-    const std::vector<int> scenes{0, 5, 8, 17, 20, 33, 38, 39, 44};
-    std::size_t objects = 0, true_detections = 0, false_detections = 0, files = 0;
-    for (const int n : scenes) {
+TEST_CASE("paper 003 pipeline on the 45 mOSD learn scenes: precision and recall per OSD category") {
+    std::map<eval::OsdCategory, eval::LabelledCounts> per;
+    std::size_t files = 0, tables = 0;
+    for (int n = 0; n <= 44; ++n) {
         const std::string name = "mosd-learn/learn" + std::to_string(n) + ".pcd";
         const auto path = test::real_file(name);
         if (!path) continue;
@@ -29,34 +35,83 @@ TEST_CASE("paper 003 pipeline on mOSD learn scenes: the table and the objects ag
         const auto r = pipelines::detect_tabletop_objects(data.cloud);
         CAPTURE(name);
         CAPTURE(r.message);
-        REQUIRE(r.table.found());
-        // The table: nearly all inliers carry a table label.
+        // The table: found, and nearly all its inliers carry a table label.
         std::size_t on_table = 0;
         for (const Index i : r.table.inliers) on_table += label[i] >= 1 && label[i] <= 9;
-        CHECK(double(on_table) >= 0.95 * double(r.table.inliers.size()));
-
-        std::map<std::uint32_t, std::size_t> object_points;
-        for (const auto l : label)
-            if (l >= 10) ++object_points[l / 10];
-        for (const auto& [k, count] : object_points) objects += count >= 500;  // smaller: a sliver behind another object
-        const auto expected = n <= 24 ? pipelines::ObjectLabel::Box : pipelines::ObjectLabel::Cup;
-        std::set<std::uint32_t> matched;
+        const bool table = r.table.found() && double(on_table) >= 0.95 * double(r.table.inliers.size());
+        CHECK(table);
+        tables += table;
+        std::vector<std::vector<Index>> dets;
         for (const auto& o : r.objects) {
-            std::map<std::uint32_t, std::size_t> votes;
-            for (const Index i : o.indices) ++votes[label[i] / 10];
-            const auto best = std::max_element(votes.begin(), votes.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
-            // Every region is one object: its points are nearly all that object's.
-            CHECK(double(best->second) >= 0.9 * double(o.indices.size()));
-            const bool ok = best->first >= 1 && o.label == expected && matched.insert(best->first).second;
-            true_detections += ok;
-            false_detections += !ok;
+            dets.push_back(o.indices);
+            // The JSON contract's fields hold together: shape and label agree, sizes are physical.
+            CHECK((o.shape == pipelines::SolidShape::cylinder) == (o.label != pipelines::ObjectLabel::Box));
+            CHECK(o.size.minCoeff() > 0.f);
+            CHECK(o.size.maxCoeff() <= 0.5f);
+            CHECK(std::abs(o.rotation.determinant() - 1.f) < 1e-3f);
+            CHECK(o.support < int(r.objects.size()));
         }
+        per[eval::osd_category(true, n)] += eval::evaluate_labelled_detections(label, dets);
     }
     if (files == 0) SHAPESAC_SKIP("no mOSD learn scene under " << test::real_data_dir().string());
-    const double precision = double(true_detections) / double(std::max<std::size_t>(1, true_detections + false_detections));
-    const double recall = double(true_detections) / double(std::max<std::size_t>(1, objects));
-    MESSAGE("mOSD learn: " << files << " scenes, " << objects << " objects, " << true_detections << " true and " << false_detections
-                           << " false detections; precision " << precision << ", recall " << recall);
-    CHECK(true_detections >= 8);
-    CHECK(precision >= 0.75);
+    REQUIRE(files == 45);
+    CHECK(tables == 45);
+    struct Floor {
+        eval::OsdCategory category;
+        double precision, recall;
+    };
+    // Now: boxes 100 % / 97.4 %, stacked 94.4 % / 85 %, occluded 93.3 % / 87.5 %, cylindric 87.5 % / 73.7 %.
+    const Floor floors[] = {{eval::OsdCategory::boxes, 0.95, 0.92},
+                            {eval::OsdCategory::stacked, 0.88, 0.8},
+                            {eval::OsdCategory::occluded, 0.85, 0.8},
+                            {eval::OsdCategory::cylindric, 0.8, 0.68}};
+    for (const Floor& f : floors) {
+        const eval::LabelledCounts& k = per[f.category];
+        const std::string category = eval::to_string(f.category);
+        CAPTURE(category);
+        MESSAGE(category << ": " << k.objects << " objects, " << k.detections << " reported, " << k.true_detections
+                                            << " true; precision " << k.precision() << ", recall " << k.recall()
+                                            << " (paper 003's criterion: " << k.strict_recall() << ")");
+        CHECK(k.objects > 0);
+        CHECK(k.precision() >= f.precision);
+        CHECK(k.recall() >= f.recall);
+    }
+}
+
+TEST_CASE("labelled evaluation: the overlap rule, paper 003's rule and merged object parts") {
+    // Points 0-9 object 1 (labels 10 and 11: two parts), 10-13 object 2, 14-19 the table.
+    std::vector<std::uint32_t> labels{10, 10, 10, 10, 10, 11, 11, 11, 11, 11, 20, 20, 20, 20, 1, 1, 1, 1, 1, 1};
+    SUBCASE("one detection over both parts of object 1 is one true, strict detection") {
+        std::vector<std::vector<Index>> d{{0, 1, 2, 3, 4, 5, 6, 7, 8, 9}};
+        const auto c = eval::evaluate_labelled_detections(labels, d);
+        CHECK(c.objects == 2);
+        CHECK(c.true_detections == 1);
+        CHECK(c.strict_true == 1);
+        CHECK(c.missed() == 1);
+    }
+    SUBCASE("a part alone covers half: true by overlap, not by paper 003's rule; a second part is false") {
+        std::vector<std::vector<Index>> d{{0, 1, 2, 3, 4}, {5, 6, 7, 8, 9}};
+        const auto c = eval::evaluate_labelled_detections(labels, d);
+        CHECK(c.true_detections == 1);
+        CHECK(c.strict_true == 0);
+        CHECK(c.false_detections() == 1);
+    }
+    SUBCASE("a detection mostly on the table is false") {
+        std::vector<std::vector<Index>> d{{13, 14, 15, 16}};
+        const auto c = eval::evaluate_labelled_detections(labels, d);
+        CHECK(c.true_detections == 0);
+        CHECK(c.false_detections() == 1);
+        CHECK(c.recall() == 0.0);
+    }
+    SUBCASE("an index outside the labels is an error naming it") {
+        std::vector<std::vector<Index>> d{{0, 99}};
+        CHECK_THROWS_WITH_AS(eval::evaluate_labelled_detections(labels, d), doctest::Contains("99"), InvalidArgument);
+    }
+    SUBCASE("OSD's categories from file names") {
+        CHECK(eval::osd_category_of_name("learn16") == eval::OsdCategory::boxes);
+        CHECK(eval::osd_category_of_name("learn17") == eval::OsdCategory::stacked);
+        CHECK(eval::osd_category_of_name("learn44") == eval::OsdCategory::cylindric);
+        CHECK(eval::osd_category_of_name("test50") == eval::OsdCategory::mixed);
+        CHECK(eval::osd_category_of_name("scene_000001") == eval::OsdCategory::unknown);
+    }
 }

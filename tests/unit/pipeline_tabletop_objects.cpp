@@ -36,7 +36,7 @@ Frame render_tabletop(std::uint64_t seed, bool ideal = false, const sim::Tableto
 std::vector<eval::DetectedObject> as_eval(const pipelines::TabletopObjectsResult& r) {
     std::vector<eval::DetectedObject> out;
     for (const auto& o : r.objects)
-        out.push_back({o.label == ObjectLabel::Cup ? sim::ObjectClass::cup : sim::ObjectClass::box, o.center.cast<double>()});
+        out.push_back({o.shape == pipelines::SolidShape::cylinder ? sim::ObjectClass::cup : sim::ObjectClass::box, o.center.cast<double>()});
     return out;
 }
 
@@ -77,7 +77,7 @@ TEST_CASE("paper 003 pipeline: cups and boxes of simulated scenes against the tr
             // range), clang's build measured one box of seed 103 2.8 cm short
             // (g++'s: within 2 cm); the 200-scene evaluation matches by centre.
             CHECK(std::abs(double(det.height) - truth.height) < 0.03);
-            if (det.label == ObjectLabel::Cup) {
+            if (det.shape == pipelines::SolidShape::cylinder) {
                 CHECK(std::abs(double(det.radius) - truth.radius) < 0.012);
             } else {
                 CHECK((footprint(det.size.cast<double>()) - footprint(truth.size)).cwiseAbs().maxCoeff() < 0.03);
@@ -122,7 +122,7 @@ TEST_CASE("paper 003 pipeline: a noise-free cup and box are measured to millimet
             const auto& truth = f.truth.objects[t];
             const auto& det = r.objects[k];
             ++measured;
-            if (det.label == ObjectLabel::Cup) {
+            if (det.shape == pipelines::SolidShape::cylinder) {
                 CHECK(std::abs(double(det.radius) - truth.radius) < 0.003);
                 // The circle centre on the table (paper 003's point B).
                 Eigen::Vector3d d = det.center.cast<double>() - truth.centre;
@@ -245,6 +245,8 @@ TEST_CASE("paper 003 pipeline: deterministic for the same input and seed") {
     CHECK(a.clusters == b.clusters);
     CHECK(pipelines::to_string(ObjectLabel::Cup) == std::string("cup"));
     CHECK(pipelines::to_string(ObjectLabel::Box) == std::string("box"));
+    CHECK(pipelines::to_string(ObjectLabel::Cylinder) == std::string("cylinder"));
+    CHECK(pipelines::to_string(pipelines::SolidShape::cuboid) == std::string("cuboid"));
 }
 
 TEST_CASE("paper 003 pipeline: the sampled quantiles equal the selection's, duplicates, sorted input and all") {

@@ -323,6 +323,8 @@ TEST_CASE("simulate, then table and objects on the simulated Kinect frame") {
             CHECK_MESSAGE(best < 0.03, o.dump());
             if (label == "cup") CHECK(o["radius"].get<double>() > 0.0);
             else CHECK(o["size"].is_array());
+            CHECK(o["shape"] == (label == "box" ? "cuboid" : "cylinder"));
+            CHECK(o["support"] == "table");
         }
         CHECK(fs::file_size(scratch() / "objects.ply") > 1000);
     }
@@ -385,6 +387,29 @@ TEST_CASE("ground: the normal of a simulated rolling-sphere LiDAR frame") {
         REQUIRE_MESSAGE(!g["failed"].get<bool>(), g.dump());
         CHECK(line_angle_deg(vec(g["normal"]), n70) < 3.0);
     }
+}
+
+TEST_CASE("real: objects on a stacked-boxes mOSD frame, with shape, rotation and support") {
+    SHAPESAC_REQUIRE_REAL_FILE(path, "mosd-learn/learn20.pcd");
+    const Run r = shapesac_run("objects --json " + q(path));
+    REQUIRE_MESSAGE(r.code == 0, r.err);
+    const json d = r.doc();
+    REQUIRE(d["objects"].size() == 2);  // a box standing on a lying box
+    int on_table = 0, on_object = 0;
+    for (const auto& o : d["objects"]) {
+        CHECK(o["label"] == "box");
+        CHECK(o["shape"] == "cuboid");
+        REQUIRE(o["rotation"].size() == 3);
+        CHECK(o["rotation"][0].size() == 3);
+        CHECK_FALSE(o.contains("axis"));
+        if (o["support"] == "table") ++on_table;
+        else if (o["support"].is_number_integer()) {
+            ++on_object;
+            CHECK(d["objects"][o["support"].get<std::size_t>()]["support"] == "table");
+        }
+    }
+    CHECK(on_table == 1);
+    CHECK(on_object == 1);
 }
 
 TEST_CASE("real: the road of KITTI frame 000000 by fit and by ground") {
