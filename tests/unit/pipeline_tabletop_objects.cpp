@@ -214,6 +214,37 @@ TEST_CASE("paper 003 pipeline: hostile input gives a result that says why, or a 
         CHECK(r.objects.empty());
         CHECK_FALSE(r.message.empty());
     }
+    SUBCASE("a table covered by one huge box: no object beyond the size limits, and a reason") {
+        sim::TabletopParams prm;
+        prm.cups_min = prm.cups_max = 0;
+        prm.boxes_min = prm.boxes_max = 1;
+        prm.chairs_max = 0;
+        prm.table_length_min = prm.table_length_max = 1.0;
+        prm.table_width_min = prm.table_width_max = 0.9;
+        prm.box_side_min = prm.box_side_max = 0.7;
+        prm.box_height_min = prm.box_height_max = 0.12;
+        const Frame f = render_tabletop(11, false, prm);
+        std::size_t boxes = 0;
+        for (const auto& t : f.truth.objects) boxes += t.object_class == sim::ObjectClass::box && t.visible_points > 1000;
+        REQUIRE(boxes == 1);
+        const auto r = pipelines::detect_tabletop_objects(f.frame.cloud);
+        for (const auto& o : r.objects) CHECK(o.size.maxCoeff() <= 0.5f);
+        if (r.objects.empty()) CHECK_FALSE(r.message.empty());
+    }
+    SUBCASE("an unorganized cloud: the same objects as the depth frame") {
+        const Frame f = render_tabletop(104);
+        const auto organized = pipelines::detect_tabletop_objects(f.frame.cloud);
+        PointMatrix p = f.frame.cloud.points();
+        const auto loose = pipelines::detect_tabletop_objects(PointCloud(std::move(p)));
+        REQUIRE(organized.objects.size() >= 2);
+        CHECK(loose.objects.size() == organized.objects.size());
+        for (const auto& o : organized.objects) {
+            float best = 1e9f;
+            for (const auto& l : loose.objects)
+                if (l.shape == o.shape) best = std::min(best, (l.center - o.center).norm());
+            CHECK(best < 0.02f);
+        }
+    }
     SUBCASE("absurd options name the parameter") {
         pipelines::TabletopObjectsOptions o;
         o.object_height_max = -0.3;
