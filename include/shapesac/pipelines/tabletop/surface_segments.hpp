@@ -191,7 +191,10 @@ inline std::vector<std::int32_t> seed_order(const SurfaceGraph& g, const PointMa
     std::vector<std::int32_t> order;
     for (std::size_t i = 0; i < n; ++i)
         if (agree[i] > -2.f) order.push_back(std::int32_t(i));
-    std::stable_sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) { return agree[std::size_t(a)] > agree[std::size_t(b)]; });
+    std::sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) {
+        const float x = agree[std::size_t(a)], y = agree[std::size_t(b)];
+        return x > y || (x == y && a < b);  // ties by index: the same order on every platform
+    });
     return order;
 }
 
@@ -231,9 +234,13 @@ inline bool grow_face(const PointCloud& cloud, const PointMatrix& N, const Surfa
         double s = 0;
         for (const auto m : members) s += std::acos(std::min(1.0, std::abs(normal.dot(normal_of(N, std::size_t(m))))));
         spread = s / double(members.size()) / kDegToRad;
+        // The bend from at most kBendPoints of the face (an even stride): the
+        // six quadric terms are well determined by a few thousand points.
+        constexpr std::size_t kBendPoints = 2048;
+        const std::size_t stride = (members.size() + kBendPoints - 1) / kBendPoints;
         bend = bend_of(
             [&](auto&& f) {
-                for (const auto m : members) f(point_of(cloud, std::size_t(m)));
+                for (std::size_t k = 0; k < members.size(); k += stride) f(point_of(cloud, std::size_t(members[k])));
             },
             centre, normal);
     }
