@@ -9,8 +9,10 @@
 // folder in its format: scene_NNNNNN.json ground truth beside the depth PNG or
 // the PCD). Matching (eval/object_detection.hpp): a detection is true when it
 // has the class of a true object whose centre lies within 5 cm of it in the
-// table plane, one to one; objects with fewer than --min-visible rendered
-// points (hidden, or outside the image) are "don't care". Table I's rows are
+// table plane, one to one; every object with a rendered point counts (a
+// missed one is a miss; --min-visible N leaves out objects with fewer than N
+// rendered points). Labelled real frames (PCDs with mOSD's per-point labels)
+// are judged by the points instead (eval/labelled_detection.hpp). Table I's rows are
 // the dataset split into --scenes consecutive blocks, as paper 003 groups its
 // 911 frames into 5 scenes.
 #include <shapesac/eval/labelled_detection.hpp>
@@ -262,7 +264,7 @@ int main(int argc, char** argv) {
     CLI::App app{"Cups and boxes on the table of a depth frame (paper 003), or its Table I over a simulator dataset"};
     std::string input, evaluate_dir, output, intrinsics, gravity, pictures;
     double depth_scale = 0.001;
-    std::size_t groups = 5, limit = 0, min_visible = 150;
+    std::size_t groups = 5, limit = 0, min_visible = 1;
     bool use_truth_gravity = false;
     pipelines::TabletopObjectsOptions options;
     app.add_option("input", input, "depth image (.png/.pgm, 16 bit) or cloud (.pcd)");
@@ -277,7 +279,7 @@ int main(int argc, char** argv) {
     app.add_option("--pictures", pictures, "--evaluate on labelled PCDs: write each frame's picture into this folder");
     app.add_option("--scenes", groups, "--evaluate: rows of Table I (consecutive blocks of frames)");
     app.add_option("--limit", limit, "--evaluate: at most this many frames");
-    app.add_option("--min-visible", min_visible, "--evaluate: objects with fewer rendered points are don't care");
+    app.add_option("--min-visible", min_visible, "--evaluate: objects with fewer rendered points are not counted (default 1: every object in view counts)");
     app.add_flag("--truth-gravity", use_truth_gravity, "--evaluate: give the pipeline the scene's true gravity");
     try {
         app.parse(argc, argv);
