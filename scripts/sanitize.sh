@@ -9,16 +9,7 @@ jobs="${SHAPESAC_JOBS:-$(nproc)}"
 data="$(cd "$root/.." && pwd)/shared/data/real"
 common=(-G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSHAPESAC_BUILD_BENCHMARKS=OFF
         -DSHAPESAC_BUILD_EXAMPLES=OFF -DSHAPESAC_DATA_DIR="$data")
-# CTest with its log kept; then the number of cases CTest reports as Skipped
-# (real data or an optional tool absent: tests/support/skip.hpp), also when
-# some failed. Exits with CTest's status.
-run_ctest() {
-  local dir="$1"
-  local status=0
-  ctest --test-dir "$dir" --output-on-failure -j "$jobs" 2>&1 | tee "$dir/ctest.log" || status=$?
-  echo "skipped: $(grep -c '(Skipped)$' "$dir/ctest.log" || true) (in $dir; listed above under 'The following tests did not run')"
-  return "$status"
-}
+source "$root/scripts/run-ctest.sh"
 
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"

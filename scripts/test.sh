@@ -10,16 +10,7 @@ build="${SHAPESAC_BUILD_DIR:-build/ci}"
 jobs="${SHAPESAC_JOBS:-$(nproc)}"
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSHAPESAC_WARNINGS_AS_ERRORS=ON \
       -DSHAPESAC_DATA_DIR="$(cd "$root/.." && pwd)/shared/data/real"
-# CTest with its log kept; then the number of cases CTest reports as Skipped
-# (real data or an optional tool absent: tests/support/skip.hpp), also when
-# some failed. Exits with CTest's status.
-run_ctest() {
-  local dir="$1"
-  local status=0
-  ctest --test-dir "$dir" --output-on-failure -j "$jobs" 2>&1 | tee "$dir/ctest.log" || status=$?
-  echo "skipped: $(grep -c '(Skipped)$' "$dir/ctest.log" || true) (in $dir; listed above under 'The following tests did not run')"
-  return "$status"
-}
+source "$root/scripts/run-ctest.sh"
 cmake --build "$build" -j "$jobs"
 run_ctest "$build"
 # The same suite under sanitizers (set SHAPESAC_SANITIZERS=0 to skip).
