@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
     std::uint64_t count = 10;
     std::uint64_t seed = 1;
     std::string out;
-    bool no_pcd = false, no_png = false;
+    bool no_pcd = false, no_png = false, cluttered = false;
     app.add_option("--kind", kind, "tabletop, tabletop_tof or lidar")
         ->check(CLI::IsMember({"tabletop", "tabletop_tof", "tof", "lidar"}));
     app.add_option("--count", count, "number of scenes (frames)")->check(CLI::Range(std::uint64_t(1), std::uint64_t(10000000)));
@@ -27,11 +27,21 @@ int main(int argc, char** argv) {
     app.add_option("--out", out, "output folder (created if missing)")->required();
     app.add_flag("--no-pcd", no_pcd, "skip the PCD clouds");
     app.add_flag("--no-png", no_png, "skip the depth PNGs");
+    app.add_flag("--cluttered", cluttered,
+                 "tabletop: harder scenes than paper 003's: objects that may touch, 0-1 lying cylinders, a box on a box, 1-2 balls or blobs");
     CLI11_PARSE(app, argc, argv);
     try {
         shapesac::sim::DatasetWriteOptions opt;
         opt.write_pcd = !no_pcd;
         opt.write_png = !no_png;
+        if (cluttered) {
+            auto& sc = opt.tabletop.scene;
+            sc.object_gap = 0.0;
+            sc.lying_cylinders_max = 1;
+            sc.stacked_boxes_max = 1;
+            sc.distractors_min = 1;
+            sc.distractors_max = 2;
+        }
         const auto t0 = std::chrono::steady_clock::now();
         shapesac::sim::write_dataset(out, count, seed, kind, opt);
         const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

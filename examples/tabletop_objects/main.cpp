@@ -107,7 +107,7 @@ int evaluate(const fs::path& dir, std::size_t groups, std::size_t limit, std::si
 
     std::vector<Row> rows(groups);
     std::vector<double> ms;
-    std::size_t no_table = 0;
+    std::size_t no_table = 0, distractors = 0, on_distractors = 0;
     for (std::size_t s = 0; s < scenes.size(); ++s) {
         eval::print_progress(s, scenes.size());
         const sim::GroundTruth truth = sim::read_ground_truth(scenes[s].string());
@@ -124,6 +124,21 @@ int evaluate(const fs::path& dir, std::size_t groups, std::size_t limit, std::si
         rule.min_visible_points = min_visible;
         if (truth.table_plane) rule.table_normal = truth.table_plane->normal;
         auto ev = eval::evaluate_detections(truth.objects, dets, rule);
+        // Distractors (balls, blobs: class other): how many are in view, and
+        // how many unmatched detections lie on one (within a distractor's radius of
+        // its centre, plus the 5 cm of the matching rule).
+        std::vector<char> matched(dets.size(), 0);
+        for (const auto& m : ev.matches) matched[m.second] = 1;
+        for (const auto& t : truth.objects) distractors += t.object_class == sim::ObjectClass::other && t.visible_points > 0;
+        for (std::size_t k = 0; k < dets.size(); ++k) {
+            if (matched[k]) continue;
+            for (const auto& t : truth.objects)
+                if (t.object_class == sim::ObjectClass::other && t.visible_points > 0 &&
+                    (t.centre - dets[k].centre).norm() <= 0.5 * t.size.maxCoeff() + 0.05) {
+                    ++on_distractors;
+                    break;
+                }
+        }
         Row& row = rows[s * groups / scenes.size()];
         ++row.frames;
         for (const auto& t : truth.objects) {
@@ -159,6 +174,8 @@ int evaluate(const fs::path& dir, std::size_t groups, std::size_t limit, std::si
     for (const double v : ms) mean += v;
     mean /= double(ms.size());
     std::printf("frames without a table: %zu; time per frame: mean %.2f ms, median %.2f ms\n", no_table, mean, ms[ms.size() / 2]);
+    if (distractors > 0)
+        std::printf("distractors (balls, blobs) in view: %zu; false detections on them: %zu\n", distractors, on_distractors);
     return 0;
 }
 

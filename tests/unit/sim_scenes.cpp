@@ -94,6 +94,49 @@ TEST_CASE("sim: tabletop scenes follow papers 000 / 003 and their truth matches 
     }
 }
 
+TEST_CASE("sim: cluttered tabletop scenes: lying cylinders, a box on a box, balls and blobs, with their truth") {
+    TabletopParams prm;
+    prm.cups_min = prm.cups_max = 1;
+    prm.boxes_min = prm.boxes_max = 1;
+    prm.chairs_max = 0;
+    prm.lying_cylinders_min = prm.lying_cylinders_max = 1;
+    prm.stacked_boxes_max = 1;
+    prm.distractors_min = prm.distractors_max = 2;
+    int lying = 0, stacked = 0, spheres = 0, on_surface = 0, labelled = 0;
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+        Random rng(seed);
+        const auto s = make_tabletop_scene(rng, prm);
+        const auto frame = render(DepthCameraModel::kinect_v1().ideal(), s.scene, s.world_from_camera, rng);
+        std::vector<const Primitive*> boxes;
+        for (const std::int32_t id : s.object_ids) {
+            const Primitive& p = s.scene.at(id);
+            if (p.shape == Shape::cylinder && std::abs(p.axis().z()) < 1e-9) ++lying;  // the axis lies in the table plane
+            if (p.shape == Shape::sphere) {
+                ++spheres;
+                CHECK(p.object_class == ObjectClass::other);
+            }
+            if (p.shape == Shape::box) boxes.push_back(&p);
+        }
+        // The second box stands on the first: its bottom at the first's top.
+        REQUIRE(boxes.size() == 2);
+        CHECK(std::abs((boxes[1]->centre().z() - boxes[1]->half_extents.z()) - (boxes[0]->centre().z() + boxes[0]->half_extents.z())) < 1e-9);
+        ++stacked;
+        // Every rendered point labelled with a sphere lies on it (ideal camera).
+        const Eigen::Isometry3d world_from_camera = s.world_from_camera;
+        for (Index i = 0; i < frame.cloud.size(); ++i) {
+            const std::int32_t l = frame.point_labels[std::size_t(i)];
+            if (l < 0 || s.scene.at(l).shape != Shape::sphere) continue;
+            ++labelled;
+            on_surface += s.scene.at(l).surface_distance(world_from_camera * frame.cloud.point(i).cast<double>()) < 2e-3;
+        }
+    }
+    CHECK(lying == 3);
+    CHECK(stacked == 3);
+    CHECK(spheres >= 6);
+    REQUIRE(labelled > 100);
+    CHECK(on_surface >= labelled * 99 / 100);
+}
+
 TEST_CASE("sim: bad tabletop parameters are named") {
     Random rng(1);
     TabletopParams p;

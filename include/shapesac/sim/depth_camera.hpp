@@ -262,6 +262,12 @@ inline void render(const DepthCameraModel& m, const Scene& scene, const Eigen::I
                                          });
                 break;
             }
+            case Shape::sphere:
+                detail::raster_primitive(m, pp, u0, u1, v0, v1, ray_x, t_buf, out.pixel_labels,
+                                         [&](const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+                                             return detail::intersect_sphere(h, o, d, 0.0);
+                                         });
+                break;
         }
     }
 

@@ -32,13 +32,14 @@ inline nlohmann::json mat_json(const Eigen::Matrix3d& m) {
 }
 
 inline const char* shape_name(Shape s) {
-    return s == Shape::plane ? "plane" : s == Shape::box ? "box" : "cylinder";
+    return s == Shape::plane ? "plane" : s == Shape::box ? "box" : s == Shape::sphere ? "sphere" : "cylinder";
 }
 
 inline Shape shape_from_name(const std::string& s) {
     if (s == "plane") return Shape::plane;
     if (s == "box") return Shape::box;
     if (s == "cylinder") return Shape::cylinder;
+    if (s == "sphere") return Shape::sphere;
     throw ParseError("unknown shape '" + s + "' (expected plane, box or cylinder)");
 }
 

@@ -47,7 +47,7 @@ inline ObjectClass object_class_from_string(const std::string& name) {
     shapesac::detail::throw_invalid("unknown object class '" + name + "'");
 }
 
-enum class Shape : std::uint8_t { plane, box, cylinder };
+enum class Shape : std::uint8_t { plane, box, cylinder, sphere };
 
 /// Label of a pixel or point that saw nothing of the scene.
 constexpr std::int32_t kNoLabel = -1;
@@ -60,6 +60,7 @@ constexpr std::int32_t kShellLabel = -2;
 ///    (infinite half extents = unbounded);
 ///  - box: |x|, |y|, |z| <= half_extents;
 ///  - cylinder: axis = local z, |z| <= half_extents.z, radius half_extents.x;
+///  - sphere: |p| = half_extents.x (a ball, or one lobe of an irregular blob);
 ///    `capped` closes it with two discs (a cup), uncapped it is a tube (a tunnel).
 struct Primitive {
     Shape shape = Shape::plane;
@@ -120,6 +121,18 @@ struct Primitive {
         return p;
     }
 
+    /// Sphere of `radius` centred at `centre` (a ball; overlapping spheres make an irregular blob).
+    static Primitive sphere(const Eigen::Vector3d& centre, double radius, ObjectClass c) {
+        require_positive(radius, "sphere radius");
+        Primitive p;
+        p.shape = Shape::sphere;
+        p.object_class = c;
+        p.pose = Eigen::Isometry3d::Identity();
+        p.pose.translation() = centre;
+        p.half_extents = Eigen::Vector3d::Constant(radius);
+        return p;
+    }
+
     bool bounded() const noexcept {
         return shape != Shape::plane || (std::isfinite(half_extents.x()) && std::isfinite(half_extents.y()));
     }
@@ -154,6 +167,7 @@ struct Primitive {
                 const double cap = std::hypot(std::max(rho - h.x(), 0.0), dz);
                 return std::min(lateral, cap);
             }
+            case Shape::sphere: return std::abs(q.norm() - h.x());
         }
         return std::numeric_limits<double>::infinity();
     }
@@ -178,6 +192,7 @@ struct Primitive {
                 if (rho <= 0) return Eigen::Vector3d::UnitX();
                 return Eigen::Vector3d(q.x() / rho, q.y() / rho, 0.0);
             }
+            case Shape::sphere: return q.norm() > 0 ? Eigen::Vector3d(q.normalized()) : Eigen::Vector3d::UnitZ();
         }
         return Eigen::Vector3d::UnitZ();
     }
@@ -264,6 +279,19 @@ inline double intersect_cylinder(const Eigen::Vector3d& h, bool capped, const Ei
     return best;
 }
 
+inline double intersect_sphere(const Eigen::Vector3d& h, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min) noexcept {
+    const double a = d.squaredNorm(), b = o.dot(d), c = o.squaredNorm() - h.x() * h.x();
+    const double disc = b * b - a * c;
+    if (!(a > 0.0) || disc < 0.0) return kInf;
+    const double s = std::sqrt(disc);
+    const double q = b >= 0 ? -(b + s) : -(b - s);  // numerically stable roots
+    double r0 = q / a, r1 = q != 0.0 ? c / q : r0;
+    if (r0 > r1) std::swap(r0, r1);
+    if (r0 > t_min) return r0;
+    if (r1 > t_min) return r1;
+    return kInf;
+}
+
 /// Smallest ray parameter t > t_min where origin + t * dir (both in the
 /// primitive's local frame) meets its surface, or +inf. `dir` need not be unit;
 /// t is then in units of |dir| (a pinhole ray with dir.z = 1 gives t = depth).
@@ -272,6 +300,7 @@ inline double intersect_local(const Primitive& p, const Eigen::Vector3d& o, cons
         case Shape::plane: return intersect_plane(p.half_extents, o, d, t_min);
         case Shape::box: return intersect_box(p.half_extents, o, d, t_min);
         case Shape::cylinder: return intersect_cylinder(p.half_extents, p.capped, o, d, t_min);
+        case Shape::sphere: return intersect_sphere(p.half_extents, o, d, t_min);
     }
     return kInf;
 }

@@ -35,8 +35,14 @@ struct TabletopParams {
     double cup_height_min = 0.05, cup_height_max = 0.10;
     double box_side_min = 0.10, box_side_max = 0.20;
     double box_height_min = 0.05, box_height_max = 0.30;
-    double object_gap = 0.05;  // paper 003: objects 5 - 10 cm apart
-    double camera_above_table_min = 0.4, camera_above_table_max = 0.9;  // issue 9 (paper 000: 0.5 - 0.8 m)
+    double object_gap = 0.05;  // paper 003: objects 5 - 10 cm apart (0: objects may touch)
+    // Harder scenes than paper 003's (all 0 by default: the default datasets draw nothing more).
+    int lying_cylinders_min = 0, lying_cylinders_max = 0;  ///< cans and tins on their side (class cup: a cylinder)
+    double lying_length_min = 0.08, lying_length_max = 0.20;
+    int stacked_boxes_max = 0;  ///< boxes standing on the boxes placed (at most one each)
+    int distractors_min = 0, distractors_max = 0;  ///< balls and irregular blobs (class other): neither cup nor box
+    double distractor_radius_min = 0.03, distractor_radius_max = 0.08;
+    double camera_above_table_min = 0.4, camera_above_table_max = 0.9;  // a robot head or arm camera (paper 000: 0.5 - 0.8 m)
     double camera_pitch_min_deg = 20.0, camera_pitch_max_deg = 50.0;
     double camera_roll_max_deg = 3.0;
 
@@ -64,6 +70,13 @@ struct TabletopParams {
         shapesac::detail::require(boxes_min >= 0 && boxes_min <= boxes_max && boxes_max <= 32, "boxes", "0 <= min <= max <= 32",
                                   boxes_max);
         shapesac::detail::require(object_gap >= 0, "object_gap", ">= 0", object_gap);
+        shapesac::detail::require(lying_cylinders_min >= 0 && lying_cylinders_min <= lying_cylinders_max && lying_cylinders_max <= 16,
+                                  "lying_cylinders", "0 <= min <= max <= 16", lying_cylinders_max);
+        range(lying_length_min, lying_length_max, "lying_length");
+        shapesac::detail::require(stacked_boxes_max >= 0 && stacked_boxes_max <= 16, "stacked_boxes_max", "in [0, 16]", stacked_boxes_max);
+        shapesac::detail::require(distractors_min >= 0 && distractors_min <= distractors_max && distractors_max <= 16, "distractors",
+                                  "0 <= min <= max <= 16", distractors_max);
+        range(distractor_radius_min, distractor_radius_max, "distractor_radius");
         shapesac::detail::require(camera_roll_max_deg >= 0 && camera_roll_max_deg < 45, "camera_roll_max_deg", "in [0, 45)",
                                   camera_roll_max_deg);
         shapesac::detail::require(near_wall_probability >= 0 && near_wall_probability <= 1, "near_wall_probability", "in [0, 1]",
@@ -153,6 +166,65 @@ inline bool in_footprint(const Eigen::Vector2d& p, const Eigen::Vector2d& c, dou
 inline int uniform_int(Random& rng, int lo, int hi) { return lo + int(rng.uniform_index(std::uint32_t(hi - lo + 1))); }
 
 }  // namespace detail
+namespace detail {
+
+struct PlacedBox {
+    Eigen::Vector2d centre;
+    double yaw;
+    Eigen::Vector3d size;
+};
+
+}  // namespace detail
+
+/// The harder objects of TabletopParams on a table top at `height`: lying
+/// cylinders, boxes standing on the boxes placed, balls and blobs (several
+/// overlapping spheres resting on the table). `place(r)` finds a free
+/// footprint of radius r. Nothing is drawn from `rng` when all are off.
+template <class Place>
+void add_harder_objects(TabletopScene& s, Random& rng, const TabletopParams& prm, double height,
+                        const std::vector<detail::PlacedBox>& boxes, Place& place) {
+    constexpr double kHalfPi = 1.5707963267948966;
+    const int lying = prm.lying_cylinders_max > 0 ? detail::uniform_int(rng, prm.lying_cylinders_min, prm.lying_cylinders_max) : 0;
+    for (int k = 0; k < lying; ++k) {
+        const double r = rng.uniform(prm.cup_radius_min, prm.cup_radius_max);
+        const double len = rng.uniform(prm.lying_length_min, prm.lying_length_max);
+        const double yaw = rng.uniform(0.0, 2 * kHalfPi);
+        if (auto p = place(0.5 * std::hypot(len, 2 * r))) {
+            Eigen::Isometry3d pose = detail::yaw_pose({p->x(), p->y(), height + r}, yaw);
+            pose.linear() = pose.linear() * Eigen::AngleAxisd(kHalfPi, Eigen::Vector3d::UnitX()).toRotationMatrix();  // axis horizontal
+            s.object_ids.push_back(s.scene.add(Primitive::cylinder(pose, r, len, ObjectClass::cup)));
+        }
+    }
+    const int stacked = prm.stacked_boxes_max > 0 ? std::min<int>(prm.stacked_boxes_max, int(boxes.size())) : 0;
+    for (int k = 0; k < stacked; ++k) {
+        const detail::PlacedBox& base = boxes[std::size_t(k)];
+        const double side = std::min(base.size.x(), base.size.y());
+        const Eigen::Vector3d size(rng.uniform(0.5, 0.9) * side, rng.uniform(0.5, 0.9) * side,
+                                   rng.uniform(prm.box_height_min, std::max(prm.box_height_min, 0.3 - base.size.z())));
+        const double yaw = base.yaw + rng.uniform(-0.4, 0.4);
+        const double top = height + base.size.z();
+        s.object_ids.push_back(
+            s.scene.add(Primitive::box(detail::yaw_pose({base.centre.x(), base.centre.y(), top + size.z() / 2}, yaw), size, ObjectClass::box)));
+    }
+    const int distractors = prm.distractors_max > 0 ? detail::uniform_int(rng, prm.distractors_min, prm.distractors_max) : 0;
+    for (int k = 0; k < distractors; ++k) {
+        const double r = rng.uniform(prm.distractor_radius_min, prm.distractor_radius_max);
+        const bool blob = rng.uniform(0.0, 1.0) < 0.5;
+        const auto p = place(blob ? 1.8 * r : r);
+        if (!p) continue;
+        if (!blob) {  // a ball resting on the table
+            s.object_ids.push_back(s.scene.add(Primitive::sphere({p->x(), p->y(), height + r}, r, ObjectClass::other)));
+            continue;
+        }
+        // An irregular blob (a bag, a crumpled cloth): three overlapping lobes resting on the table.
+        for (int lobe = 0; lobe < 3; ++lobe) {
+            const double rl = rng.uniform(0.5, 0.9) * r;
+            const Eigen::Vector2d off(rng.uniform(-0.8, 0.8) * r, rng.uniform(-0.8, 0.8) * r);
+            s.object_ids.push_back(s.scene.add(Primitive::sphere({p->x() + off.x(), p->y() + off.y(), height + rl}, rl, ObjectClass::other)));
+        }
+    }
+}
+
 
 /// A random tabletop room; deterministic in the state of `rng`.
 inline TabletopScene make_tabletop_scene(Random& rng, const TabletopParams& prm = {}) {
@@ -245,6 +317,7 @@ inline TabletopScene make_tabletop_scene(Random& rng, const TabletopParams& prm 
         }
         return std::nullopt;
     };
+    std::vector<detail::PlacedBox> placed_boxes;
     const int cups = detail::uniform_int(rng, prm.cups_min, prm.cups_max);
     const int boxes = detail::uniform_int(rng, prm.boxes_min, prm.boxes_max);
     for (int k = 0; k < cups + boxes; ++k) {
@@ -259,11 +332,14 @@ inline TabletopScene make_tabletop_scene(Random& rng, const TabletopParams& prm 
                                        rng.uniform(prm.box_side_min, prm.box_side_max),
                                        rng.uniform(prm.box_height_min, prm.box_height_max));
             const double box_yaw = rng.uniform(0.0, kPi);
-            if (auto p = place(0.5 * std::hypot(size.x(), size.y())))
+            if (auto p = place(0.5 * std::hypot(size.x(), size.y()))) {
                 s.object_ids.push_back(s.scene.add(
                     Primitive::box(detail::yaw_pose({p->x(), p->y(), height + size.z() / 2}, box_yaw), size, ObjectClass::box)));
+                placed_boxes.push_back({*p, box_yaw, size});
+            }
         }
     }
+    add_harder_objects(s, rng, prm, height, placed_boxes, place);
 
     // Camera: above the table, pitched down, looking at a point of the top,
     // standing outside the table footprint and inside the room.

@@ -6,7 +6,7 @@
 // each on the points the previous faces left), every face horizontal (the
 // top) or vertical (a side), since a box stands on the table; the faces must
 // be mutually perpendicular (paper 003 writes n1 x n2 = 0, an erratum for
-// n1 . n2 = 0, see DESIGN.md); ProcedureInlierCuboid asks that >= t_inlier of
+// n1 . n2 = 0, docs/papers.md, "Perpendicular box faces"); ProcedureInlierCuboid asks that >= t_inlier of
 // the region lie on its nearest face. The box's yaw comes from its largest
 // side face (or, when only the top is seen, from the minimum-area rectangle
 // of the top), its horizontal extents from the region's spread along the

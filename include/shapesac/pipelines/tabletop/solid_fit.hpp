@@ -7,7 +7,7 @@
 // least t_inlier (80 %). Here they are asked of a solid, with the pose free:
 //   cuboid:   the solid's faces (its planar pieces) fall into at most three
 //             directions, mutually perpendicular (paper 003 writes
-//             n1 x n2 = 0 for n1 . n2 = 0, see docs/papers.md); the box's
+//             n1 x n2 = 0 for n1 . n2 = 0, docs/papers.md, "Perpendicular box faces"); the box's
 //             axes are those directions (an axis within the angle tolerance
 //             of the table normal is snapped to it: a box resting on a flat
 //             surface), its extents the points' spread along them;
