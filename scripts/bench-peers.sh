@@ -68,8 +68,15 @@ sizes = ["30000", "300000", "1000000", "10000000"]
 label = {"30000": "30k", "300000": "300k", "1000000": "1M", "10000000": "10M"}
 lines = []
 host = peers.get("context", {})
-lines.append(f"Run: {host.get('date','?')}, {host.get('num_cpus','?')} CPUs at {host.get('mhz_per_cpu','?')} MHz, "
-             f"load average at start {', '.join(f'{x:.2f}' for x in host.get('load_avg', []))}.")
+import platform
+cpu = "?"
+try:
+    with open("/proc/cpuinfo") as f:
+        cpu = next((l.split(":", 1)[1].strip() for l in f if l.startswith("model name")), "?")
+except OSError:
+    pass
+lines.append(f"Machine: {cpu}, {host.get('num_cpus','?')} CPUs at {host.get('mhz_per_cpu','?')} MHz, {platform.system()} {platform.machine()}; "
+             f"compiler: {host.get('library_build_type', 'release')} build.")
 lines.append("")
 
 # --- targets -------------------------------------------------------------------

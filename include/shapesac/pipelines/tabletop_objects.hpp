@@ -1,17 +1,22 @@
-// shapesac/pipelines/tabletop_objects.hpp — cups and boxes on a table, after
-// paper 003 ("Finding objects using geometrical constraints on depth images",
-// Sec. III.B):
+// shapesac/pipelines/tabletop_objects.hpp — boxes and cylinders on a table,
+// after paper 003 ("Finding objects using geometrical constraints on depth
+// images", Sec. III.B):
 //   Step 2  the table plane (pipelines/table_plane.hpp, paper 000);
 //   Step 3  the table frame, Eqs. 2-7 (models/table_frame.hpp: x, y on the
 //           table, z along its normal toward the camera);
 //   Step 4  object points 0 < z < T above the table's outline, table points
-//           z < t; Euclidean clustering of the object points (Algorithm 1);
-//   Step 5  Algorithm 2 per region: a cup is a cylinder standing on the
-//           table (tabletop/cup_check.hpp), a box one to three perpendicular
-//           faces (tabletop/box_check.hpp); labels and locations on the table.
-// Beyond the paper: the regions are limited to the table's convex outline (the
-// paper's false boxes on walls and chairs next to the table, Sec. IV.B), and
-// the band t and the inlier thresholds grow with the Kinect's depth noise.
+//           z < t (tabletop/object_points.hpp);
+//   Step 5  Euclidean regions (Algorithm 1), each judged whole by Algorithm 2
+//           (tabletop/paper_check.hpp: a cup standing on the table, or a box);
+//           the regions it refuses (objects that touch, stack, lie down or
+//           hide each other) split into surfaces, grouped into solids by
+//           convexity and fitted as cuboids or cylinders in any pose
+//           (tabletop/surface_segments.hpp, solid_fit.hpp, solids.hpp); what
+//           each object stands on.
+// Beyond the paper: the object points are limited to the table's convex
+// outline (the paper's false boxes on walls and chairs next to the table,
+// Sec. IV.B), and the band t and the inlier thresholds grow with the Kinect's
+// depth noise.
 #pragma once
 
 #include <shapesac/core/point_cloud.hpp>
