@@ -75,8 +75,7 @@ try:
         cpu = next((l.split(":", 1)[1].strip() for l in f if l.startswith("model name")), "?")
 except OSError:
     pass
-lines.append(f"Machine: {cpu}, {host.get('num_cpus','?')} CPUs at {host.get('mhz_per_cpu','?')} MHz, {platform.system()} {platform.machine()}; "
-             f"compiler: {host.get('library_build_type', 'release')} build.")
+lines.append(f"Machine: {cpu}, {host.get('num_cpus','?')} CPUs at {host.get('mhz_per_cpu','?')} MHz, {platform.system()} {platform.machine()}.")
 lines.append("")
 
 # --- targets -------------------------------------------------------------------
