@@ -68,14 +68,10 @@ sizes = ["30000", "300000", "1000000", "10000000"]
 label = {"30000": "30k", "300000": "300k", "1000000": "1M", "10000000": "10M"}
 lines = []
 host = peers.get("context", {})
-import platform
-cpu = "?"
-try:
-    with open("/proc/cpuinfo") as f:
-        cpu = next((l.split(":", 1)[1].strip() for l in f if l.startswith("model name")), "?")
-except OSError:
-    pass
-lines.append(f"Machine: {cpu}, {host.get('num_cpus','?')} CPUs at {host.get('mhz_per_cpu','?')} MHz, {platform.system()} {platform.machine()}.")
+caches = ", ".join(f"{c.get('size', 0) // 1024} KiB L{c.get('level', '?')}{'d' if c.get('type') == 'Data' else ''}"
+                   for c in host.get("caches", []) if c.get("type") in ("Data", "Unified"))
+lines.append(f"Machine (as the benchmark recorded it): {host.get('num_cpus','?')} CPUs at {host.get('mhz_per_cpu','?')} MHz"
+             + (f", caches {caches}" if caches else "") + ".")
 lines.append("")
 
 # --- targets -------------------------------------------------------------------
