@@ -199,8 +199,10 @@ void add_harder_objects(TabletopScene& s, Random& rng, const TabletopParams& prm
     for (int k = 0; k < stacked; ++k) {
         const detail::PlacedBox& base = boxes[std::size_t(k)];
         const double side = std::min(base.size.x(), base.size.y());
-        const Eigen::Vector3d size(rng.uniform(0.5, 0.9) * side, rng.uniform(0.5, 0.9) * side,
-                                   rng.uniform(prm.box_height_min, std::max(prm.box_height_min, 0.3 - base.size.z())));
+        const double sx = rng.uniform(0.5, 0.9) * side;  // one draw a statement: the same scene from every compiler
+        const double sy = rng.uniform(0.5, 0.9) * side;
+        const double sz = rng.uniform(prm.box_height_min, std::max(prm.box_height_min, 0.3 - base.size.z()));
+        const Eigen::Vector3d size(sx, sy, sz);
         const double yaw = base.yaw + rng.uniform(-0.4, 0.4);
         const double top = height + base.size.z();
         s.object_ids.push_back(
@@ -219,7 +221,9 @@ void add_harder_objects(TabletopScene& s, Random& rng, const TabletopParams& prm
         // An irregular blob (a bag, a crumpled cloth): three overlapping lobes resting on the table.
         for (int lobe = 0; lobe < 3; ++lobe) {
             const double rl = rng.uniform(0.5, 0.9) * r;
-            const Eigen::Vector2d off(rng.uniform(-0.8, 0.8) * r, rng.uniform(-0.8, 0.8) * r);
+            const double ox = rng.uniform(-0.8, 0.8) * r;
+            const double oy = rng.uniform(-0.8, 0.8) * r;
+            const Eigen::Vector2d off(ox, oy);
             s.object_ids.push_back(s.scene.add(Primitive::sphere({p->x() + off.x(), p->y() + off.y(), height + rl}, rl, ObjectClass::other)));
         }
     }
@@ -305,8 +309,11 @@ inline TabletopScene make_tabletop_scene(Random& rng, const TabletopParams& prm 
     std::vector<Foot> feet;
     auto place = [&](double r) -> std::optional<Eigen::Vector2d> {
         for (int attempt = 0; attempt < 200; ++attempt) {
-            const Eigen::Vector2d lp(rng.uniform(-half.x() + r + 0.03, half.x() - r - 0.03),
-                                     rng.uniform(-half.y() + r + 0.03, half.y() - r - 0.03));
+            // One draw a statement: the order of a call's arguments is unspecified
+            // (g++ and clang++ differ); this is the order the datasets were drawn in.
+            const double ly = rng.uniform(-half.y() + r + 0.03, half.y() - r - 0.03);
+            const double lx = rng.uniform(-half.x() + r + 0.03, half.x() - r - 0.03);
+            const Eigen::Vector2d lp(lx, ly);
             const Eigen::Vector2d p = centre2 + rot2 * lp;
             bool ok = true;
             for (const Foot& f : feet) ok = ok && (p - f.c).norm() >= f.r + r + prm.object_gap;
@@ -328,9 +335,10 @@ inline TabletopScene make_tabletop_scene(Random& rng, const TabletopParams& prm 
                 s.object_ids.push_back(s.scene.add(
                     Primitive::cylinder(detail::yaw_pose({p->x(), p->y(), height + h / 2}, 0.0), r, h, ObjectClass::cup)));
         } else {
-            const Eigen::Vector3d size(rng.uniform(prm.box_side_min, prm.box_side_max),
-                                       rng.uniform(prm.box_side_min, prm.box_side_max),
-                                       rng.uniform(prm.box_height_min, prm.box_height_max));
+            const double sz = rng.uniform(prm.box_height_min, prm.box_height_max);  // one draw a statement (see place)
+            const double sy = rng.uniform(prm.box_side_min, prm.box_side_max);
+            const double sx = rng.uniform(prm.box_side_min, prm.box_side_max);
+            const Eigen::Vector3d size(sx, sy, sz);
             const double box_yaw = rng.uniform(0.0, kPi);
             if (auto p = place(0.5 * std::hypot(size.x(), size.y()))) {
                 s.object_ids.push_back(s.scene.add(
@@ -350,8 +358,9 @@ inline TabletopScene make_tabletop_scene(Random& rng, const TabletopParams& prm 
         const double pitch = rng.uniform(prm.camera_pitch_min_deg, prm.camera_pitch_max_deg) * kPi / 180;
         const double az = s.near_wall ? kPi + rng.uniform(-kPi / 3, kPi / 3) : rng.uniform(-kPi, kPi);
         const double spread = attempt < 100 ? 0.2 : 0.7;  // later attempts aim further from the centre
-        const Eigen::Vector2d target = centre2 + rot2 * Eigen::Vector2d(rng.uniform(-spread, spread) * half.x(),
-                                                                         rng.uniform(-spread, spread) * half.y());
+        const double ty = rng.uniform(-spread, spread) * half.y();  // one draw a statement (see place)
+        const double tx = rng.uniform(-spread, spread) * half.x();
+        const Eigen::Vector2d target = centre2 + rot2 * Eigen::Vector2d(tx, ty);
         const double dist = above / std::tan(pitch);
         const Eigen::Vector2d dir(std::cos(az), std::sin(az));
         const Eigen::Vector2d eye2 = target - dist * dir;
