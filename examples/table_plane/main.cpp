@@ -171,18 +171,7 @@ std::vector<EvalFrame> labelled_frames(const std::vector<fs::path>& files, std::
 
 /// The .pcd files of `dir` in a natural order (learn2 before learn10), at most `limit`.
 std::vector<fs::path> pcd_files(const fs::path& dir, std::size_t limit) {
-    std::vector<fs::path> files;
-    for (const auto& e : fs::directory_iterator(dir))
-        if (e.path().extension() == ".pcd") files.push_back(e.path());
-    auto key = [](const fs::path& p) {
-        const std::string stem = p.stem().string();
-        std::size_t digits = stem.size();
-        while (digits > 0 && std::isdigit(static_cast<unsigned char>(stem[digits - 1]))) --digits;
-        const long number = digits < stem.size() ? std::stol(stem.substr(digits)) : -1;
-        return std::make_pair(stem.substr(0, digits), number);
-    };
-    std::sort(files.begin(), files.end(), [&](const fs::path& a, const fs::path& b) { return key(a) < key(b); });
-    if (limit && files.size() > limit) files.resize(limit);
+    auto files = sim::list_pcd_files(dir, limit, "--evaluate");
     if (files.empty()) detail::throw_invalid("--evaluate: " + dir.string() + " holds neither scene_*.json nor *.pcd files");
     return files;
 }

@@ -239,22 +239,6 @@ int evaluate_labelled(const std::vector<fs::path>& files, const pipelines::Table
     return 0;
 }
 
-/// The PCDs of a folder, in the order of the numbers in their names (learn2 before learn10).
-std::vector<fs::path> labelled_files(const fs::path& dir, std::size_t limit) {
-    std::vector<fs::path> files;
-    for (const auto& e : fs::directory_iterator(dir))
-        if (e.path().extension() == ".pcd") files.push_back(e.path());
-    const auto key = [](const fs::path& p) {
-        const std::string s = p.stem().string();
-        std::size_t k = s.size();
-        while (k > 0 && std::isdigit(static_cast<unsigned char>(s[k - 1]))) --k;
-        return std::make_pair(s.substr(0, k), k < s.size() ? std::stol(s.substr(k)) : -1L);
-    };
-    std::sort(files.begin(), files.end(), [&](const fs::path& a, const fs::path& b) { return key(a) < key(b); });
-    if (limit && files.size() > limit) files.resize(limit);
-    return files;
-}
-
 std::vector<double> parse_list(const std::string& s, std::size_t n, const char* flag) {
     std::vector<double> v;
     std::size_t start = 0;
@@ -315,7 +299,7 @@ int main(int argc, char** argv) {
             for (const auto& e : fs::directory_iterator(evaluate_dir))
                 simulated = simulated || (e.path().extension() == ".json" && e.path().stem().string().rfind("scene_", 0) == 0);
             if (!simulated) {
-                const auto files = labelled_files(evaluate_dir, limit);
+                const auto files = sim::list_pcd_files(evaluate_dir, limit, "--evaluate");
                 if (files.empty()) detail::throw_invalid("--evaluate: neither scene_*.json nor labelled .pcd frames in " + evaluate_dir);
                 return evaluate_labelled(files, options, pictures);
             }

@@ -270,14 +270,23 @@ TEST_CASE("ground normal: same input and seed, same output") {
     }
 }
 
-TEST_CASE("ground normal: a rejected steep plane is deleted and the next attempt finds the ground") {
-    // A wall (x = 0.6) with more points than the floor inside a tall sub-cloud.
+namespace {
+
+/// A wall (x = 0.6) with more points than the floor inside a tall sub-cloud.
+PointMatrix wall_and_floor() {
     Random rng(3);
     PointMatrix floor = floor_points(rng, 600, 0.145, 1.8, 0.002);
     PointMatrix pts(floor.rows() + 1500, 3);
     pts.topRows(floor.rows()) = floor;
     for (Eigen::Index i = 0; i < 1500; ++i)
         pts.row(floor.rows() + i) << 0.6f, float(rng.uniform(-1.5, 1.5)), float(rng.uniform(-0.1, 1.2));
+    return pts;
+}
+
+}  // namespace
+
+TEST_CASE("ground normal: a rejected steep plane is deleted and the next attempt finds the ground") {
+    const PointMatrix pts = wall_and_floor();
     GroundNormalOptions o;
     o.subcloud_height = 3.0;
     o.filter = GroundFilter::None;
@@ -304,12 +313,7 @@ TEST_CASE("ground normal: a rejected steep plane is deleted and the next attempt
 TEST_CASE("ground normal: without gravity the inclination is judged against the previous normal") {
     // The wall-and-floor frame above, seen by a sensor rolled 70 deg: the
     // floor's normal is 70 deg from the sensor's +z, as on a rolling sphere.
-    Random rng(3);
-    PointMatrix floor = floor_points(rng, 600, 0.145, 1.8, 0.002);
-    PointMatrix pts(floor.rows() + 1500, 3);
-    pts.topRows(floor.rows()) = floor;
-    for (Eigen::Index i = 0; i < 1500; ++i)
-        pts.row(floor.rows() + i) << 0.6f, float(rng.uniform(-1.5, 1.5)), float(rng.uniform(-0.1, 1.2));
+    const PointMatrix pts = wall_and_floor();
     const Eigen::Matrix3d roll = Eigen::AngleAxisd(70.0 * 3.14159265358979323846 / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
     const PointCloud cloud = rotated(PointCloud(pts), roll.cast<float>());
     const Eigen::Vector3d up = roll * Eigen::Vector3d::UnitZ();  // the floor's normal in the sensor frame

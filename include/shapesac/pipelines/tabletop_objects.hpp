@@ -222,9 +222,14 @@ inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, co
         solids.push_back(std::move(*obj));
     }
     // Solids no visible point contradicts, the parts of one occluded object joined.
-    Points3d objects_in_table(Eigen::Index(objects_cloud.size()), 3);
-    for (Index i = 0; i < objects_cloud.size(); ++i)
-        objects_in_table.row(Eigen::Index(i)) = (table_from_sensor * objects_cloud.point(i).cast<double>()).transpose();
+    // (An unorganized frame is judged against the object points, in the table
+    // frame; a depth frame against its pixels around each solid.)
+    Points3d objects_in_table;
+    if (!cloud.is_organized()) {
+        objects_in_table.resize(Eigen::Index(objects_cloud.size()), 3);
+        for (Index i = 0; i < objects_cloud.size(); ++i)
+            objects_in_table.row(Eigen::Index(i)) = (table_from_sensor * objects_cloud.point(i).cast<double>()).transpose();
+    }
     tabletop::SeeThroughFrame frame_view;
     frame_view.cloud = &cloud;
     frame_view.object_points = &object_points;

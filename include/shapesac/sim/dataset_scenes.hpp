@@ -12,6 +12,7 @@
 #include <shapesac/sim/ground_truth.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cstddef>
 #include <filesystem>
 #include <string>
@@ -37,6 +38,29 @@ inline std::vector<std::filesystem::path> list_scene_files(const std::filesystem
     if (scenes.empty())
         shapesac::detail::throw_invalid(who + ": no scene_*.json in " + dir.string() + " (write a dataset with shapesac simulate)");
     return scenes;
+}
+
+/// The .pcd files of `dir` in a natural order (learn2 before learn10: the
+/// number at the end of a name compares as a number), at most `limit` (0: all).
+/// Empty when there are none; throws InvalidArgument when `dir` is not a folder.
+inline std::vector<std::filesystem::path> list_pcd_files(const std::filesystem::path& dir, std::size_t limit = 0,
+                                                         const std::string& who = "dataset") {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) shapesac::detail::throw_invalid(who + ": " + dir.string() + " is not a folder");
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(dir))
+        if (e.path().extension() == ".pcd") files.push_back(e.path());
+    const auto key = [](const fs::path& p) {
+        const std::string stem = p.stem().string();
+        std::size_t digits = stem.size();
+        while (digits > 0 && std::isdigit(static_cast<unsigned char>(stem[digits - 1]))) --digits;
+        const long number = digits < stem.size() ? std::stol(stem.substr(digits)) : -1;
+        return std::make_pair(stem.substr(0, digits), number);
+    };
+    std::sort(files.begin(), files.end(), [&](const fs::path& a, const fs::path& b) { return key(a) < key(b); });
+    if (limit && files.size() > limit) files.resize(limit);
+    return files;
 }
 
 /// The frame of a scene: its depth PNG back-projected with the intrinsics the
