@@ -11,9 +11,14 @@
 #include <shapesac/core/result.hpp>
 
 #include <shapesac/models/circle2.hpp>
+#include <shapesac/models/circle3.hpp>
+#include <shapesac/models/cone.hpp>
 #include <shapesac/models/cuboid.hpp>
 #include <shapesac/models/cylinder.hpp>
+#include <shapesac/models/line3.hpp>
 #include <shapesac/models/plane.hpp>
+#include <shapesac/models/sample_defect.hpp>
+#include <shapesac/models/sphere.hpp>
 #include <shapesac/models/table_frame.hpp>
 #include <shapesac/models/upright_cylinder.hpp>
 
