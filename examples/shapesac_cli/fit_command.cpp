@@ -67,41 +67,12 @@ std::vector<Index> within(const PointCloud& cloud, double threshold, const Model
     return out;
 }
 
-nlohmann::json model_json(const Plane<float>& p) {
-    nlohmann::json j = plane_json(p);
-    j["type"] = "plane";
-    return j;
-}
-
-nlohmann::json model_json(const CylinderModel& c) {
-    nlohmann::json j{{"type", "cylinder"}, {"axis_point", vec_json(c.point())}, {"axis", vec_json(c.axis())}, {"radius", number_json(c.radius())}};
-    if (c.bounded()) {
-        j["extent"] = {number_json(c.extent_min()), number_json(c.extent_max())};
-        j["length"] = number_json(c.length());
-    } else {
-        j["extent"] = nullptr;
-    }
-    return j;
-}
-
-nlohmann::json model_json(const BoxModel& b) {
-    return {{"type", "cuboid"},
-            {"center", vec_json(b.center())},
-            {"rotation", matrix_json(b.rotation())},
-            {"size", b.bounded() ? vec_json(b.extents()) : nlohmann::json(nullptr)},
-            {"bounded", b.bounded()},
-            {"faces_seen", b.faces_seen()}};
-}
-
+/// "model", "inliers", "iterations", "stop_reason" (and "message"): the
+/// library's vocabulary (shapesac/io/result_json.hpp), shared with the ROS
+/// node and the Python bindings.
 template <class Model>
 nlohmann::json result_json(const Result<Model>& r) {
-    nlohmann::json j;
-    j["model"] = r.found() ? model_json(*r.model) : nlohmann::json(nullptr);
-    j["inliers"] = r.inlier_count();
-    j["iterations"] = r.iterations;
-    j["stop_reason"] = to_string(r.stop_reason);
-    if (!r.found()) j["message"] = r.message;
-    return j;
+    return io::fit_result_json(r);
 }
 
 /// What refines a winning hypothesis, as "refiner" in the JSON.

@@ -58,27 +58,14 @@ pipelines::GroundNormalOptions GroundCommand::resolved() const {
 
 void GroundCommand::validate() const { (void)resolved(); }
 
-std::string GroundCommand::reference_name() const {
-    if (!gravity_text.empty()) return "gravity";
-    return prev_normal_text.empty() ? "sensor_z" : "previous_normal";
-}
+std::string GroundCommand::reference_name() const { return io::ground_reference_name(!gravity_text.empty(), !prev_normal_text.empty()); }
 
 CommandOutput GroundCommand::run(const LoadedInput& input) const {
     const Stopwatch clock;
     const pipelines::GroundNormalOptions o = resolved();
     const auto r = pipelines::estimate_ground_normal(input.cloud(), o);
-    nlohmann::json doc;
+    nlohmann::json doc = io::ground_result_json(r, o.method, reference_name());
     doc["input"] = input.path.string();
-    doc["normal"] = vec_json(r.normal);
-    doc["offset"] = number_json(r.offset);
-    doc["inclination_deg"] = number_json(r.inclination_deg);
-    doc["reference"] = reference_name();
-    doc["failed"] = r.failed;
-    doc["inliers"] = r.inliers;
-    if (!r.message.empty()) doc["message"] = r.message;
-    doc["method"] = pipelines::to_string(o.method);
-    doc["subcloud_points"] = r.subcloud_points;
-    doc["time_ms"] = r.elapsed_ms;
     doc["total_ms"] = input.load_ms + clock.elapsed_ms();
     CommandOutput out{doc, Overlay(input.cloud().size())};
     if (!r.failed) {

@@ -1,25 +1,22 @@
-// json_writing.hpp — the tool's JSON vocabulary: vectors as arrays, 3x3
-// matrices row-major, planes as {normal, offset} with normal·p + offset = 0,
-// non-finite numbers as null (JSON has no NaN or infinity).
+// json_writing.hpp — writing the tool's JSON. The vocabulary itself (vectors
+// as arrays, 3x3 matrices row-major, planes as {normal, offset} with
+// normal·p + offset = 0, non-finite numbers as null, each pipeline's keys)
+// is the library's shapesac/io/result_json.hpp, shared with the ROS node and
+// the Python bindings.
 #pragma once
 
-#include <shapesac/models/plane.hpp>
+#include <shapesac/io/result_json.hpp>
 
-#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
 #include <string>
 
 namespace shapesac::cli {
 
-nlohmann::json number_json(double v);
-nlohmann::json vec_json(const Eigen::Vector3d& v);
-inline nlohmann::json vec_json(const Eigen::Vector3f& v) { return vec_json(Eigen::Vector3d(v.cast<double>())); }
-/// [[r00, r01, r02], [r10, ...], ...]: rows of the matrix.
-nlohmann::json matrix_json(const Eigen::Matrix3d& m);
-inline nlohmann::json matrix_json(const Eigen::Matrix3f& m) { return matrix_json(Eigen::Matrix3d(m.cast<double>())); }
-/// {"normal": [3], "offset": d}.
-nlohmann::json plane_json(const Plane<float>& plane);
+using io::matrix_json;
+using io::number_json;
+using io::plane_json;
+using io::vec_json;
 
 /// One document on one line of stdout (JSON Lines: several inputs, several lines).
 void print_json_line(const nlohmann::json& doc);

@@ -33,36 +33,13 @@ void ObjectsCommand::validate() const { (void)resolved(); }
 
 CommandOutput ObjectsCommand::run(const LoadedInput& input) const {
     const auto result = pipelines::detect_tabletop_objects(input.cloud(), resolved());
-    nlohmann::json doc;
+    nlohmann::json doc = io::objects_result_json(result);
     doc["input"] = input.path.string();
-    doc["table"] = table_json(result.table);
-    nlohmann::json objects = nlohmann::json::array();
-    CommandOutput out{nlohmann::json(), Overlay(input.cloud().size())};
+    CommandOutput out{std::move(doc), Overlay(input.cloud().size())};
     out.overlay.mark(result.table.inliers, PointClass::Plane, 1);
     std::uint32_t label = 2;
-    for (const auto& o : result.objects) {
-        const bool cylinder = o.shape == pipelines::SolidShape::cylinder;
-        nlohmann::json j{{"label", pipelines::to_string(o.label)}, {"shape", pipelines::to_string(o.shape)}, {"center", vec_json(o.center)}};
-        if (cylinder) {
-            j["radius"] = number_json(o.radius);
-            j["axis"] = vec_json(o.axis);
-            j["length"] = number_json(o.size.z());
-        } else {
-            j["size"] = vec_json(o.size);
-            j["rotation"] = matrix_json(o.rotation);
-        }
-        j["height"] = number_json(o.height);
-        j["support"] = o.support < 0 ? nlohmann::json("table") : nlohmann::json(o.support);
-        j["points"] = o.indices.size();
-        j["inlier_share"] = number_json(o.inlier_share);
-        objects.push_back(j);
-        out.overlay.mark(o.indices, cylinder ? PointClass::Cylinder : PointClass::Box, label++);
-    }
-    doc["objects"] = objects;
-    if (!result.message.empty()) doc["message"] = result.message;
-    doc["regions"] = result.clusters;
-    doc["time_ms"] = result.elapsed_ms;
-    out.doc = std::move(doc);
+    for (const auto& o : result.objects)
+        out.overlay.mark(o.indices, o.shape == pipelines::SolidShape::cylinder ? PointClass::Cylinder : PointClass::Box, label++);
     return out;
 }
 

@@ -38,14 +38,6 @@ pipelines::TablePlaneOptions TableFlags::resolved() const {
     return o;
 }
 
-nlohmann::json table_json(const pipelines::TablePlaneResult& table) {
-    if (!table.found()) return nullptr;
-    nlohmann::json j = plane_json(*table.plane);
-    j["centroid"] = vec_json(table.centroid);
-    j["inliers"] = table.inliers.size();
-    return j;
-}
-
 std::string table_summary(const nlohmann::json& table, const nlohmann::json& doc) {
     if (table.is_null()) return "no table (" + doc.value("message", std::string("not found")) + ")";
     char buf[96];
@@ -64,12 +56,8 @@ void TableCommand::validate() const { (void)flags.resolved(); }
 
 CommandOutput TableCommand::run(const LoadedInput& input) const {
     const auto result = pipelines::detect_table_plane(input.cloud(), flags.resolved());
-    nlohmann::json doc;
+    nlohmann::json doc = io::table_result_json(result);
     doc["input"] = input.path.string();
-    doc["table"] = table_json(result);
-    if (!result.found()) doc["message"] = result.message;
-    doc["regions"] = result.regions;
-    doc["time_ms"] = result.elapsed_ms;
     CommandOutput out{doc, Overlay(input.cloud().size())};
     out.overlay.mark(result.inliers, PointClass::Plane, 1);
     return out;

@@ -1,6 +1,7 @@
 // table_flags.hpp — the table-plane flags of `shapesac table` and `shapesac objects`.
 #pragma once
 
+#include <shapesac/io/result_json.hpp>
 #include <shapesac/pipelines/table_plane.hpp>
 
 #include <CLI/CLI.hpp>
@@ -22,7 +23,7 @@ struct TableFlags {
 
 /// {"normal", "offset", "centroid", "inliers"} (normal toward the camera,
 /// normal·p + offset = 0), or null when no table was found.
-nlohmann::json table_json(const pipelines::TablePlaneResult& table);
+using io::table_json;
 
 /// "table normal (...) offset ... m, N inliers" or "no table (why)".
 std::string table_summary(const nlohmann::json& table, const nlohmann::json& doc);
