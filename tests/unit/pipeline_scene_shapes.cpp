@@ -1,0 +1,179 @@
+// detect_scene_shapes: a scene of a floor, a pipe, a ball and a cone with
+// clutter (every shape found with its type and parameters, each point in at
+// most one shape, the strip a shape shares with the floor given to the shape
+// it fits best), determinism by seed, estimated normals, and bad input (empty,
+// too small, all on one line, no type enabled) answered with a message.
+#include <doctest/doctest.h>
+
+#include <shapesac/pipelines/scene_shapes.hpp>
+#include <shapesac/testing/primitive_scenes.hpp>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+using namespace shapesac;
+using shapesac::testing::PrimitiveSceneSpec;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct Truth {
+    Plane<double> floor = Plane<double>(Eigen::Vector3d::UnitZ(), 0.0);
+    Cylinder<double> pipe = Cylinder<double>(Eigen::Vector3d(-0.3, 0.2, 0.0), Eigen::Vector3d::UnitZ(), 0.05).with_extents(0.0, 0.3);
+    Sphere<double> ball = Sphere<double>(Eigen::Vector3d(0.3, 0.3, 0.1), 0.1);
+    Cone<double> cone = Cone<double>(Eigen::Vector3d(0.0, -0.3, 0.35), -Eigen::Vector3d::UnitZ(), 0.35).with_extents(0.05, 0.35);
+};
+
+/// Rows of several samples in one cloud (with normals); `owner` per row: 0 floor, 1 pipe, 2 ball, 3 cone, -1 clutter.
+PointCloud scene_cloud(std::uint64_t seed, std::vector<int>& owner, bool with_normals = true) {
+    Random rng(seed);
+    const Truth t;
+    std::vector<Eigen::Vector3f> p, n;
+    owner.clear();
+    // The floor: a 1.2 m square, 1 mm noise, skipping what the objects cover.
+    for (int i = 0; i < 6000; ++i) {
+        const Eigen::Vector3d q(rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.6), rng.normal(0.0, 0.001));
+        if ((q.head<2>() - t.pipe.point().head<2>()).norm() < 0.05 || (q.head<2>() - t.ball.center().head<2>()).norm() < 0.02) continue;
+        p.push_back(q.cast<float>());
+        n.push_back(Eigen::Vector3f::UnitZ());
+        owner.push_back(0);
+    }
+    PrimitiveSceneSpec spec;
+    spec.points = 1200;
+    spec.inlier_share = 1.0;
+    spec.noise_sigma = 0.001;
+    spec.visible = 2 * kPi;
+    const auto add = [&](const shapesac::testing::SurfaceSample& s, int who) {
+        for (Eigen::Index i = 0; i < s.points.rows(); ++i) {
+            if (s.points(i, 2) < 0.003f) continue;  // below the floor
+            p.push_back(s.points.row(i).transpose());
+            n.push_back(s.normals.row(i).transpose());
+            owner.push_back(who);
+        }
+    };
+    add(shapesac::testing::make_cylinder_scene(rng, t.pipe, Eigen::Vector3d(0, 0, 1), [&] {
+            shapesac::testing::CylinderSceneSpec c;
+            c.points = 1200;
+            c.inlier_share = 1.0;
+            return c;
+        }()),
+        1);
+    spec.visible = 2.2;  // the ball's upper cap
+    add(shapesac::testing::make_sphere_scene(rng, t.ball, Eigen::Vector3d(0.3, 0.3, 1.0), spec), 2);
+    spec.visible = 2 * kPi;
+    add(shapesac::testing::make_cone_scene(rng, t.cone, Eigen::Vector3d(0, 0, 1), spec), 3);
+    for (int i = 0; i < 300; ++i) {  // clutter
+        p.push_back(Eigen::Vector3f(float(rng.uniform(-0.6, 0.6)), float(rng.uniform(-0.6, 0.6)), float(rng.uniform(0.02, 0.5))));
+        n.push_back(shapesac::testing::random_unit_vector(rng).cast<float>());
+        owner.push_back(-1);
+    }
+    PointMatrix pts(Eigen::Index(p.size()), 3), nrm(Eigen::Index(p.size()), 3);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        pts.row(Eigen::Index(i)) = p[i].transpose();
+        nrm.row(Eigen::Index(i)) = n[i].transpose();
+    }
+    return with_normals ? PointCloud(pts, nrm) : PointCloud(pts);
+}
+
+double line_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return std::atan2(a.cross(b).norm(), std::abs(a.dot(b))); }
+
+}  // namespace
+
+TEST_CASE("scene shapes: a floor, a pipe, a ball and a cone, each found once with its parameters") {
+    std::vector<int> owner;
+    const PointCloud cloud = scene_cloud(3, owner);
+    SceneShapesOptions o;
+    o.threshold = 0.005;
+    const SceneShapesResult r = detect_scene_shapes(cloud, o);
+    CAPTURE(r.message);
+    const Truth t;
+    int planes = 0, pipes = 0, balls = 0, cones = 0;
+    for (const SceneShape& s : r.shapes) {
+        if (const auto* p = std::get_if<Plane<float>>(&s.model)) {
+            if (line_angle(p->normal().cast<double>(), t.floor.normal()) < 0.02 && std::abs(double(p->offset())) < 0.005) ++planes;
+        } else if (const auto* c = std::get_if<Cylinder<float>>(&s.model)) {
+            if (line_angle(c->axis().cast<double>(), t.pipe.axis()) < 0.05 && std::abs(double(c->radius()) - 0.05) < 0.004) ++pipes;
+        } else if (const auto* b = std::get_if<Sphere<float>>(&s.model)) {
+            if ((b->center().cast<double>() - t.ball.center()).norm() < 0.005 && std::abs(double(b->radius()) - 0.1) < 0.005) ++balls;
+        } else if (const auto* k = std::get_if<Cone<float>>(&s.model)) {
+            if (line_angle(k->axis().cast<double>(), t.cone.axis()) < 0.05 && std::abs(double(k->half_angle()) - 0.35) < 0.03 &&
+                (k->apex().cast<double>() - t.cone.apex()).norm() < 0.02)
+                ++cones;
+        }
+    }
+    CHECK(planes == 1);
+    CHECK(pipes == 1);
+    CHECK(balls == 1);
+    CHECK(cones == 1);
+    CHECK(r.shapes.size() == 4);  // nothing spurious from the clutter
+    // Each point in at most one shape, and the labels agree with the inlier lists.
+    std::vector<int> seen(std::size_t(cloud.size()), -1);
+    for (std::size_t k = 0; k < r.shapes.size(); ++k)
+        for (const Index i : r.shapes[k].inliers) {
+            CHECK(seen[std::size_t(i)] == -1);
+            seen[std::size_t(i)] = int(k);
+        }
+    CHECK(seen == r.label);
+    // Most of each object's points go to its own shape, not the floor.
+    std::vector<std::size_t> own(4, 0), total(4, 0);
+    for (Index i = 0; i < cloud.size(); ++i) {
+        const int w = owner[std::size_t(i)];
+        if (w < 0 || r.label[std::size_t(i)] < 0) continue;
+        ++total[std::size_t(w)];
+        const SceneShapeType ty = r.shapes[std::size_t(r.label[std::size_t(i)])].type;
+        own[std::size_t(w)] += int(ty) == w ? 1 : 0;
+    }
+    for (int w = 0; w < 4; ++w) CHECK(double(own[std::size_t(w)]) >= 0.9 * double(total[std::size_t(w)]));
+    // Same seed, same shapes.
+    const SceneShapesResult again = detect_scene_shapes(cloud, o);
+    CHECK(again.label == r.label);
+}
+
+TEST_CASE("scene shapes: estimated normals when the cloud has none; types can be switched off") {
+    std::vector<int> owner;
+    const PointCloud cloud = scene_cloud(5, owner, false);
+    SceneShapesOptions o;
+    o.threshold = 0.005;
+    o.cylinders = o.spheres = o.cones = false;
+    const SceneShapesResult r = detect_scene_shapes(cloud, o);
+    CHECK(r.normals_estimated);
+    REQUIRE(!r.shapes.empty());
+    for (const auto& s : r.shapes) CHECK(s.type == SceneShapeType::Plane);
+    const auto* floor = std::get_if<Plane<float>>(&r.shapes.front().model);
+    REQUIRE(floor);
+    CHECK(line_angle(floor->normal().cast<double>(), Eigen::Vector3d::UnitZ()) < 0.02);
+}
+
+TEST_CASE("scene shapes: bad input gets a clear result") {
+    SUBCASE("empty cloud") {
+        const auto r = detect_scene_shapes(PointCloud(PointMatrix(0, 3)));
+        CHECK(r.shapes.empty());
+        CHECK(r.message == "the cloud is empty");
+    }
+    SUBCASE("all points on one line") {
+        PointMatrix p(500, 3);
+        for (int i = 0; i < 500; ++i) p.row(i) << float(i) * 0.01f, float(i) * 0.02f, 1.0f;
+        const auto r = detect_scene_shapes(PointCloud(p));
+        CHECK(r.shapes.empty());
+        CHECK(r.message.find("one line") != std::string::npos);
+    }
+    SUBCASE("too few points") {
+        PointMatrix p(50, 3);
+        p.setRandom();
+        const auto r = detect_scene_shapes(PointCloud(p));
+        CHECK(r.shapes.empty());
+        CHECK(r.message.find("fewer than min_points") != std::string::npos);
+    }
+    SUBCASE("invalid options throw, naming the option") {
+        std::vector<int> owner;
+        const PointCloud cloud = scene_cloud(1, owner);
+        SceneShapesOptions o;
+        o.planes = o.cylinders = o.spheres = o.cones = false;
+        CHECK_THROWS_WITH(detect_scene_shapes(cloud, o), doctest::Contains("at least one shape type"));
+        o = SceneShapesOptions{};
+        o.threshold = -1;
+        CHECK_THROWS_WITH(detect_scene_shapes(cloud, o), doctest::Contains("threshold"));
+    }
+}
