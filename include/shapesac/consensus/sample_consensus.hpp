@@ -1,6 +1,6 @@
 // shapesac/consensus/sample_consensus.hpp — one loop, five policy slots.
 //
-//   SampleConsensus<Model, Sampler, Scorer, Stopping, Refiner>
+//   SampleConsensus<Model, Sampler, Scorer, Stopping, Refiner, Verification>
 //
 // The loop (Fischler & Bolles 1981, with the refinements named per policy):
 //   draw a minimal sample (Sampler) -> sample constraints -> minimal solver
@@ -15,6 +15,13 @@
 // hypothesis that stops early cannot have been the winner either way, so the
 // result is the same for every thread count (and equals the serial loop).
 // No allocation per hypothesis: residual buffers live for the whole call.
+//
+// Optional hooks, detected at compile time and free when absent: a sampler
+// with start(view, m) (NAPSAC's neighbourhoods) gets the cloud; a refiner with
+// refine() (sigma-consensus++) replaces the final least-squares refit; a
+// verification policy (verification.hpp) picks the bail-out test below, none,
+// or SPRT (sprt_verification.hpp), whose corrected stopping rule then replaces
+// the adaptive one.
 //
 // Two shortcuts keep that result exact up to a stated probability:
 //  * the bail-out test (bail_out_test.hpp) rejects, for the inlier count,
@@ -38,9 +45,11 @@
 #include <shapesac/consensus/options.hpp>
 #include <shapesac/consensus/refiners.hpp>
 #include <shapesac/consensus/score.hpp>
+#include <shapesac/consensus/sprt_verification.hpp>
 #include <shapesac/consensus/stopping.hpp>
 #include <shapesac/consensus/truncated_quadratic.hpp>
 #include <shapesac/consensus/uniform_sampler.hpp>
+#include <shapesac/consensus/verification.hpp>
 #include <shapesac/constraints/constraint.hpp>
 #include <shapesac/core/cloud_view.hpp>
 #include <shapesac/core/error.hpp>
@@ -62,7 +71,7 @@
 namespace shapesac {
 
 template <class Model, class Sampler = UniformSampler, class Scorer = InlierCount, class Stopping = AdaptiveStopping,
-          class Refiner = LeastSquares>
+          class Refiner = LeastSquares, class Verification = DefaultVerification>
 class SampleConsensus {
 public:
     using ModelType = Model;
@@ -70,19 +79,22 @@ public:
     using ScorerType = Scorer;
     using StoppingType = Stopping;
     using RefinerType = Refiner;
+    using VerificationType = Verification;
 
     /// Points scored per block: small enough for L1, large enough to vectorise.
     static constexpr Index kBlock = 2048;
     explicit SampleConsensus(ConsensusOptions options = {}, Sampler sampler = {}, Scorer scorer = {}, Stopping stopping = {},
-                             Refiner refiner = {})
+                             Refiner refiner = {}, Verification verification = {})
         : options_(options), sampler_(std::move(sampler)), scorer_(std::move(scorer)), stopping_(std::move(stopping)),
-          refiner_(std::move(refiner)) {}
+          refiner_(std::move(refiner)), verification_(std::move(verification)) {}
 
     ConsensusOptions& options() noexcept { return options_; }
     const ConsensusOptions& options() const noexcept { return options_; }
     Sampler& sampler() noexcept { return sampler_; }
     Scorer& scorer() noexcept { return scorer_; }
     Stopping& stopping() noexcept { return stopping_; }
+    Refiner& refiner() noexcept { return refiner_; }
+    Verification& verification() noexcept { return verification_; }
 
     /// Fits one model. `seed` fixes every random choice.
     template <class Map, class C = NoConstraint>
@@ -99,6 +111,7 @@ private:
     Scorer scorer_;
     Stopping stopping_;
     Refiner refiner_;
+    Verification verification_;
     PoolSlot pool_;  ///< threads kept between fits (started on the first threaded fit)
 };
 
@@ -156,6 +169,28 @@ struct stopping_needs_inliers : std::false_type {};
 template <class S>
 struct stopping_needs_inliers<S, std::enable_if_t<S::kNeedsInliers>> : std::true_type {};
 
+/// Optional sampler hook: sampler.start(view, m), for samplers that need the points.
+template <class Sampler, class View, class = void>
+struct sampler_reads_view : std::false_type {};
+template <class Sampler, class View>
+struct sampler_reads_view<Sampler, View, std::void_t<decltype(std::declval<const Sampler&>().start(std::declval<const View&>(), std::size_t{}))>>
+    : std::true_type {};
+
+/// Optional refiner hook: refiner.refine(view, model, sigma_max, block, buffer) (sigma_consensus_refiner.hpp).
+template <class Refiner, class Model, class View, class = void>
+struct refiner_refines : std::false_type {};
+template <class Refiner, class Model, class View>
+struct refiner_refines<Refiner, Model, View,
+                       std::void_t<decltype(std::declval<const Refiner&>().refine(std::declval<const View&>(), std::declval<const Model&>(),
+                                                                                  0.0, Index{}, std::declval<float*>()))>> : std::true_type {};
+
+/// A scorer's inlier band where it has its own (MAGSAC++: k sigma_max), else the threshold.
+template <class S, class = void>
+struct scorer_has_band : std::false_type {};
+template <class S>
+struct scorer_has_band<S, std::void_t<decltype(std::declval<const S&>().band()), decltype(std::declval<const S&>().sigma_max())>>
+    : std::true_type {};
+
 /// The cloud's bounding-box diagonal (MLESAC's outlier range).
 template <class Map>
 double bounding_diagonal(const Map& points) {
@@ -166,16 +201,18 @@ double bounding_diagonal(const Map& points) {
 
 /// Everything one fit() call owns; kept out of the class so fit() stays const
 /// and thread-safe on a shared estimator.
-template <class Model, class View, class Sampler, class Scorer, class Stopping, class Refiner, class C>
+template <class Model, class View, class Sampler, class Scorer, class Stopping, class Refiner, class C,
+          class Verification = DefaultVerification>
 class ConsensusRun {
 public:
     using Block = Index;
     static constexpr std::size_t m = Model::kSampleSize;
 
     ConsensusRun(const View& view, const ConsensusOptions& options, const Sampler& sampler, const Scorer& scorer,
-                 const Stopping& stopping, const C& constraint, std::uint64_t seed, std::shared_ptr<TaskPool> pool = nullptr)
+                 const Stopping& stopping, const C& constraint, std::uint64_t seed, std::shared_ptr<TaskPool> pool = nullptr,
+                 const Refiner& refiner = Refiner{}, const Verification& verification = Verification{})
         : view_(view), options_(options), sampler_(sampler), scorer_(scorer), stopping_(stopping), constraint_(constraint),
-          rng_(seed), seed_(seed), pool_(std::move(pool)) {}
+          rng_(seed), seed_(seed), pool_(std::move(pool)), refiner_(refiner), verification_(verification) {}
 
     Result<Model> run(Index block) {
         Stopwatch clock;
@@ -191,7 +228,8 @@ public:
         ScoringContext ctx{n, m, options_.threshold, 0.0};
         if constexpr (Scorer::kNeedsAllResiduals) ctx.bounding_diagonal = bounding_diagonal(view_.points());
         scorer_.prepare(ctx);
-        sampler_state_ = sampler_.start(n, m);
+        if constexpr (sampler_reads_view<Sampler, View>::value) sampler_state_ = sampler_.start(view_, m);
+        else sampler_state_ = sampler_.start(n, m);
 
         if (pool_ && pool_->size() <= 1) pool_.reset();
         TaskPool* pool = pool_.get();
@@ -201,7 +239,12 @@ public:
         const unsigned threads = pool ? pool->size() : 1u;
         const std::size_t buffer = Scorer::kNeedsAllResiduals ? std::size_t(n) : std::size_t(std::min(block_, n));
         buffers_.assign(threads, std::vector<float>(buffer));
-        if constexpr (kBailOut) prepare_bail_out();
+        if constexpr (kBailOut) {
+            if (verification_.kind() == VerificationKind::BailOut) prepare_bail_out();
+        }
+        if constexpr (kSprt) {
+            if (verification_.kind() == VerificationKind::Sprt) prepare_sprt();
+        }
 
         std::vector<Candidate> batch;
         batch.reserve(kConsensusBatch * Model::kMaxSolutions);
@@ -249,6 +292,9 @@ public:
                 }
             }
             if constexpr (kBailOut) bail_out(batch);
+            if constexpr (kSprt) {
+                if (use_sprt_) sprt(batch);
+            }
             const std::size_t batch_end = end;
             // 2. Score, 3. reduce in sample order.
             if (kBlockMajor && !options_.time_budget_ms && batch.size() > 1 &&
@@ -320,6 +366,7 @@ public:
             result.model = *best_;
             result.inliers = std::move(best_inliers_);
             result.score = best_score_.cost;
+            result.sigma = sigma_;
             result.stop_reason = reason;
         } else {
             result.stop_reason = reason == StopReason::Deadline ? StopReason::Deadline : StopReason::NoValidModel;
@@ -351,8 +398,13 @@ private:
     /// terms: the inlier count, and MSAC's truncated quadratic (each term in
     /// [0, t^2]; bail_out_test.hpp). Not MLESAC's or LMedS's costs.
     static constexpr bool kCountBailOut = std::is_same_v<Scorer, InlierCount>;
-    static constexpr bool kCostBailOut = std::is_same_v<Scorer, TruncatedQuadratic>;
-    static constexpr bool kBailOut = kCountBailOut || kCostBailOut;
+    /// MAGSAC++'s normalised loss (each term in [0, 1], magsac_score.hpp) takes the same cost test with t^2 = 1.
+    static constexpr bool kUnitCost = scorer_has_band<Scorer>::value;
+    static constexpr bool kCostBailOut = std::is_same_v<Scorer, TruncatedQuadratic> || kUnitCost;
+    static constexpr bool kBailOut = Verification::kMayBailOut && (kCountBailOut || kCostBailOut);
+    /// SPRT (sprt_verification.hpp) works with every scorer: it only asks whether a point is within the band.
+    static constexpr bool kSprt = Verification::kMaySprt;
+    static constexpr bool kRefineHook = refiner_refines<Refiner, Model, View>::value;
     /// Whether the constraint can refuse a hypothesis after it is scored. One
     /// with sample and hypothesis stages only (a radius range, an axis angle)
     /// has judged every scored hypothesis already: the batch draw checks each
@@ -394,7 +446,7 @@ private:
     double subset_statistic(const Model& h) {
         const auto sv = subset_.view();
         double inside = 0.0;
-        const double t2 = double(float(options_.threshold)) * double(float(options_.threshold));
+        const double t2 = kUnitCost ? 1.0 : double(float(options_.threshold)) * double(float(options_.threshold));
         for (Index begin = 0; begin < sv.size(); begin += block_) {
             const Index count = std::min(block_, sv.size() - begin);
             typename Scorer::Accumulator acc{};
@@ -431,7 +483,7 @@ private:
         } else {
             // The mirror image for a cost: the most a competitive hypothesis
             // may cost on the subset (plus delta), in units of t^2.
-            const double t2 = double(float(options_.threshold)) * double(float(options_.threshold));
+            const double t2 = kUnitCost ? 1.0 : double(float(options_.threshold)) * double(float(options_.threshold));
             double reference = best_ ? s * best_score_.cost / (t2 * double(view_.size())) : std::numeric_limits<double>::infinity();
             for (auto& cand : batch) {
                 const double c = subset_statistic(cand.model);
@@ -442,6 +494,67 @@ private:
                 if constexpr (kBatchReference) reference = std::min(reference, c + delta);
             }
         }
+    }
+
+    /// SPRT's subset: `subset` points drawn with replacement from a generator
+    /// of its own, so each check is an independent trial (sprt_verification.hpp).
+    void prepare_sprt() {
+        const SprtVerification& o = verification_.sprt();
+        if (o.subset == 0) return;
+        const Index n = view_.size();
+        Random pick(seed_ ^ 0x5b7e4d3c2a1f0e9dULL, 0x9e3779b97f4a7c15ULL);
+        const std::size_t s = o.subset;
+        PointMatrix pts(Eigen::Index(s), 3);
+        PointMatrix normals;
+        const bool with_normals = view_.has_normals();
+        if (with_normals) normals.resize(Eigen::Index(s), 3);
+        for (std::size_t i = 0; i < s; ++i) {
+            const Index k = Index(pick.uniform_index(std::uint32_t(n)));
+            pts.row(Eigen::Index(i)) = view_.points().row(k);
+            if (with_normals) normals.row(Eigen::Index(i)) = view_.normals().row(k);
+        }
+        sprt_subset_ = with_normals ? PointCloud(std::move(pts), std::move(normals)) : PointCloud(std::move(pts));
+        if constexpr (scorer_has_band<Scorer>::value) sprt_band_ = float(scorer_.band());
+        else sprt_band_ = float(options_.threshold);
+        sprt_state_.start(o);
+        use_sprt_ = true;
+    }
+
+    /// Runs the sequential test on the batch's hypotheses, serially and in
+    /// sample order (the outcome never depends on threads). Residuals are
+    /// computed 64 subset points at a time, so a rejection after a few dozen
+    /// points costs a few dozen residuals.
+    void sprt(std::vector<Candidate>& batch) {
+        constexpr Index kChunk = 64;
+        const auto sv = sprt_subset_.view();
+        float* buf = buffers_[0].data();
+        const std::size_t designs_before = sprt_designs_;
+        for (auto& cand : batch) {
+            if (cand.rejected) continue;
+            sprt_state_.count_hypothesis();
+            if (!sprt_state_.active()) continue;
+            double log_lambda = 0.0;
+            detail::SprtOutcome total;
+            for (Index begin = 0; begin < sv.size(); begin += kChunk) {
+                const Index count = std::min(kChunk, sv.size() - begin);
+                cand.model.residuals(sv, begin, count, buf);
+                const auto o = sprt_walk(sprt_state_, buf, std::size_t(count), sprt_band_, log_lambda);
+                total.checked += o.checked;
+                total.consistent += o.consistent;
+                if (o.rejected) {
+                    total.rejected = true;
+                    break;
+                }
+            }
+            if (total.rejected) {
+                cand.rejected = cand.bailed = true;
+                ++stats_.sprt_rejections;
+                const double before = sprt_state_.threshold();
+                sprt_state_.rejected(total.consistent, total.checked);
+                if (sprt_state_.threshold() != before) ++sprt_designs_;
+            }
+        }
+        if (sprt_designs_ != designs_before && best_) update_required(last_best_iteration_);
     }
 
     /// With threads and an exactly merging scorer: every worker scores all
@@ -750,6 +863,18 @@ private:
     }
 
     void update_required(std::size_t iteration) {
+        last_best_iteration_ = iteration;
+        if constexpr (kSprt && std::is_same_v<Stopping, AdaptiveStopping>) {
+            if (use_sprt_) {
+                // The corrected rule (PAMI Eq. 13) with epsilon the best's share.
+                sprt_state_.set_epsilon(double(best_score_.support) / double(std::max<Index>(view_.size(), 1)));
+                required_ = std::max<std::size_t>(sprt_state_.required(m, options_.confidence, iteration + 1), 1);
+                return;
+            }
+        }
+        if constexpr (kSprt) {
+            if (use_sprt_) sprt_state_.set_epsilon(double(best_score_.support) / double(std::max<Index>(view_.size(), 1)));
+        }
         StoppingContext<typename Sampler::State> ctx;
         ctx.points = view_.size();
         ctx.sample_size = m;
@@ -763,6 +888,10 @@ private:
 
     /// The final non-minimal refit; kept only if every constraint still holds.
     void finalize() {
+        if constexpr (kRefineHook) {
+            finalize_refined();
+            return;
+        }
         if constexpr (kMomentRefit) {
             // No list is needed for the refit itself; one is needed only if
             // the refit is refused (and is then collected).
@@ -807,6 +936,40 @@ private:
         }
     }
 
+    /// A refiner's own refinement (sigma-consensus++) in place of the final
+    /// refit: kept when every constraint holds and it scores no worse; the
+    /// inliers are then those within the refiner's distance.
+    void finalize_refined() {
+        double sigma_max = options_.threshold;
+        if constexpr (scorer_has_band<Scorer>::value) sigma_max = scorer_.sigma_max();
+        auto refined = refiner_.refine(view_, *best_, sigma_max, block_, buffers_[0].data());
+        stats_.refits += refined.refits;
+        if (refined.model && check_hypothesis(constraint_, *refined.model)) {
+            const Score rs = full_score(*refined.model);
+            if (!best_score_.better_than(rs)) {
+                std::vector<Index>().swap(best_inliers_);
+                collect(*refined.model, refined.inlier_threshold, scratch_inliers_);
+                if (!scratch_inliers_.empty() && accepts(constraint_, *refined.model, Consensus<View>{view_, scratch_inliers_})) {
+                    best_ = *refined.model;
+                    best_score_ = rs;
+                    std::swap(best_inliers_, scratch_inliers_);
+                    sigma_ = refined.sigma;
+                    inliers_stale_ = false;
+                    return;
+                }
+            }
+        }
+        // The hypothesis stays (the refinement broke a constraint or scored
+        // worse); its inliers within the refinement's distance.
+        sigma_ = refined.sigma;
+        collect(*best_, refined.inlier_threshold > 0.0 ? refined.inlier_threshold : best_score_.inlier_threshold, best_inliers_);
+        inliers_stale_ = false;
+    }
+
+public:
+    std::optional<double> sigma() const { return sigma_ ? std::optional<double>(*sigma_) : std::nullopt; }
+
+private:
     const View& view_;
     const ConsensusOptions& options_;
     const Sampler& sampler_;
@@ -835,14 +998,23 @@ private:
     bool inliers_stale_ = false;
     std::vector<typename Scorer::Accumulator> accumulators_;
     Statistics stats_;
+    Refiner refiner_;
+    Verification verification_;
+    std::optional<double> sigma_;          ///< the refiner's noise estimate, when it makes one
+    PointCloud sprt_subset_;               ///< SPRT's points
+    float sprt_band_ = 0.f;
+    bool use_sprt_ = false;
+    detail::SprtState sprt_state_;
+    std::size_t sprt_designs_ = 0;
+    std::size_t last_best_iteration_ = 0;
 };
 
 }  // namespace detail
 
-template <class Model, class Sampler, class Scorer, class Stopping, class Refiner>
+template <class Model, class Sampler, class Scorer, class Stopping, class Refiner, class Verification>
 template <class Map, class C>
-Result<Model> SampleConsensus<Model, Sampler, Scorer, Stopping, Refiner>::fit(const BasicCloudView<Map>& view, std::uint64_t seed,
-                                                                              const C& constraint) const {
+Result<Model> SampleConsensus<Model, Sampler, Scorer, Stopping, Refiner, Verification>::fit(const BasicCloudView<Map>& view,
+                                                                                            std::uint64_t seed, const C& constraint) const {
     options_.validate();
     if constexpr (Model::kNeedsNormals) {
         if (!view.has_normals()) detail::throw_invalid("this model needs normals; the cloud has none (estimate them with shapesac/spatial)");
@@ -855,8 +1027,8 @@ Result<Model> SampleConsensus<Model, Sampler, Scorer, Stopping, Refiner>::fit(co
     }
     using View = BasicCloudView<Map>;
     std::shared_ptr<TaskPool> pool = options_.pool ? options_.pool : pool_.get(options_.threads);
-    detail::ConsensusRun<Model, View, Sampler, Scorer, Stopping, Refiner, C> run(view, options_, sampler_, scorer_, stopping_,
-                                                                                   constraint, seed, std::move(pool));
+    detail::ConsensusRun<Model, View, Sampler, Scorer, Stopping, Refiner, C, Verification> run(
+        view, options_, sampler_, scorer_, stopping_, constraint, seed, std::move(pool), refiner_, verification_);
     return run.run(kBlock);
 }
 

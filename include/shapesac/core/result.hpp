@@ -43,6 +43,7 @@ struct Statistics {
     std::size_t early_exits = 0;          ///< scoring stopped once the hypothesis could not win
     std::size_t rejected_consensus = 0;   ///< best-so-far candidates refused after scoring and refit
     std::size_t refits = 0;
+    std::size_t sprt_rejections = 0;      ///< hypotheses SPRT rejected (also counted as early exits)
 };
 
 template <class Model>
@@ -50,6 +51,7 @@ struct Result {
     std::optional<Model> model;   ///< empty when nothing was found
     std::vector<Index> inliers;   ///< ascending indices into the input
     double score = 0.0;           ///< the scorer's cost of the final model (lower is better)
+    std::optional<double> sigma;  ///< the noise scale, metres, where the estimator estimates it (MAGSAC++)
     std::size_t iterations = 0;   ///< hypotheses generated
     StopReason stop_reason = StopReason::NoValidModel;
     std::string message;          ///< human-readable reason when nothing was found, else empty

@@ -1,0 +1,198 @@
+// shapesac/consensus/sigma_consensus_refiner.hpp — sigma-consensus++, MAGSAC++'s
+// refinement (Barath, Noskova, Ivashechkin & Matas, CVPR 2020, §3 and
+// Algorithm 2): iteratively reweighted least squares in which each point's
+// weight is the MAGSAC++ weight marginalised over sigma in [0, sigma_max],
+//     w(r) = E1(r^2 / 2 sigma_max^2) - E1(k^2 / 2),   r < k sigma_max,   else 0
+// (the paper's Eq. 8 for nu = 1; see magsac_score.hpp). Each step refits the
+// model to the weighted points of the band; the loop stops when the MAGSAC++
+// cost of the refit no longer falls (so the result never scores worse than the
+// hypothesis it started from) or after `iterations` steps.
+//
+// Weighted refit: planes by weighted PCA (the weighted centroid and scatter,
+// normal = the smallest eigenvector). Models without a weighted solver
+// (cylinders, cuboids) refit their own least squares to the points of the
+// band whose residual is below k sigma_hat, sigma_hat the current scale
+// estimate below: the same fixed point for Gaussian inliers, reached with
+// hard weights.
+//
+// The noise scale reported as Result::sigma is the maximum-likelihood sigma of
+// the residuals in the band under Torr & Zisserman's mixture (2000, §3): a
+// half-normal inlier density plus a uniform outlier density on [0, band],
+// found by EM; clutter inside the band does not inflate it. The final inliers
+// are the points within k sigma_hat (99 % of the inliers at that sigma),
+// capped at the band.
+//
+// Used by the engine through its optional refine() hook (sample_consensus.hpp):
+// instead of the final least-squares refit, after the loop.
+#pragma once
+
+#include <shapesac/consensus/magsac_score.hpp>
+#include <shapesac/core/cloud_view.hpp>
+#include <shapesac/core/types.hpp>
+#include <shapesac/models/plane.hpp>
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <optional>
+#include <type_traits>
+#include <vector>
+
+namespace shapesac {
+
+/// What a refiner with a refine() hook returns to the engine.
+template <class Model>
+struct RefinedFit {
+    std::optional<Model> model;     ///< empty: keep the hypothesis
+    double sigma = 0.0;             ///< the estimated noise scale, metres
+    double inlier_threshold = 0.0;  ///< distance of the final inliers
+    std::size_t refits = 0;
+};
+
+namespace detail {
+
+template <class M>
+struct is_plane_model : std::false_type {};
+template <class T>
+struct is_plane_model<Plane<T>> : std::true_type {};
+
+/// sigma of the half-normal + uniform mixture on [0, band] by EM (see the file comment).
+inline double mixture_sigma(const std::vector<float>& r, double band, double sigma_max) {
+    if (r.empty()) return 0.0;
+    double sigma = 0.5 * sigma_max, gamma = 0.5;
+    const double out = 1.0 / band, c = 2.0 / std::sqrt(2.0 * 3.14159265358979323846);
+    for (int it = 0; it < 30; ++it) {
+        const double a = c / sigma, b = -0.5 / (sigma * sigma);
+        double sp = 0.0, spr2 = 0.0;
+        for (const float x : r) {
+            const double in = gamma * a * std::exp(b * double(x) * double(x));
+            const double p = in / (in + (1.0 - gamma) * out);
+            sp += p;
+            spr2 += p * double(x) * double(x);
+        }
+        if (!(sp > 0.0)) break;
+        gamma = std::clamp(sp / double(r.size()), 1e-6, 1.0 - 1e-6);
+        const double next = std::clamp(std::sqrt(spr2 / sp), 1e-6 * sigma_max, sigma_max);
+        const bool done = std::abs(next - sigma) < 1e-4 * sigma;
+        sigma = next;
+        if (done) break;
+    }
+    return sigma;
+}
+
+/// Weighted PCA plane through the weighted centroid (double sums).
+template <class T, class View>
+std::optional<Plane<T>> weighted_plane(const View& view, const std::vector<Index>& idx, const std::vector<double>& w, const Plane<T>& hint) {
+    double sw = 0.0;
+    Eigen::Vector3d ref = view.point(idx.empty() ? 0 : idx[0]).template cast<double>(), mean = Eigen::Vector3d::Zero();
+    for (std::size_t k = 0; k < idx.size(); ++k) {
+        sw += w[k];
+        mean += w[k] * (view.point(idx[k]).template cast<double>() - ref);
+    }
+    if (idx.size() < 3 || !(sw > 0.0)) return std::nullopt;
+    mean /= sw;
+    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+    for (std::size_t k = 0; k < idx.size(); ++k) {
+        const Eigen::Vector3d d = view.point(idx[k]).template cast<double>() - ref - mean;
+        scatter.noalias() += w[k] * d * d.transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(scatter);
+    if (es.info() != Eigen::Success) return std::nullopt;
+    const Eigen::Vector3d ev = es.eigenvalues();
+    if (!(ev(1) > 1e-12 * ev(2))) return std::nullopt;  // the weighted points lie on a line
+    Eigen::Vector3d n = es.eigenvectors().col(0);
+    if (n.dot(hint.normal().template cast<double>()) < 0.0) n = -n;
+    return Plane<T>::through((ref + mean).template cast<T>(), n.template cast<T>());
+}
+
+}  // namespace detail
+
+template <std::size_t Iterations = 100>
+struct SigmaConsensusT {
+    static constexpr const char* kName = "sigma_consensus";
+    static constexpr bool kFinalRefit = false;  ///< refine() replaces the engine's final refit
+    static constexpr std::size_t kLocalIterations = 0;
+
+    /// IRLS steps at most. Each step is one pass over the cloud. With noise
+    /// well below sigma_max the cost settles in 10-20 steps; with noise near
+    /// sigma_max a tilted hypothesis's band turns towards the surface by a
+    /// nearly constant factor per step (a linearly converging fixed point),
+    /// which takes tens of steps; 100 bounds the cost at 100 passes.
+    std::size_t iterations = Iterations;
+
+    /// sigma-consensus++ from `start`; `sigma_max` is the scorer's (magsac_score.hpp).
+    template <class Model, class View>
+    RefinedFit<Model> refine(const View& view, const Model& start, double sigma_max, Index block, float* buffer) const {
+        using C = detail::MagsacConstants;
+        MagsacScore loss;
+        loss.max_sigma = sigma_max;
+        loss.prepare(ScoringContext{std::size_t(view.size()), Model::kSampleSize, sigma_max, 0.0});
+        const double band = loss.band(), inv2s2 = 0.5 / (sigma_max * sigma_max);
+        RefinedFit<Model> out;
+        std::vector<Index> idx;
+        std::vector<float> r;
+        std::vector<double> w;
+        // One pass: the cost of m, and the points of its band with their residuals.
+        const auto pass = [&](const Model& m) {
+            idx.clear();
+            r.clear();
+            MagsacScore::Accumulator acc;
+            const Index n = view.size();
+            for (Index begin = 0; begin < n; begin += block) {
+                const Index count = std::min(block, n - begin);
+                m.residuals(view, begin, count, buffer);
+                loss.accumulate(acc, buffer, std::size_t(count), 0, Score{});
+                for (Index i = 0; i < count; ++i)
+                    if (double(buffer[i]) < band) {
+                        idx.push_back(begin + i);
+                        r.push_back(buffer[i]);
+                    }
+            }
+            return acc.cost;
+        };
+        Model current = start;
+        double cost = pass(current);
+        double sigma = detail::mixture_sigma(r, band, sigma_max);
+        bool moved = false;
+        for (std::size_t it = 0; it < iterations; ++it) {
+            std::optional<Model> next;
+            if constexpr (detail::is_plane_model<Model>::value) {
+                w.resize(idx.size());
+                for (std::size_t k = 0; k < idx.size(); ++k) w[k] = C::weight(double(r[k]) * double(r[k]) * inv2s2);
+                next = detail::weighted_plane(view, idx, w, current);
+            } else {
+                const float cut = float(std::min(band, C::kQuantile * std::max(sigma, 1e-3 * sigma_max)));
+                std::vector<Index> sub;
+                for (std::size_t k = 0; k < idx.size(); ++k)
+                    if (r[k] < cut) sub.push_back(idx[k]);
+                if (sub.size() >= Model::kSampleSize) next = Model::refit(view, sub, current);
+            }
+            ++out.refits;
+            if (!next) break;
+            // Keep the step only if the MAGSAC++ cost falls; the pass refreshes the band for the next step.
+            const std::vector<Index> keep_idx = idx;
+            const std::vector<float> keep_r = r;
+            const double next_cost = pass(*next);
+            if (!(next_cost < cost)) {
+                idx = keep_idx;
+                r = keep_r;
+                break;
+            }
+            const bool settled = cost - next_cost < 1e-7 * std::max(1.0, cost);
+            current = *next;
+            cost = next_cost;
+            moved = true;
+            sigma = detail::mixture_sigma(r, band, sigma_max);
+            if (settled) break;
+        }
+        if (moved) out.model = current;
+        out.sigma = sigma;
+        out.inlier_threshold = std::min(band, C::kQuantile * sigma);
+        return out;
+    }
+};
+using SigmaConsensus = SigmaConsensusT<100>;
+
+}  // namespace shapesac
