@@ -19,6 +19,15 @@ set(SHAPESAC_SANITIZE "" CACHE STRING
     "Sanitizers for our own binaries (tests, benchmarks, examples): address,undefined or thread")
 set(SHAPESAC_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data/real" CACHE PATH
     "Real sensor frames (../shared/data/real); tests that need them skip when absent")
+# The Python module (python/): built where pybind11 and NumPy are found (it
+# says so and is skipped otherwise). Off under sanitizers: an instrumented
+# module cannot be loaded by an uninstrumented python3.
+if(SHAPESAC_SANITIZE)
+  set(_shapesac_python_default OFF)
+else()
+  set(_shapesac_python_default ${_shapesac_top})
+endif()
+option(SHAPESAC_BUILD_PYTHON "Build the shapesac Python module (pybind11-dev, python3-numpy)" ${_shapesac_python_default})
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES AND _shapesac_top)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -74,6 +83,9 @@ if(SHAPESAC_BUILD_BENCHMARKS)
 endif()
 if(SHAPESAC_BUILD_EXAMPLES)
   add_subdirectory(examples)
+endif()
+if(SHAPESAC_BUILD_PYTHON AND TARGET shapesac::io)
+  add_subdirectory(python)
 endif()
 
 # API reference: `cmake --build build --target docs` (needs Debian doxygen).
