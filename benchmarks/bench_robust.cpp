@@ -1,0 +1,219 @@
+// The hard cases a user meets, every estimator side by side: success rate
+// (normal within 1°, offset within 1 cm), error and time per fit.
+//
+//  * BM_RobustNoise/<estimator>/<noise mm>/<outlier %>: a 1 m x 1 m plane in
+//    a cloud of 10,000 points, Gaussian noise sigma = 1, 5, 20, 50 mm along its normal,
+//    50 % or 90 % uniform outliers in the 2 m cube around it, every
+//    estimator at the command line's default threshold of 2 cm (MAGSAC++
+//    reads it as sigma_max); magsac_5cm is MAGSAC++ with sigma_max = 5 cm,
+//    the largest noise of the sensors in docs/estimators.md, and msac_best is
+//    MSAC at 2.5 sigma (the band that holds 99 % of the inliers: a threshold
+//    chosen knowing the noise); 20 scenes per case;
+//  * BM_RobustClutter/<estimator>/<share %>: a room-sized cloud of 300,000
+//    points in which the wanted plane (1.5 m x 1.5 m) holds 2, 5 or 10 % of
+//    the points, four smaller planes half as many each, uniform clutter in a
+//    4 m cube the rest; 5 mm noise, threshold 2 cm, the default iteration
+//    cap of 10,000; 10 scenes per case. Local samplers are paired with LO-RANSAC's
+//    local optimisation (a sample from one cell tilts within the band).
+// Counters: success (share of seeds), angle_deg and offset_mm (medians over
+// the seeds), cpu_ms_per_fit (mean CPU time of one fit on this thread: the
+// rows do not depend on what else the machine runs), iterations (mean).
+// One core: ./shapesac_bench --benchmark_filter=Robust (docs/estimators.md
+// has the table and the machine).
+#include <shapesac/consensus/estimators.hpp>
+#include <shapesac/models/plane.hpp>
+#include <shapesac/testing/plane_scene.hpp>
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <ctime>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+using namespace shapesac;
+
+namespace {
+
+struct Scene {
+    PointCloud cloud;
+    Plane<double> truth;
+    Eigen::Vector3d centre;
+};
+
+/// The noise case: one plane patch in its own cube of outliers.
+Scene noise_scene(std::uint64_t seed, double sigma, double outliers) {
+    Random rng(seed);
+    testing::PlaneSceneSpec spec;
+    spec.points = 10000;
+    spec.inlier_share = 1.0 - outliers;
+    spec.noise_sigma = sigma;
+    spec.extent = 0.5;
+    spec.outlier_extent = 1.0;
+    const auto s = testing::make_random_plane_scene(rng, spec);
+    return Scene{PointCloud(s.points), s.truth, s.center};
+}
+
+/// The clutter case (see the file comment).
+Scene clutter_scene(std::uint64_t seed, double share) {
+    Random rng(seed);
+    const std::size_t n = 300000, wanted = std::size_t(double(n) * share), other = wanted / 2;
+    PointMatrix all(Eigen::Index(n), 3);
+    Eigen::Index row = 0;
+    const auto add_plane = [&](std::size_t count, double half) {
+        const Eigen::Vector3d normal = testing::random_unit_vector(rng);
+        const Eigen::Vector3d point(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+        const auto p = Plane<double>::through(point, normal);
+        const auto s = testing::make_plane_scene(rng, p, point, testing::PlaneSceneSpec{count, 1.0, 0.005, half, half});
+        all.middleRows(row, s.points.rows()) = s.points;
+        row += s.points.rows();
+        return s;
+    };
+    const auto target = add_plane(wanted, 0.75);
+    for (int k = 0; k < 4; ++k) add_plane(other, 0.5);
+    while (row < Eigen::Index(n)) {
+        all.row(row++) << float(rng.uniform(-2, 2)), float(rng.uniform(-2, 2)), float(rng.uniform(-2, 2));
+    }
+    // Shuffle rows so no estimator sees the planes in blocks (Fisher-Yates, our generator).
+    for (Eigen::Index i = all.rows(); i > 1; --i) all.row(i - 1).swap(all.row(Eigen::Index(rng.uniform_index(std::uint32_t(i)))));
+    return Scene{PointCloud(all), target.truth, target.center};
+}
+
+const std::vector<Scene>& noise_scenes(int sigma_mm, int outlier_pct) {
+    static std::map<std::pair<int, int>, std::unique_ptr<std::vector<Scene>>> cache;
+    auto& slot = cache[{sigma_mm, outlier_pct}];
+    if (!slot) {
+        slot = std::make_unique<std::vector<Scene>>();
+        for (std::uint64_t s = 0; s < 20; ++s) slot->push_back(noise_scene(1000 + s, sigma_mm * 1e-3, outlier_pct / 100.0));
+    }
+    return *slot;
+}
+
+const std::vector<Scene>& clutter_scenes(int share_pct) {
+    static std::map<int, std::unique_ptr<std::vector<Scene>>> cache;
+    auto& slot = cache[share_pct];
+    if (!slot) {
+        slot = std::make_unique<std::vector<Scene>>();
+        for (std::uint64_t s = 0; s < 10; ++s) slot->push_back(clutter_scene(2000 + s, share_pct / 100.0));
+    }
+    return *slot;
+}
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+    return v[v.size() / 2];
+}
+
+double thread_cpu_ms() {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
+}
+
+/// Fits every scene once per benchmark iteration and reports the counters.
+template <class Fit>
+void run_rows(benchmark::State& state, const std::vector<Scene>& scenes, Fit&& fit) {
+    std::vector<double> angle, offset;
+    double ms = 0.0, iterations = 0.0;
+    int ok = 0, fits = 0;
+    for (auto _ : state) {
+        angle.clear();
+        offset.clear();
+        ok = 0;
+        fits = 0;
+        ms = iterations = 0.0;
+        for (std::size_t k = 0; k < scenes.size(); ++k) {
+            const Scene& s = scenes[k];
+            const double start = thread_cpu_ms();
+            const Result<Plane<float>> r = fit(s.cloud, std::uint64_t(k + 1));
+            ms += thread_cpu_ms() - start;
+            iterations += double(r.iterations);
+            ++fits;
+            double a = 180.0, d = 1e3;
+            if (r.found()) {
+                const Eigen::Vector3d n = r.model->normal().cast<double>();
+                a = std::atan2(n.cross(s.truth.normal()).norm(), std::abs(n.dot(s.truth.normal()))) * 180.0 / 3.14159265358979323846;
+                d = std::abs(double(r.model->signed_distance(s.centre.cast<float>()))) * 1e3;
+            }
+            angle.push_back(a);
+            offset.push_back(d);
+            ok += (a < 1.0 && d < 10.0) ? 1 : 0;
+            benchmark::DoNotOptimize(r.model);
+        }
+    }
+    state.counters["success"] = double(ok) / double(std::max(fits, 1));
+    state.counters["angle_deg"] = median(angle);
+    state.counters["offset_mm"] = median(offset);
+    state.counters["cpu_ms_per_fit"] = ms / double(std::max(fits, 1));
+    state.counters["iterations"] = iterations / double(std::max(fits, 1));
+}
+
+/// The estimators of the rows, by name.
+enum class Row { Ransac, Msac, Mlesac, Lmeds, Magsac, Magsac5cm, MsacBest, RansacSprt, MsacNapsac, MsacPnapsac, MagsacPnapsacSprt, RansacPnapsacSprt };
+
+Result<Plane<float>> fit_row(Row row, const PointCloud& cloud, std::uint64_t seed, double threshold, double sigma) {
+    using P = Plane<float>;
+    const ConsensusOptions o(threshold);
+    switch (row) {
+        case Row::Ransac: return Ransac<P>(o).fit(cloud, seed);
+        case Row::Msac: return Msac<P>(o).fit(cloud, seed);
+        case Row::Mlesac: return Mlesac<P>(o).fit(cloud, seed);
+        case Row::Lmeds: return Lmeds<P>(o).fit(cloud, seed);
+        case Row::Magsac: return Magsac<P>(o).fit(cloud, seed);
+        case Row::Magsac5cm: return Magsac<P>(ConsensusOptions(0.05)).fit(cloud, seed);
+        case Row::MsacBest: return Msac<P>(ConsensusOptions(2.5 * sigma)).fit(cloud, seed);
+        case Row::RansacSprt: return SprtRansac<P>(o).fit(cloud, seed);
+        case Row::MsacNapsac: return Napsac<P, LocalOptimization>(o).fit(cloud, seed);
+        case Row::MsacPnapsac: return ProgressiveNapsac<P, LocalOptimization>(o).fit(cloud, seed);
+        case Row::MagsacPnapsacSprt: return MagsacPlusPlus<P>(o).fit(cloud, seed);
+        case Row::RansacPnapsacSprt:
+            return SampleConsensus<P, ProgressiveNapsacSampler, InlierCount, AdaptiveStopping, LocalOptimization, SprtVerification>(o).fit(
+                cloud, seed);
+    }
+    return {};
+}
+
+/// Args: noise in mm, outliers in %.
+template <Row R>
+void BM_RobustNoise(benchmark::State& state) {
+    const int sigma_mm = int(state.range(0)), outliers = int(state.range(1));
+    run_rows(state, noise_scenes(sigma_mm, outliers),
+             [&](const PointCloud& c, std::uint64_t seed) { return fit_row(R, c, seed, 0.02, sigma_mm * 1e-3); });
+}
+
+/// Arg: the wanted plane's share in %.
+template <Row R>
+void BM_RobustClutter(benchmark::State& state) {
+    run_rows(state, clutter_scenes(int(state.range(0))), [&](const PointCloud& c, std::uint64_t seed) { return fit_row(R, c, seed, 0.02, 0.005); });
+}
+
+void noise_args(benchmark::internal::Benchmark* b) {
+    for (const int outliers : {50, 90})
+        for (const int sigma : {1, 5, 20, 50}) b->Args({sigma, outliers});
+    b->ArgNames({"noise_mm", "outliers_pct"})->Iterations(1)->Unit(benchmark::kMillisecond);
+}
+void clutter_args(benchmark::internal::Benchmark* b) {
+    b->Arg(2)->Arg(5)->Arg(10)->ArgName("share_pct")->Iterations(1)->Unit(benchmark::kMillisecond);
+}
+
+BENCHMARK_TEMPLATE(BM_RobustNoise, Row::Ransac)->Name("BM_RobustNoise/ransac")->Apply(noise_args);
+BENCHMARK_TEMPLATE(BM_RobustNoise, Row::Msac)->Name("BM_RobustNoise/msac")->Apply(noise_args);
+BENCHMARK_TEMPLATE(BM_RobustNoise, Row::Mlesac)->Name("BM_RobustNoise/mlesac")->Apply(noise_args);
+BENCHMARK_TEMPLATE(BM_RobustNoise, Row::Lmeds)->Name("BM_RobustNoise/lmeds")->Apply(noise_args);
+BENCHMARK_TEMPLATE(BM_RobustNoise, Row::Magsac)->Name("BM_RobustNoise/magsac")->Apply(noise_args);
+BENCHMARK_TEMPLATE(BM_RobustNoise, Row::Magsac5cm)->Name("BM_RobustNoise/magsac_5cm")->Apply(noise_args);
+BENCHMARK_TEMPLATE(BM_RobustNoise, Row::MsacBest)->Name("BM_RobustNoise/msac_best")->Apply(noise_args);
+
+BENCHMARK_TEMPLATE(BM_RobustClutter, Row::Ransac)->Name("BM_RobustClutter/ransac")->Apply(clutter_args);
+BENCHMARK_TEMPLATE(BM_RobustClutter, Row::Magsac)->Name("BM_RobustClutter/magsac")->Apply(clutter_args);
+BENCHMARK_TEMPLATE(BM_RobustClutter, Row::RansacSprt)->Name("BM_RobustClutter/ransac_sprt")->Apply(clutter_args);
+BENCHMARK_TEMPLATE(BM_RobustClutter, Row::MsacNapsac)->Name("BM_RobustClutter/msac_napsac")->Apply(clutter_args);
+BENCHMARK_TEMPLATE(BM_RobustClutter, Row::MsacPnapsac)->Name("BM_RobustClutter/msac_pnapsac")->Apply(clutter_args);
+BENCHMARK_TEMPLATE(BM_RobustClutter, Row::RansacPnapsacSprt)->Name("BM_RobustClutter/ransac_pnapsac_sprt")->Apply(clutter_args);
+BENCHMARK_TEMPLATE(BM_RobustClutter, Row::MagsacPnapsacSprt)->Name("BM_RobustClutter/magsac_pnapsac_sprt")->Apply(clutter_args);
+
+}  // namespace
