@@ -202,6 +202,7 @@ inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, co
         }
     }
     std::vector<std::int32_t> members;
+    std::vector<tabletop::RefusedSolid> refused;
     for (std::size_t k = 0; k < seg.solids.size(); ++k) {
         const tabletop::SolidPoints s = tabletop::solid_points(objects_cloud, normals, seg, seg.solids[k], tr, tt, members);
         if (members.size() < options.min_cluster_points) continue;  // ThresSizeRegion: clutter, not an object
@@ -215,7 +216,7 @@ inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, co
         std::string why;
         auto obj = tabletop::classify_solid(s, depth, options, options.seed + 7919 * std::uint64_t(k), why);
         if (!obj) {
-            out.rejected.push_back(std::to_string(members.size()) + " points: " + why);
+            refused.push_back({s, members, std::to_string(members.size()) + " points: " + why});
             continue;
         }
         obj->members = members;
@@ -237,7 +238,9 @@ inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, co
     frame_view.table_from_sensor = table_from_sensor;
     // Mixed pixels float up to a centimetre off a depth edge (more on the far table).
     frame_view.margin = std::max(0.01, options.threshold_at(1.0, options.box_threshold));
-    tabletop::drop_see_through(solids, frame_view, out.rejected);
+    tabletop::drop_see_through(solids, frame_view, refused);
+    tabletop::join_refused(refused, solids, frame_view, options, options.seed + 15485863);
+    for (const tabletop::RefusedSolid& f : refused) out.rejected.push_back(f.why);
     tabletop::merge_parts(solids, frame_view, options, options.seed + 104729);
     tabletop::assign_support(solids, options);
     tabletop::claim_leftovers(graph, seg.label, solids, 2 * options.segmentation.absorb_rings);

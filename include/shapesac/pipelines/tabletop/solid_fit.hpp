@@ -43,6 +43,8 @@ enum class SolidShape { cuboid, cylinder };
 
 /// A cylinder's wall normals against its radial directions: the least mean cosine (see fit_solid_cylinder).
 inline constexpr double kMinWallCosine = 0.85;
+/// The share of a cylinder's points on the inner face of its far wall that makes it open (see SolidFit::open).
+inline constexpr double kOpenInsideShare = 0.1;
 
 struct SolidFit {
     SolidShape shape = SolidShape::cuboid;
@@ -56,6 +58,10 @@ struct SolidFit {
     int faces = 0;          ///< cuboid: face directions seen
     double inlier_share = 0.0;
     double cost = 0.0;      ///< mean of min(d, thr)^2 / thr^2 (MSAC's cost), for choosing between shapes
+    /// Cylinder: its inside is seen (the far wall's inner face above the
+    /// near rim, as in a pot or a cup looked into): an open container, whose
+    /// floor is seen through its top.
+    bool open = false;
 };
 
 /// The points of one solid in the table frame, with their normals (NaN rows
@@ -334,7 +340,7 @@ inline std::optional<SolidFit> fit_solid_cylinder(const SolidPoints& s, double t
     std::vector<double> t(static_cast<std::size_t>(n));
     for (Eigen::Index i = 0; i < n; ++i) t[std::size_t(i)] = (s.q.row(i).transpose() - p0).dot(axis);
     const auto [t0, t1] = detail::spread_of(t, 0.01);
-    std::size_t on = 0, wall = 0;
+    std::size_t on = 0, wall = 0, inside = 0;
     double cost = 0, outward = 0;
     for (Eigen::Index i = 0; i < n; ++i) {
         const Eigen::Vector3d v = s.q.row(i).transpose() - p0;
@@ -351,6 +357,8 @@ inline std::optional<SolidFit> fit_solid_cylinder(const SolidPoints& s, double t
         // of an open one (a cup's far inner wall above its rim).
         const bool near_side = radial.dot(s.camera - s.q.row(i).transpose()) > 0;
         if (!near_side && rho <= rad + threshold && beyond <= threshold) d = 0;
+        // The far wall's inner face, below the rim (not the lid of a closed can).
+        inside += !near_side && std::abs(rho - rad) <= threshold && ti < t1 - 2 * threshold;
         on += d <= threshold;
         cost += std::min(d * d, threshold * threshold);
         if (near_side && to_wall <= threshold && rho > 0 && std::isfinite(s.nq(i, 0))) {
@@ -360,6 +368,9 @@ inline std::optional<SolidFit> fit_solid_cylinder(const SolidPoints& s, double t
     }
     fit.inlier_share = double(on) / double(n);
     fit.cost = cost / (threshold * threshold * double(n));
+    // A closed cylinder hides its far wall; a tenth of the points on its
+    // inner face is more than the noise of the rim puts there.
+    fit.open = double(inside) >= kOpenInsideShare * double(n);
     if (fit.inlier_share < o.min_inlier_share) {
         why = "cylinder inlier share " + std::to_string(fit.inlier_share) + " below " + std::to_string(o.min_inlier_share);
         return std::nullopt;
@@ -370,7 +381,9 @@ inline std::optional<SolidFit> fit_solid_cylinder(const SolidPoints& s, double t
     // inside) points inward, and the wall of a bowl, a ball or a cone, cut
     // by a cylinder, tilts from the radial by 30 degrees and more on average.
     if (wall == 0 || outward / double(wall) < kMinWallCosine) {
-        why = outward < 0 ? "the curved surface is concave" : "the wall's normals are not radial (a bowl, a ball or a cone)";
+        why = outward < 0 ? "the curved surface is concave"
+                          : "the wall's normals are not radial (mean cosine " + std::to_string(wall ? outward / double(wall) : 0.0) +
+                                " below " + std::to_string(kMinWallCosine) + ": a bowl, a ball or a cone)";
         return std::nullopt;
     }
     // The wall must turn: a strip a few degrees wide of a wide cylinder is

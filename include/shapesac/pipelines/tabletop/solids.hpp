@@ -169,6 +169,11 @@ inline std::size_t points_seen_through(const SolidFit& f, const std::vector<std:
     std::size_t count = 0;
     frame.for_each_around(own, [&](const Eigen::Vector3d& p, Index i) {
         const Eigen::Vector3d d = f.rotation.transpose() * (p - f.center) - c;
+        // An open container's inside is seen through its top, the end facing the camera.
+        if (f.open && std::abs(d.z()) > 1e-12) {
+            const double rim = std::copysign(0.5 * f.size.z(), c.z()), s = (rim - c.z()) / d.z();
+            if (s > 0 && s < 1 && (c + s * d).head<2>().norm() <= f.radius) return;
+        }
         // The segment camera -> point against the box's slabs.
         double t0 = 0.0, t1 = 1.0;
         for (int k = 0; k < 3 && t0 <= t1; ++k) {
@@ -193,18 +198,68 @@ inline bool solid_holds(const SolidFit& f, const std::vector<std::int32_t>& own,
     return double(through) <= std::max(20.0, 0.05 * double(own.size()));
 }
 
-inline void drop_see_through(std::vector<SolidObject>& objects, const SeeThroughFrame& frame, std::vector<std::string>& rejected) {
+/// A solid no shape explains alone, or one a visible point refutes: its
+/// points, and why it is not an object.
+struct RefusedSolid {
+    SolidPoints points;
+    std::vector<std::int32_t> members;
+    std::string why;
+};
+
+/// The solids some visible point refutes leave the objects for `refused`
+/// (their points may yet be part of another object: join_refused).
+inline void drop_see_through(std::vector<SolidObject>& objects, const SeeThroughFrame& frame, std::vector<RefusedSolid>& refused) {
     std::vector<SolidObject> kept;
     for (SolidObject& obj : objects) {
         std::size_t through = 0;
         if (!obj.paper && !solid_holds(obj.fit, obj.members, frame, through)) {
-            rejected.push_back(std::to_string(obj.members.size()) + " points: " + std::to_string(through) + " points seen through its " +
-                               (obj.fit.shape == SolidShape::cylinder ? "cylinder" : "box"));
+            std::string why = std::to_string(obj.members.size()) + " points: " + std::to_string(through) + " points seen through its " +
+                              (obj.fit.shape == SolidShape::cylinder ? "cylinder" : "box");
+            refused.push_back({std::move(obj.points), std::move(obj.members), std::move(why)});
             continue;
         }
         kept.push_back(std::move(obj));
     }
     objects = std::move(kept);
+}
+
+/// The points of two solids as one.
+inline SolidPoints joined(const SolidPoints& a, const SolidPoints& b) {
+    SolidPoints u = a;
+    const Eigen::Index na = u.q.rows(), nb = b.q.rows();
+    u.q.conservativeResize(na + nb, 3);
+    u.nq.conservativeResize(na + nb, 3);
+    u.q.bottomRows(nb) = b.q;
+    u.nq.bottomRows(nb) = b.nq;
+    const int shift = int(u.faces.size());
+    for (const int f : b.face) u.face.push_back(f < 0 ? f : f + shift);
+    u.faces.insert(u.faces.end(), b.faces.begin(), b.faces.end());
+    u.curved += b.curved;
+    return u;
+}
+
+/// Mean distance of a solid's points from the sensor.
+inline double mean_depth(const SolidPoints& s) {
+    double depth = 0;
+    for (Eigen::Index i = 0; i < s.q.rows(); ++i) depth += (s.q.row(i).transpose() - s.camera).norm();
+    return s.q.rows() > 0 ? depth / double(s.q.rows()) : 0.0;
+}
+
+/// A solid with this share of its points inside another is a piece of it
+/// (the rest: its fit's noise and the margin of mixed pixels).
+inline constexpr double kPieceInsideShare = 0.8;
+
+/// The share of `s`'s points inside solid `f` grown by `tol` (on its surface or within it).
+inline double share_inside(const SolidFit& f, const SolidPoints& s, double tol) {
+    if (s.q.rows() == 0) return 0.0;
+    const Eigen::Vector3d h = 0.5 * f.size + Eigen::Vector3d::Constant(tol);
+    std::size_t in = 0;
+    for (Eigen::Index i = 0; i < s.q.rows(); ++i) {
+        const Eigen::Vector3d q = f.rotation.transpose() * (s.q.row(i).transpose() - f.center);
+        in += f.shape == SolidShape::cylinder ? q.head<2>().norm() <= f.radius + tol && std::abs(q.z()) <= h.z()
+                                              : (q.cwiseAbs().array() <= h.array()).all();
+    }
+    return double(in) / double(s.q.rows());
 }
 
 /// Two objects of one shape that one solid explains, and that no visible
@@ -217,6 +272,23 @@ inline void merge_parts(std::vector<SolidObject>& objects, const SeeThroughFrame
         for (std::size_t a = 0; a < objects.size() && !merged; ++a)
             for (std::size_t b = a + 1; b < objects.size() && !merged; ++b) {
                 const SolidObject &A = objects[a], &B = objects[b];
+                // Two solids cannot hold one volume: an object whose points
+                // lie within another's solid is a piece of it (a cup's inside
+                // parted from its outside).
+                const double tol = frame.margin;
+                if (share_inside(A.fit, B.points, tol) >= kPieceInsideShare || share_inside(B.fit, A.points, tol) >= kPieceInsideShare) {
+                    const bool a_holds = A.members.size() >= B.members.size();
+                    SolidObject whole = a_holds ? A : B;
+                    const SolidObject& piece = a_holds ? B : A;
+                    whole.points = joined(whole.points, piece.points);
+                    whole.members.insert(whole.members.end(), piece.members.begin(), piece.members.end());
+                    whole.bottom = std::min(A.bottom, B.bottom), whole.top = std::max(A.top, B.top);
+                    whole.lo = A.lo.cwiseMin(B.lo), whole.hi = A.hi.cwiseMax(B.hi);
+                    objects[a] = std::move(whole);
+                    objects.erase(objects.begin() + std::ptrdiff_t(b));
+                    merged = true;
+                    continue;
+                }
                 if (A.fit.shape != B.fit.shape) continue;
                 const Eigen::Vector2d lo = A.lo.cwiseMin(B.lo), hi = A.hi.cwiseMax(B.hi);
                 if ((hi - lo).norm() > o.object_edge_max) continue;
@@ -227,29 +299,59 @@ inline void merge_parts(std::vector<SolidObject>& objects, const SeeThroughFrame
                 if (A.fit.shape == SolidShape::cuboid ? turn.cwiseAbs().colwise().maxCoeff().minCoeff() < cos_tol
                                                       : std::abs(turn(2, 2)) < cos_tol)
                     continue;
-                SolidPoints u = A.points;
-                const Eigen::Index na = u.q.rows(), nb = B.points.q.rows();
-                u.q.conservativeResize(na + nb, 3);
-                u.nq.conservativeResize(na + nb, 3);
-                u.q.bottomRows(nb) = B.points.q;
-                u.nq.bottomRows(nb) = B.points.nq;
-                const int shift = int(u.faces.size());
-                for (const int f : B.points.face) u.face.push_back(f < 0 ? f : f + shift);
-                u.faces.insert(u.faces.end(), B.points.faces.begin(), B.points.faces.end());
-                u.curved += B.points.curved;
+                const SolidPoints u = joined(A.points, B.points);
                 std::vector<std::int32_t> members = A.members;
                 members.insert(members.end(), B.members.begin(), B.members.end());
-                double depth = 0;
-                for (Eigen::Index i = 0; i < u.q.rows(); ++i) depth += (u.q.row(i).transpose() - u.camera).norm();
-                depth /= double(u.q.rows());
                 std::string why;
-                auto obj = classify_solid(u, depth, o, seed + a * 131 + b, why);
+                auto obj = classify_solid(u, mean_depth(u), o, seed + a * 131 + b, why);
                 std::size_t through = 0;
                 if (!obj || obj->fit.shape != A.fit.shape || !solid_holds(obj->fit, members, frame, through)) continue;
                 obj->members = std::move(members);
                 objects[a] = std::move(*obj);
                 objects.erase(objects.begin() + std::ptrdiff_t(b));
                 merged = true;
+            }
+    }
+}
+
+
+/// Solids refused alone that, joined, are one object no visible point
+/// refutes: an open pot or a bowl-less tin seen over its rim shows the
+/// inside of its far wall (a concave piece, never an object alone) above the
+/// outside of its near wall (a narrow convex band); the local-convexity
+/// grouping parts them at the rim. Pieces are tried in pairs whose
+/// footprints on the table lie within the largest cylinder radius of each
+/// other (the two walls of a container face each other across its
+/// diameter, their arcs' footprints less than a radius apart), the joined
+/// object then judged like any solid.
+inline void join_refused(std::vector<RefusedSolid>& refused, std::vector<SolidObject>& objects, const SeeThroughFrame& frame,
+                         const TabletopObjectsOptions& o, std::uint64_t seed) {
+    const auto footprint = [](const SolidPoints& s) {
+        return std::make_pair(Eigen::Vector2d(s.q.leftCols<2>().colwise().minCoeff().transpose()),
+                              Eigen::Vector2d(s.q.leftCols<2>().colwise().maxCoeff().transpose()));
+    };
+    const double touch = o.cylinder_radius_max;
+    for (bool joined_one = true; joined_one;) {
+        joined_one = false;
+        for (std::size_t a = 0; a < refused.size() && !joined_one; ++a)
+            for (std::size_t b = a + 1; b < refused.size() && !joined_one; ++b) {
+                const auto [alo, ahi] = footprint(refused[a].points);
+                const auto [blo, bhi] = footprint(refused[b].points);
+                const Eigen::Vector2d gap = (alo.cwiseMax(blo) - ahi.cwiseMin(bhi)).cwiseMax(0.0);
+                if (gap.norm() > touch) continue;
+                if ((ahi.cwiseMax(bhi) - alo.cwiseMin(blo)).norm() > o.object_edge_max) continue;
+                const SolidPoints u = joined(refused[a].points, refused[b].points);
+                std::vector<std::int32_t> members = refused[a].members;
+                members.insert(members.end(), refused[b].members.begin(), refused[b].members.end());
+                std::string why;
+                auto obj = classify_solid(u, mean_depth(u), o, seed + a * 131 + b, why);
+                std::size_t through = 0;
+                if (!obj || !solid_holds(obj->fit, members, frame, through)) continue;
+                obj->members = std::move(members);
+                objects.push_back(std::move(*obj));
+                refused.erase(refused.begin() + std::ptrdiff_t(b));
+                refused.erase(refused.begin() + std::ptrdiff_t(a));
+                joined_one = true;
             }
     }
 }
