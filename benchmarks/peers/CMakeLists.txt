@@ -46,6 +46,18 @@ else()
   message(STATUS "peer benchmarks: Open3D not found, its rows are skipped (apt-get install libopen3d-dev)")
 endif()
 
+# CGAL's Efficient RANSAC beside our scene detector (shapes_peer.cpp): its own
+# program, built only when CGAL (Debian libcgal-dev, header-only) is found.
+find_package(CGAL QUIET)
+if(CGAL_FOUND)
+  message(STATUS "peer benchmarks: CGAL ${CGAL_VERSION} found (shapesac_shapes_peer_bench)")
+  add_executable(shapesac_shapes_peer_bench ${CMAKE_CURRENT_SOURCE_DIR}/shapes_peer.cpp)
+  target_compile_definitions(shapesac_shapes_peer_bench PRIVATE SHAPESAC_PEER_CGAL=1 SHAPESAC_DATA_DIR="${SHAPESAC_DATA_DIR}")
+  target_link_libraries(shapesac_shapes_peer_bench PRIVATE shapesac::io shapesac_dev_flags benchmark::benchmark_main Threads::Threads CGAL::CGAL)
+else()
+  message(STATUS "peer benchmarks: CGAL not found, the scene-shapes rows are skipped (apt-get install libcgal-dev)")
+endif()
+
 if(NOT PCL_FOUND AND NOT Open3D_FOUND)
   message(STATUS "peer benchmarks skipped: neither PCL nor Open3D found")
   return()
