@@ -60,11 +60,11 @@ TEST_CASE("paper 003 pipeline on the 45 mOSD learn scenes: precision and recall 
         eval::OsdCategory category;
         double precision, recall;
     };
-    // Now: boxes 100 % / 97.4 %, stacked 94.4 % / 85 %, occluded 93.3 % / 87.5 %, cylindric 87.5 % / 73.7 %.
+    // Now: boxes 100 % / 97.4 %, stacked 94.4 % / 85 %, occluded 93.3 % / 87.5 %, cylindric 97.0 % / 84.2 %.
     const Floor floors[] = {{eval::OsdCategory::boxes, 0.95, 0.92},
                             {eval::OsdCategory::stacked, 0.88, 0.8},
                             {eval::OsdCategory::occluded, 0.85, 0.8},
-                            {eval::OsdCategory::cylindric, 0.8, 0.68}};
+                            {eval::OsdCategory::cylindric, 0.93, 0.78}};
     for (const Floor& f : floors) {
         const eval::LabelledCounts& k = per[f.category];
         const std::string category = eval::to_string(f.category);
