@@ -14,6 +14,8 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <iterator>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -181,13 +183,21 @@ int main(int argc, char** argv) {
 
     std::mutex frame_mutex;
     std::string cloud_frame;
+    // Recent Imu readings by stamp: each frame takes the newest at or before
+    // its own stamp, so a late or queued cloud is not judged with a later
+    // orientation (a rolling sensor turns several degrees a frame).
+    std::map<ros::Time, Eigen::Vector3d> imu_by_stamp;
     // The callback stores the message's pointer and returns: the worker decodes it.
     ros::Subscriber cloud_sub = nh.subscribe<sensor_msgs::PointCloud2>("cloud", 4, [&](const sensor_msgs::PointCloud2ConstPtr& msg) {
+        NodeInput in = point_cloud2_input(msg, msg->header.frame_id, NodeStamp{msg->header.stamp.sec, msg->header.stamp.nsec});
         {
             std::lock_guard<std::mutex> lock(frame_mutex);
             cloud_frame = msg->header.frame_id;
+            auto it = imu_by_stamp.upper_bound(msg->header.stamp);
+            // At most 0.5 s older than the frame: beyond that the reading says nothing of this frame.
+            if (it != imu_by_stamp.begin() && (msg->header.stamp - std::prev(it)->first).toSec() <= 0.5) in.gravity = -std::prev(it)->second.normalized();
         }
-        core.submit(point_cloud2_input(msg, msg->header.frame_id, NodeStamp{msg->header.stamp.sec, msg->header.stamp.nsec}));
+        core.submit(std::move(in));
     });
     ros::Subscriber imu_sub = nh.subscribe<sensor_msgs::Imu>("imu", 20, [&](const sensor_msgs::ImuConstPtr& msg) {
         {
@@ -200,7 +210,14 @@ int main(int argc, char** argv) {
             }
         }
         const auto& a = msg->linear_acceleration;
-        if (!core.set_imu_acceleration(Eigen::Vector3d(a.x, a.y, a.z))) ROS_WARN_THROTTLE(5.0, "shapesac_node: Imu acceleration zero or not finite: ignored");
+        const Eigen::Vector3d acc(a.x, a.y, a.z);
+        if (!core.set_imu_acceleration(acc)) {
+            ROS_WARN_THROTTLE(5.0, "shapesac_node: Imu acceleration zero or not finite: ignored");
+            return;
+        }
+        std::lock_guard<std::mutex> lock(frame_mutex);
+        imu_by_stamp[msg->header.stamp] = acc;
+        while (imu_by_stamp.size() > 200) imu_by_stamp.erase(imu_by_stamp.begin());  // 2 s of a 100 Hz Imu
     });
     ROS_INFO("shapesac_node: pipeline %s on %s", to_string(config.pipeline), cloud_sub.getTopic().c_str());
     ros::spin();

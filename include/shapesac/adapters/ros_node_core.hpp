@@ -275,6 +275,9 @@ struct NodeInput {
     std::string frame_id;
     NodeStamp stamp;
     std::function<io::CloudData()> decode;
+    /// Gravity measured with this frame (the glue pairs Imu and cloud by
+    /// stamp); unset: the latest set_imu_acceleration.
+    std::optional<Eigen::Vector3d> gravity;
 };
 
 /// A frame from a PointCloud2-shaped message (sensor_msgs/PointCloud2 of ROS 1
@@ -642,7 +645,7 @@ private:
             NodeInput input = std::move(*pending_);
             pending_.reset();
             busy_ = true;
-            const std::optional<Eigen::Vector3d> gravity = imu_gravity_;
+            const std::optional<Eigen::Vector3d> gravity = input.gravity ? input.gravity : imu_gravity_;
             lock.unlock();
             NodeOutput out = process(input, gravity);
             lock.lock();
