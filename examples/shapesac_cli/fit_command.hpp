@@ -16,7 +16,12 @@ namespace shapesac::cli {
 
 struct FitOptions {
     std::string model;               ///< plane, cylinder, cuboid
-    std::string engine = "msac";     ///< ransac msac mlesac lmeds prosac rht lsq
+    std::string engine = "msac";     ///< ransac msac mlesac lmeds prosac magsac rht lsq
+    /// Sample-consensus engines: uniform, prosac, napsac, pnapsac; empty: the
+    /// engine's own (PROSAC's for prosac, uniform otherwise).
+    std::string sampler;
+    /// none, bailout (the library's default: the bail-out test where the scorer allows it), sprt.
+    std::string verify = "bailout";
     /// Sample-consensus planes: LO-RANSAC by default, because a wide plane's
     /// best minimal sample tilts within the inlier band, and local
     /// optimisation returns the inlier set the threshold allows.

@@ -33,7 +33,7 @@
 //   model_json(model)                   a fitted plane / cylinder / cuboid / sphere / cone / line / circle
 //                                       with its "type"
 //   fit_result_json(Result<Model>)      `shapesac fit`: {"model", "inliers", "iterations", "stop_reason",
-//                                       "message"?}
+//                                       "message"?, "sigma"?}
 // "message" is present only when something was not found (or, for objects,
 // when the pipeline says why it found none). The documents carry no "input":
 // the caller adds where the frame came from (a file name, a topic's stamp).
@@ -258,7 +258,8 @@ nlohmann::json model_json(const Circle3<T>& k) {
 }
 
 /// {"model" (model_json, null when none was found), "inliers" (count),
-/// "iterations", "stop_reason", "message" (when none was found)}.
+/// "iterations", "stop_reason", "message" (when none was found), "sigma"
+/// (metres, where the estimator estimates the noise: MAGSAC++)}.
 template <class Model>
 nlohmann::json fit_result_json(const Result<Model>& r) {
     nlohmann::json j;
@@ -267,6 +268,7 @@ nlohmann::json fit_result_json(const Result<Model>& r) {
     j["iterations"] = r.iterations;
     j["stop_reason"] = to_string(r.stop_reason);
     if (!r.found()) j["message"] = r.message;
+    if (r.sigma) j["sigma"] = number_json(*r.sigma);
     return j;
 }
 
