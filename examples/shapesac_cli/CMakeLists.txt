@@ -23,6 +23,7 @@ add_executable(shapesac_cli
   table_command.cpp
   objects_command.cpp
   ground_command.cpp
+  shapes_command.cpp
   simulate_command.cpp)
 target_link_libraries(shapesac_cli PRIVATE shapesac::shapesac shapesac::io CLI11::CLI11 nlohmann_json::nlohmann_json shapesac_dev_flags)
 # The library is target `shapesac`; the program keeps the name on disk.

@@ -9,7 +9,11 @@
 #include <shapesac/constraints/radius_range.hpp>
 #include <shapesac/hough/randomized_hough.hpp>
 #include <shapesac/models/cuboid.hpp>
+#include <shapesac/models/circle3.hpp>
+#include <shapesac/models/cone.hpp>
 #include <shapesac/models/cylinder.hpp>
+#include <shapesac/models/line3.hpp>
+#include <shapesac/models/sphere.hpp>
 #include <shapesac/models/plane.hpp>
 #include <shapesac/spatial/normal_estimation.hpp>
 
@@ -30,6 +34,14 @@ namespace {
 /// outlier (the project's mug test and PCL's tutorial use the same bound).
 using CylinderModel = Cylinder<float, NormalAngleWithinDeg<20>>;
 using BoxModel = Cuboid<float>;
+/// Balls and cones by their 2- and 3-point solvers with normals, with the
+/// cylinder's 20-degree normal test.
+using SphereModel = Sphere<float, SphereFromPointsNormals, NormalAngleWithinDeg<20>>;
+using ConeModel = Cone<float, NormalAngleWithinDeg<20>>;
+using LineModel = Line3<float>;
+using CircleModel = Circle3<float>;
+/// The models whose solvers need normals (estimated when the input has none).
+bool needs_normals(const std::string& model) { return model == "cylinder" || model == "sphere" || model == "cone"; }
 
 /// A box with one of its three axes within `max_angle` of `axis` ("resting
 /// on the floor": an axis near gravity). DirectionNearAxis needs a single
@@ -79,7 +91,6 @@ nlohmann::json result_json(const Result<Model>& r) {
 std::string refiner_name(const std::string& engine, const std::string& model, const std::string& plane_refiner) {
     if (engine == "lsq") return "none";  // the least-squares fit is the result
     if (engine == "rht") return "pca";   // RandomizedHough's two PCA refits
-    if (engine == "magsac") return SigmaConsensus::kName;
     return model == "plane" ? plane_refiner : LeastSquares::kName;
 }
 
@@ -141,19 +152,13 @@ CLI::App* FitCommand::attach(CLI::App& parent) {
         "fit one plane, cylinder or cuboid (JSON: model, inliers, iterations, stop_reason, refiner, time_ms = the fit alone, "
         "total_ms = reading + normals + fit). Sample-consensus planes are refined by LO-RANSAC (local optimisation on every "
         "new best, then a least-squares refit; --refiner changes it); cylinders and cuboids by one least-squares refit on the final inliers");
-    app->add_option("--model", options.model, "plane, cylinder or cuboid")->required()->check(CLI::IsMember({"plane", "cylinder", "cuboid"}));
+    app->add_option("--model", options.model, "plane, cylinder, cuboid, sphere, cone, line (3-D) or circle (3-D)")
+        ->required()
+        ->check(CLI::IsMember({"plane", "cylinder", "cuboid", "sphere", "cone", "line", "circle"}));
     app->add_option("--engine", options.engine,
                     "ransac, msac, mlesac, lmeds, prosac (refiner: LO-RANSAC for planes, least squares otherwise), rht (planes; "
                     "its own two PCA refits) or lsq (planes, cylinders: every point); default msac")
-        ->check(CLI::IsMember({"ransac", "msac", "mlesac", "lmeds", "prosac", "magsac", "rht", "lsq"}, CLI::ignore_case));
-    app->add_option("--sampler", options.sampler,
-                    "sample-consensus engines: uniform, prosac (with ransac or prosac), napsac or pnapsac (local samples from a "
-                    "voxel grid; pnapsac grows them towards uniform); default: the engine's own")
-        ->check(CLI::IsMember({"uniform", "prosac", "napsac", "pnapsac"}, CLI::ignore_case));
-    app->add_option("--verify", options.verify,
-                    "sample-consensus engines: bailout (default: the bail-out test for ransac, prosac, msac on large clouds), "
-                    "sprt (Wald's sequential test, any engine) or none")
-        ->check(CLI::IsMember({"none", "bailout", "sprt"}, CLI::ignore_case));
+        ->check(CLI::IsMember({"ransac", "msac", "mlesac", "lmeds", "prosac", "rht", "lsq"}, CLI::ignore_case));
     app->add_option("--refiner", options.refiner,
                     "sample-consensus planes: local_optimization (LO-RANSAC, default), least_squares (one refit on the final inliers, "
                     "the library's default) or none")
@@ -178,23 +183,21 @@ void FitCommand::validate() const {
     if (axis != o.max_angle_deg.has_value()) throw UsageError("--axis and --max-angle-deg go together (give both or neither)");
     if (axis) (void)parse_direction(o.axis_text, "--axis");
     const bool radius = o.radius_min || o.radius_max;
-    if (radius && o.model != "cylinder") throw UsageError("--radius-min / --radius-max apply to --model cylinder only");
+    if (radius && o.model != "cylinder" && o.model != "sphere" && o.model != "circle")
+        throw UsageError("--radius-min / --radius-max apply to --model cylinder, sphere or circle only");
+    if (axis && o.model == "sphere") throw UsageError("--axis does not apply to --model sphere (a sphere has no direction)");
     if (o.radius_min && o.radius_max && *o.radius_min > *o.radius_max)
         throw UsageError("--radius-min (" + std::to_string(*o.radius_min) + ") exceeds --radius-max (" + std::to_string(*o.radius_max) + ")");
     std::string engine = o.engine;
     for (auto& ch : engine) ch = char(std::tolower(static_cast<unsigned char>(ch)));
     if (engine == "rht" && o.model != "plane") throw UsageError("--engine rht fits planes only (paper 002's plane identifier)");
+    if (engine == "lsq" && o.model != "plane" && o.model != "cylinder")
+        throw UsageError("--engine lsq fits planes and cylinders only");
     if (engine == "lsq" && o.model == "cuboid")
         throw UsageError("--engine lsq fits planes and cylinders; a cuboid needs a sample-consensus engine to tell its faces apart");
     if (engine == "lsq" && (axis || radius)) throw UsageError("--engine lsq fits every point and takes no --axis or --radius constraint");
     if (o.refiner != LocalOptimization::kName && (o.model != "plane" || engine == "rht" || engine == "lsq"))
         throw UsageError("--refiner applies to planes by a sample-consensus engine (ransac, msac, mlesac, lmeds, prosac)");
-    if (o.refiner != LocalOptimization::kName && engine == "magsac")
-        throw UsageError("--engine magsac refines by sigma-consensus++ (its own IRLS); --refiner does not apply");
-    if ((!o.sampler.empty() || o.verify != "bailout") && (engine == "rht" || engine == "lsq"))
-        throw UsageError("--sampler and --verify apply to the sample-consensus engines (ransac, msac, mlesac, lmeds, prosac, magsac)");
-    if (o.sampler == "prosac" && engine != "ransac" && engine != "prosac")
-        throw UsageError("--sampler prosac goes with --engine ransac or prosac (PROSAC's stopping rule counts inliers)");
 }
 
 CommandOutput FitCommand::run(const LoadedInput& input) const {
@@ -207,7 +210,7 @@ CommandOutput FitCommand::run(const LoadedInput& input) const {
     // The input's cloud is used in place; only a cylinder fit on a file
     // without normals needs a cloud of its own, to carry the estimated normals.
     std::optional<PointCloud> with_normals;
-    if (o.model == "cylinder" && !input.cloud().has_normals()) {
+    if (needs_normals(o.model) && !input.cloud().has_normals()) {
         if (input.cloud().size() >= 3) {
             const Stopwatch normals_clock;
             spatial::KnnNormalOptions kn;
@@ -219,7 +222,7 @@ CommandOutput FitCommand::run(const LoadedInput& input) const {
             doc["normals"] = "estimated, k-nearest PCA, k = " + std::to_string(kn.k);
             doc["normals_ms"] = normals_clock.elapsed_ms();
         }
-    } else if (o.model == "cylinder") {
+    } else if (needs_normals(o.model)) {
         doc["normals"] = "from the input";
     }
     const PointCloud& cloud = with_normals ? *with_normals : input.cloud();
@@ -229,33 +232,20 @@ CommandOutput FitCommand::run(const LoadedInput& input) const {
     const double max_angle = axis ? deg_to_rad(*o.max_angle_deg) : 0.0;
     const bool radius = o.radius_min || o.radius_max;
     const double r_min = o.radius_min.value_or(0.0), r_max = o.radius_max.value_or(1e9);
-    const bool prosac_order = o.sampler.empty() ? engine == "prosac" : o.sampler == "prosac";
-    const std::vector<float> quality = prosac_order ? range_quality(cloud) : std::vector<float>{};
-    // The default sampler and verification take fit_with's usual path (the same result as before these flags).
-    const bool policies = !o.sampler.empty() || o.verify != "bailout" || engine == "magsac";
-    const PolicyChoice choice{o.sampler.empty() ? SamplerChoice::Default : sampler_from_string(o.sampler), verification_from_string(o.verify)};
+    const std::vector<float> quality = engine == "prosac" ? range_quality(cloud) : std::vector<float>{};
     std::vector<Index> inliers;
 
     // The constraint's type differs per combination of flags: one generic body.
     const auto consensus_fit = [&](auto model_tag, const auto& constraint) {
         using Model = typename decltype(model_tag)::type;
+        const Estimator e = estimator_from_string(engine);
         Result<Model> r;
-        if (policies) {
-            const RobustEstimator e = robust_estimator_from_string(engine);
-            if constexpr (std::is_same_v<Model, Plane<float>>)
-                r = o.refiner == LeastSquares::kName ? fit_with<Model, LeastSquares>(e, choice, cloud, consensus, o.seed, constraint, EstimatorInputs{&quality})
-                    : o.refiner == NoRefit::kName    ? fit_with<Model, NoRefit>(e, choice, cloud, consensus, o.seed, constraint, EstimatorInputs{&quality})
-                                                      : fit_with<Model, LocalOptimization>(e, choice, cloud, consensus, o.seed, constraint, EstimatorInputs{&quality});
-            else
-                r = fit_with<Model>(e, choice, cloud, consensus, o.seed, constraint, EstimatorInputs{&quality});
-        } else if constexpr (std::is_same_v<Model, Plane<float>>) {
-            const Estimator e = estimator_from_string(engine);
+        if constexpr (std::is_same_v<Model, Plane<float>>)
             r = o.refiner == LeastSquares::kName ? fit_with<Model, LeastSquares>(e, cloud, consensus, o.seed, constraint, EstimatorInputs{&quality})
                 : o.refiner == NoRefit::kName    ? fit_with<Model, NoRefit>(e, cloud, consensus, o.seed, constraint, EstimatorInputs{&quality})
                                                   : fit_with<Model, LocalOptimization>(e, cloud, consensus, o.seed, constraint, EstimatorInputs{&quality});
-        } else {
-            r = fit_with<Model>(estimator_from_string(engine), cloud, consensus, o.seed, constraint, EstimatorInputs{&quality});
-        }
+        else
+            r = fit_with<Model>(e, cloud, consensus, o.seed, constraint, EstimatorInputs{&quality});
         inliers = r.inliers;
         return result_json(r);
     };
@@ -263,7 +253,9 @@ CommandOutput FitCommand::run(const LoadedInput& input) const {
         using Model = typename decltype(model_tag)::type;
         if constexpr (std::is_same_v<Model, BoxModel>) {
             return axis ? consensus_fit(model_tag, BoxAxisNear(axis_dir, max_angle)) : consensus_fit(model_tag, NoConstraint{});
-        } else if constexpr (std::is_same_v<Model, CylinderModel>) {
+        } else if constexpr (std::is_same_v<Model, SphereModel>) {
+            return radius ? consensus_fit(model_tag, RadiusRange(r_min, r_max)) : consensus_fit(model_tag, NoConstraint{});
+        } else if constexpr (std::is_same_v<Model, CylinderModel> || std::is_same_v<Model, CircleModel>) {
             if (axis && radius) return consensus_fit(model_tag, DirectionNearAxis(axis_dir, max_angle) && RadiusRange(r_min, r_max));
             if (radius) return consensus_fit(model_tag, RadiusRange(r_min, r_max));
             return axis ? consensus_fit(model_tag, DirectionNearAxis(axis_dir, max_angle)) : consensus_fit(model_tag, NoConstraint{});
@@ -319,6 +311,14 @@ CommandOutput FitCommand::run(const LoadedInput& input) const {
         fit = with_constraints(std::common_type<Plane<float>>{});
     } else if (o.model == "cylinder") {
         fit = with_constraints(std::common_type<CylinderModel>{});
+    } else if (o.model == "sphere") {
+        fit = with_constraints(std::common_type<SphereModel>{});
+    } else if (o.model == "cone") {
+        fit = with_constraints(std::common_type<ConeModel>{});
+    } else if (o.model == "line") {
+        fit = with_constraints(std::common_type<LineModel>{});
+    } else if (o.model == "circle") {
+        fit = with_constraints(std::common_type<CircleModel>{});
     } else {
         fit = with_constraints(std::common_type<BoxModel>{});
     }
@@ -348,6 +348,14 @@ std::string FitCommand::summary(const nlohmann::json& doc) const {
     } else if (m["type"] == "cylinder") {
         std::snprintf(buf, sizeof buf, " radius %.4f m", m["radius"].is_number() ? m["radius"].get<double>() : NAN);
         s += " axis " + format_vector(m["axis"]) + " through " + format_vector(m["axis_point"]) + buf;
+    } else if (m["type"] == "sphere" || m["type"] == "circle") {
+        std::snprintf(buf, sizeof buf, " radius %.4f m", m["radius"].is_number() ? m["radius"].get<double>() : NAN);
+        s += " center " + format_vector(m["center"]) + (m.contains("normal") ? " normal " + format_vector(m["normal"]) : std::string()) + buf;
+    } else if (m["type"] == "cone") {
+        std::snprintf(buf, sizeof buf, " half-angle %.2f deg", m["half_angle_deg"].is_number() ? m["half_angle_deg"].get<double>() : NAN);
+        s += " apex " + format_vector(m["apex"]) + " axis " + format_vector(m["axis"]) + buf;
+    } else if (m["type"] == "line") {
+        s += " through " + format_vector(m["point"]) + " direction " + format_vector(m["direction"]);
     } else {
         s += " center " + format_vector(m["center"]) + " size " + (m["size"].is_null() ? std::string("unbounded") : format_vector(m["size"]));
     }

@@ -4,6 +4,7 @@
 //   shapesac table INPUT... [--intrinsics FX,FY,CX,CY] [--depth-scale S] [--engine NAME]
 //   shapesac objects INPUT... [...]
 //   shapesac ground INPUT... [--sphere-radius R] [--prev-normal X,Y,Z] [--method lsf|pca|ransac|rht]
+//   shapesac shapes INPUT... [--models plane,cylinder,sphere,cone] [--min-points N] [--threshold M]
 //   shapesac simulate --kind tabletop|tabletop_tof|lidar --count N --seed S --out DIR
 //
 // Every input-reading subcommand takes PCD, PLY, KITTI .bin or 16-bit PNG/PGM
@@ -13,6 +14,7 @@
 #include "cli_arguments.hpp"
 #include "command.hpp"
 #include "json_writing.hpp"
+#include "shapes_command.hpp"
 #include "simulate_command.hpp"
 
 #include <CLI/CLI.hpp>
@@ -99,6 +101,7 @@ int main(int argc, char** argv) {
     commands.push_back(add_table_command(app));
     commands.push_back(add_objects_command(app));
     commands.push_back(add_ground_command(app));
+    commands.push_back(add_shapes_command(app));
     for (const auto& command : commands) add_input_options(*command->app, inputs);
     SimulateCommand simulate;
     CLI::App* simulate_app = simulate.attach(app);
@@ -108,7 +111,7 @@ int main(int argc, char** argv) {
         bool known = first == "simulate";
         for (const auto& command : commands) known = known || first == command->name;
         if (!known) {
-            std::cerr << "shapesac: unknown subcommand '" << first << "' (choose fit, table, objects, ground or simulate; see 'shapesac --help')\n";
+            std::cerr << "shapesac: unknown subcommand '" << first << "' (choose fit, table, objects, ground, shapes or simulate; see 'shapesac --help')\n";
             return 2;
         }
     }
