@@ -91,6 +91,7 @@ nlohmann::json result_json(const Result<Model>& r) {
 std::string refiner_name(const std::string& engine, const std::string& model, const std::string& plane_refiner) {
     if (engine == "lsq") return "none";  // the least-squares fit is the result
     if (engine == "rht") return "pca";   // RandomizedHough's two PCA refits
+    if (engine == "magsac") return SigmaConsensus::kName;
     return model == "plane" ? plane_refiner : LeastSquares::kName;
 }
 
@@ -158,7 +159,15 @@ CLI::App* FitCommand::attach(CLI::App& parent) {
     app->add_option("--engine", options.engine,
                     "ransac, msac, mlesac, lmeds, prosac (refiner: LO-RANSAC for planes, least squares otherwise), rht (planes; "
                     "its own two PCA refits) or lsq (planes, cylinders: every point); default msac")
-        ->check(CLI::IsMember({"ransac", "msac", "mlesac", "lmeds", "prosac", "rht", "lsq"}, CLI::ignore_case));
+        ->check(CLI::IsMember({"ransac", "msac", "mlesac", "lmeds", "prosac", "magsac", "rht", "lsq"}, CLI::ignore_case));
+    app->add_option("--sampler", options.sampler,
+                    "sample-consensus engines: uniform, prosac (with ransac or prosac), napsac or pnapsac (local samples from a "
+                    "voxel grid; pnapsac grows them towards uniform); default: the engine's own")
+        ->check(CLI::IsMember({"uniform", "prosac", "napsac", "pnapsac"}, CLI::ignore_case));
+    app->add_option("--verify", options.verify,
+                    "sample-consensus engines: bailout (default: the bail-out test for ransac, prosac, msac on large clouds), "
+                    "sprt (Wald's sequential test, any engine) or none")
+        ->check(CLI::IsMember({"none", "bailout", "sprt"}, CLI::ignore_case));
     app->add_option("--refiner", options.refiner,
                     "sample-consensus planes: local_optimization (LO-RANSAC, default), least_squares (one refit on the final inliers, "
                     "the library's default) or none")
@@ -198,6 +207,12 @@ void FitCommand::validate() const {
     if (engine == "lsq" && (axis || radius)) throw UsageError("--engine lsq fits every point and takes no --axis or --radius constraint");
     if (o.refiner != LocalOptimization::kName && (o.model != "plane" || engine == "rht" || engine == "lsq"))
         throw UsageError("--refiner applies to planes by a sample-consensus engine (ransac, msac, mlesac, lmeds, prosac)");
+    if (o.refiner != LocalOptimization::kName && engine == "magsac")
+        throw UsageError("--engine magsac refines by sigma-consensus++ (its own IRLS); --refiner does not apply");
+    if ((!o.sampler.empty() || o.verify != "bailout") && (engine == "rht" || engine == "lsq"))
+        throw UsageError("--sampler and --verify apply to the sample-consensus engines (ransac, msac, mlesac, lmeds, prosac, magsac)");
+    if (o.sampler == "prosac" && engine != "ransac" && engine != "prosac")
+        throw UsageError("--sampler prosac goes with --engine ransac or prosac (PROSAC's stopping rule counts inliers)");
 }
 
 CommandOutput FitCommand::run(const LoadedInput& input) const {
@@ -232,20 +247,33 @@ CommandOutput FitCommand::run(const LoadedInput& input) const {
     const double max_angle = axis ? deg_to_rad(*o.max_angle_deg) : 0.0;
     const bool radius = o.radius_min || o.radius_max;
     const double r_min = o.radius_min.value_or(0.0), r_max = o.radius_max.value_or(1e9);
-    const std::vector<float> quality = engine == "prosac" ? range_quality(cloud) : std::vector<float>{};
+    const bool prosac_order = o.sampler.empty() ? engine == "prosac" : o.sampler == "prosac";
+    const std::vector<float> quality = prosac_order ? range_quality(cloud) : std::vector<float>{};
+    // The default sampler and verification take fit_with's usual path (the same result as before these flags).
+    const bool policies = !o.sampler.empty() || o.verify != "bailout" || engine == "magsac";
+    const PolicyChoice choice{o.sampler.empty() ? SamplerChoice::Default : sampler_from_string(o.sampler), verification_from_string(o.verify)};
     std::vector<Index> inliers;
 
     // The constraint's type differs per combination of flags: one generic body.
     const auto consensus_fit = [&](auto model_tag, const auto& constraint) {
         using Model = typename decltype(model_tag)::type;
-        const Estimator e = estimator_from_string(engine);
         Result<Model> r;
-        if constexpr (std::is_same_v<Model, Plane<float>>)
+        if (policies) {
+            const RobustEstimator e = robust_estimator_from_string(engine);
+            if constexpr (std::is_same_v<Model, Plane<float>>)
+                r = o.refiner == LeastSquares::kName ? fit_with<Model, LeastSquares>(e, choice, cloud, consensus, o.seed, constraint, EstimatorInputs{&quality})
+                    : o.refiner == NoRefit::kName    ? fit_with<Model, NoRefit>(e, choice, cloud, consensus, o.seed, constraint, EstimatorInputs{&quality})
+                                                      : fit_with<Model, LocalOptimization>(e, choice, cloud, consensus, o.seed, constraint, EstimatorInputs{&quality});
+            else
+                r = fit_with<Model>(e, choice, cloud, consensus, o.seed, constraint, EstimatorInputs{&quality});
+        } else if constexpr (std::is_same_v<Model, Plane<float>>) {
+            const Estimator e = estimator_from_string(engine);
             r = o.refiner == LeastSquares::kName ? fit_with<Model, LeastSquares>(e, cloud, consensus, o.seed, constraint, EstimatorInputs{&quality})
                 : o.refiner == NoRefit::kName    ? fit_with<Model, NoRefit>(e, cloud, consensus, o.seed, constraint, EstimatorInputs{&quality})
                                                   : fit_with<Model, LocalOptimization>(e, cloud, consensus, o.seed, constraint, EstimatorInputs{&quality});
-        else
-            r = fit_with<Model>(e, cloud, consensus, o.seed, constraint, EstimatorInputs{&quality});
+        } else {
+            r = fit_with<Model>(estimator_from_string(engine), cloud, consensus, o.seed, constraint, EstimatorInputs{&quality});
+        }
         inliers = r.inliers;
         return result_json(r);
     };
