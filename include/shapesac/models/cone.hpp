@@ -295,7 +295,8 @@ public:
         if (!start.apex.allFinite() || !a0.allFinite()) return std::nullopt;
         const auto lm = detail::levenberg_marquardt<6>(start, evaluate, retract, max_iterations, 1e-10);
         const State& st = lm.state;
-        if (!st.apex.allFinite() || !st.a.allFinite() || !(st.theta > 0.0) || !(st.theta < kPi / 2)) return std::nullopt;
+        // The solver's range holds for the refit too: a cone of 89 degrees is a plane.
+        if (!st.apex.allFinite() || !st.a.allFinite() || !(st.theta >= kMinHalfAngle) || !(st.theta <= kMaxHalfAngle)) return std::nullopt;
         if (!st.apex.template cast<T>().allFinite()) return std::nullopt;
         Fit f;
         f.cone = from_raw(st.apex.template cast<T>(), st.a.template cast<T>(), T(st.theta));
