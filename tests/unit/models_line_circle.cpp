@@ -128,7 +128,8 @@ TEST_CASE("line refit covariance matches the spread over noise draws") {
 
 TEST_CASE("circle through three points in space; collinear and coincident points are refused with the reason") {
     const Circle3<double> truth(Eigen::Vector3d(1, -2, 0.5), Eigen::Vector3d(1, 1, 1), 0.3);
-    const auto [u, v] = shapesac::testing::orthonormal_basis(truth.normal());
+    const auto basis = shapesac::testing::orthonormal_basis(truth.normal());
+    const Eigen::Vector3d u = basis.first, v = basis.second;  // not a structured binding: C++17 lambdas cannot capture one
     const auto at = [&](double th) { return Eigen::Vector3d(truth.center() + 0.3 * (std::cos(th) * u + std::sin(th) * v)); };
     SampleDefect why = SampleDefect::Inconsistent;
     const auto k = Circle3<double>::from_points(at(0.1), at(1.7), at(4.0), &why);
