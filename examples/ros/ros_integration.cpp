@@ -287,6 +287,23 @@ int check(const Args& a) {
         }
         ros::WallDuration(0.05).sleep();
     }
+    // One warm-up frame before the bag: a node's first frame also allocates
+    // its buffers and pages in its code, which is not the steady 30 Hz state.
+    const std::uint64_t seed0 = truth["seed"].get<std::uint64_t>();
+    const sim::DatasetSample warm = tabletop_frame(seed0, 0, std::uint64_t(truth["tabletop"].get<int>()));
+    const ros::Time warm_stamp(4000, 0);
+    bad_pub.publish(cloud_msg(warm.cloud, kCameraFrame, warm_stamp));
+    for (const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(30.0); ros::WallTime::now() < until;) {
+        {
+            std::lock_guard<std::mutex> l(rx.m);
+            if (rx.objects.count(key(warm_stamp))) break;
+        }
+        ros::WallDuration(0.05).sleep();
+    }
+    {
+        std::lock_guard<std::mutex> l(rx.m);
+        rx.objects_ms.clear();
+    }
     if (!ready_file.empty()) std::ofstream(ready_file) << "ready\n";
     std::printf("check: connected; waiting for %zu results\n", truth["frames"].size());
 
