@@ -325,15 +325,14 @@ int check(const Args& a) {
         std::printf("FAIL: %s\n", what.c_str());
     };
     std::unique_lock<std::mutex> lock(rx.m);
-    // No drop at 30 Hz is required where the node keeps up: its median time
-    // per frame below the period. A machine busy with other work cannot, and
-    // then the drops are reported and every published result is still checked.
-    const auto median = [](std::vector<double> v) {
-        std::sort(v.begin(), v.end());
-        return v.empty() ? 0.0 : v[v.size() / 2];
-    };
-    const bool keeps_up = median(rx.objects_ms) < 1000.0 / 30 && median(rx.ground_ms) < 1000.0 / 30;
-    if (!keeps_up) std::printf("check: NOTE: a node's median time per frame exceeds the 33.3 ms period on this machine now; drops are reported, not failed\n");
+    // No drop at 30 Hz is required where the node keeps up: every frame
+    // processed within the period (the latest-only slot then never holds two
+    // frames). A frame that takes longer (a cluttered frame, a busy machine)
+    // may let the next replace the one waiting: then the drops are reported
+    // and every published result is still checked.
+    const auto longest = [](const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); };
+    const bool keeps_up = longest(rx.objects_ms) < 1000.0 / 30 && longest(rx.ground_ms) < 1000.0 / 30;
+    if (!keeps_up) std::printf("check: NOTE: a node took longer than the 33.3 ms period on some frame; drops are reported, not failed\n");
     // Every frame answered, once, with the input's stamp: none was dropped.
     eval::DetectionEvaluation total;
     double worst_table = 0, worst_ground = 0;

@@ -462,7 +462,7 @@ TEST_CASE("bad flags and bad files: one line on stderr, non-zero exit, never a c
     { std::ofstream(odd) << "1 2 3\n"; }
 
     check_clean_failure(shapesac_run("fit --model plane --no-such-flag " + q(good)), 2, "no-such-flag");
-    check_clean_failure(shapesac_run("fit --model sphere " + q(good)), 2, "--model");
+    check_clean_failure(shapesac_run("fit --model torus " + q(good)), 2, "--model");
     check_clean_failure(shapesac_run("fit " + q(good)), 2, "--model");
     check_clean_failure(shapesac_run("fit --model plane --threshold=-1 " + q(good)), 2, "--threshold");
     check_clean_failure(shapesac_run("fit --model plane --axis 0,0,1 " + q(good)), 2, "--max-angle-deg");
