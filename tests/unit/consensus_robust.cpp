@@ -219,7 +219,9 @@ TEST_CASE("the new policies give the same result for every thread count") {
 TEST_CASE("SPRT: false rejections of a good model stay within Wald's bound 1/A; bad models are rejected") {
     // Points consistent with a good model with probability epsilon, with a
     // bad one with probability delta; the test designed for (epsilon, delta).
-    for (const auto& [epsilon, delta] : {std::pair{0.3, 0.05}, std::pair{0.1, 0.02}, std::pair{0.6, 0.2}}) {
+    for (const auto& design : {std::pair{0.3, 0.05}, std::pair{0.1, 0.02}, std::pair{0.6, 0.2}}) {
+        // Plain variables, not a structured binding: C++17 lambdas (CAPTURE) cannot capture those.
+        const double epsilon = design.first, delta = design.second;
         CAPTURE(epsilon);
         CAPTURE(delta);
         SprtVerification o;
