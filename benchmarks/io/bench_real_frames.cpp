@@ -7,7 +7,7 @@
 //  * PCL's mug scene (textured stereo, 640 x 480);
 //  * KITTI 000000 (Velodyne HDL-64E, 115k points, unorganized): region growing's
 //    kd-tree path only; the depth-image pipelines need an organized frame.
-#include "frames.hpp"
+#include "io/real_frame.hpp"
 
 #include <shapesac/io/depth_image.hpp>
 #include <shapesac/io/kitti.hpp>
@@ -27,33 +27,8 @@ namespace {
 
 using namespace shapesac;
 
-/// A real frame read once per process; empty (and `missing` set) when absent.
-struct RealFrame {
-    PointCloud cloud;
-    std::vector<std::uint32_t> labels;
-    std::string missing;
-};
-
-const RealFrame& real_frame(const std::string& relative) {
-    static std::map<std::string, RealFrame> cache;
-    auto it = cache.find(relative);
-    if (it != cache.end()) return it->second;
-    RealFrame f;
-    const auto path = bench::real_file(relative);
-    if (!path) {
-        f.missing = "real data file " + relative + " not found under " + bench::real_data_dir().string();
-    } else if (path->extension() == ".png") {
-        // TUM: 16-bit depth, metres = value / 5000, intrinsics about (525, 525, 319.5, 239.5).
-        f.cloud = io::depth_to_cloud(io::read_png16(*path), io::PinholeIntrinsics{525.0, 525.0, 319.5, 239.5}, 1.0 / 5000.0);
-    } else if (path->extension() == ".bin") {
-        f.cloud = io::read_kitti_bin(*path).cloud;
-    } else {
-        auto data = io::read_pcd(*path);
-        f.cloud = std::move(data.cloud);
-        f.labels = std::move(data.fields.label);
-    }
-    return cache.emplace(relative, std::move(f)).first->second;
-}
+using shapesac::bench::real_frame;
+using shapesac::bench::RealFrame;
 
 /// All 45 mOSD learn scenes, or the first missing file.
 const std::vector<const RealFrame*>& mosd_learn() {

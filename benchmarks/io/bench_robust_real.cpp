@@ -14,7 +14,7 @@
 // threshold), angle_to_ref_deg (between the two normals), cpu_ms (one fit);
 // for KITTI also angle_to_road_deg against AVOD's road plane, and for mOSD
 // table_share, the share of inliers labelled table.
-#include "frames.hpp"
+#include "io/real_frame.hpp"
 
 #include <shapesac/consensus/estimators.hpp>
 #include <shapesac/io/depth_image.hpp>
@@ -35,31 +35,8 @@ namespace {
 
 using namespace shapesac;
 
-struct RealFrame {
-    PointCloud cloud;
-    std::vector<std::uint32_t> labels;  ///< mOSD: per point of `cloud`
-    std::string missing;
-};
-
-const RealFrame& real_frame(const std::string& relative) {
-    static std::map<std::string, RealFrame> cache;
-    auto it = cache.find(relative);
-    if (it != cache.end()) return it->second;
-    RealFrame f;
-    const auto path = bench::real_file(relative);
-    if (!path) {
-        f.missing = "real data file " + relative + " not found under " + bench::real_data_dir().string();
-    } else if (path->extension() == ".png") {
-        f.cloud = io::depth_to_cloud(io::read_png16(*path), io::PinholeIntrinsics{525.0, 525.0, 319.5, 239.5}, 1.0 / 5000.0);
-    } else if (path->extension() == ".bin") {
-        f.cloud = io::read_kitti_bin(*path).cloud;
-    } else {
-        auto data = io::read_pcd(*path);
-        f.cloud = std::move(data.cloud);
-        f.labels = std::move(data.fields.label);
-    }
-    return cache.emplace(relative, std::move(f)).first->second;
-}
+using shapesac::bench::real_frame;
+using shapesac::bench::RealFrame;
 
 double thread_cpu_ms() {
     timespec t{};
