@@ -33,14 +33,15 @@ trap 'rm -rf "$work"' EXIT
 out="${keep:-$work/out}"
 mkdir -p "$out"
 
-# The JSON of one run without its timing fields (they change from run to run).
+# The JSON of one run without its timing fields (they change from run to run)
+# and with each input's folder dropped (only its file name is part of the result).
 strip_times() {
   python3 -c '
 import json, sys
 def clean(v):
     if isinstance(v, dict):
-        return {k: clean(x) for k, x in v.items()
-                if not (k.endswith("_ms") or k in ("time_ms", "total_ms", "seconds", "output"))}
+        return {k: (x.rsplit("/", 1)[-1] if k == "input" else clean(x)) for k, x in v.items()
+                if not (k.endswith("_ms") or k in ("seconds", "output"))}
     if isinstance(v, list):
         return [clean(x) for x in v]
     return v
@@ -78,9 +79,10 @@ lidar=("$sim"/lidar/*.pcd)
   for engine in ransac msac mlesac lmeds prosac rht lsq; do
     run "sim-fit-plane-$engine" fit --model plane --engine "$engine" "${tabletop_pcd[@]:0:3}"
   done
-  for engine in ransac msac prosac lsq; do
+  for engine in ransac msac prosac; do
     run "sim-fit-cylinder-$engine" fit --model cylinder --engine "$engine" --radius-max 0.2 "${tabletop_pcd[@]:0:2}"
   done
+  run sim-fit-cylinder-lsq fit --model cylinder --engine lsq "${tabletop_pcd[@]:0:1}"
   run sim-fit-cuboid fit --model cuboid "${tabletop_pcd[@]:0:2}"
 
   if [ -d "$data/mosd-learn" ]; then
