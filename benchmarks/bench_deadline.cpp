@@ -14,7 +14,7 @@
 //
 //   shapesac_bench --benchmark_filter=Deadline
 #include <shapesac/consensus/estimators.hpp>
-#include <shapesac/consensus/stopping.hpp>
+#include <shapesac/consensus/stopping/adaptive_stopping.hpp>
 #include <shapesac/hough/randomized_hough.hpp>
 #include <shapesac/hough/standard_hough.hpp>
 #include <shapesac/models/plane.hpp>

@@ -8,7 +8,7 @@
 // compiles in one step. The C++ headers stay free of Python; everything
 // Python-specific lives in this file.
 #include <shapesac/consensus/estimators.hpp>
-#include <shapesac/consensus/refiners.hpp>
+#include <shapesac/consensus/refinement/refiners.hpp>
 #include <shapesac/constraints/axis_angle.hpp>
 #include <shapesac/constraints/height_range.hpp>
 #include <shapesac/constraints/inlier_support.hpp>

@@ -57,6 +57,11 @@ if(SHAPESAC_HAVE_IO AND NOT SHAPESAC_SANITIZE MATCHES "thread")
   endif()
 endif()
 
+# A broken policy's compile error names the missing member.
+if(NOT SHAPESAC_SANITIZE)
+  add_subdirectory(contracts)
+endif()
+
 # find_package(shapesac CONFIG) from an install prefix, in a separate project.
 if(NOT SHAPESAC_SANITIZE)
 add_test(NAME consumer_find_package

@@ -4,7 +4,7 @@
 #include "json_writing.hpp"
 
 #include <shapesac/consensus/estimators.hpp>
-#include <shapesac/consensus/refiners.hpp>
+#include <shapesac/consensus/refinement/refiners.hpp>
 #include <shapesac/constraints/axis_angle.hpp>
 #include <shapesac/constraints/radius_range.hpp>
 #include <shapesac/hough/randomized_hough.hpp>

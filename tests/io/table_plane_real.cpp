@@ -22,8 +22,8 @@ TEST_CASE("mug scene: the table plane within 1 degree of PCL's, with the default
     // PCL: (-0.0161854, 0.837724, 0.545855, -0.528787), 117,410 inliers at 3 cm (after a 1.5 m pass-through).
     const Eigen::Vector3d pcl_normal(-0.0161854, 0.837724, 0.545855);
     const double pcl_offset = -0.528787;
-    for (const auto approach : {pipelines::TableApproach::msac, pipelines::TableApproach::prosac,
-                                pipelines::TableApproach::prosac_algorithm3}) {
+    for (const auto approach : {pipelines::TableApproach::Msac, pipelines::TableApproach::Prosac,
+                                pipelines::TableApproach::ProsacAlgorithm3}) {
         pipelines::TablePlaneOptions o;  // the simulator-tuned defaults: a stereo frame needs no other
         o.approach = approach;
         const auto r = pipelines::detect_table_plane(data.cloud, o);

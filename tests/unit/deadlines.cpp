@@ -13,7 +13,7 @@
 #include <doctest/doctest.h>
 
 #include <shapesac/consensus/estimators.hpp>
-#include <shapesac/consensus/stopping.hpp>
+#include <shapesac/consensus/stopping/adaptive_stopping.hpp>
 #include <shapesac/hough/randomized_hough.hpp>
 #include <shapesac/hough/standard_hough.hpp>
 #include <shapesac/models/cylinder.hpp>

@@ -154,19 +154,19 @@ TEST_CASE("paper 000 Table 1: approach names") {
         CHECK(pipelines::table_approach_from_string(pipelines::to_string(a)) == a);
         CHECK(pipelines::paper000_reported(a).true_detection_percent > 0);
     }
-    CHECK(pipelines::table_approach_from_string("Least-Squares") == pipelines::TableApproach::least_squares);
+    CHECK(pipelines::table_approach_from_string("Least-Squares") == pipelines::TableApproach::LeastSquares);
     CHECK_THROWS_AS(pipelines::table_approach_from_string("rht"), InvalidArgument);
     // LMedS is no row of Table 1 but stays reachable through the estimator field (the CLI's --engine).
-    CHECK(pipelines::table_approach_from_string("lmeds") == pipelines::TableApproach::lmeds);
+    CHECK(pipelines::table_approach_from_string("lmeds") == pipelines::TableApproach::Lmeds);
     // The default (no approach) is the constraints inside the estimator field.
     pipelines::TablePlaneOptions o;
-    CHECK(o.effective_approach() == pipelines::TableApproach::msac);
+    CHECK(o.effective_approach() == pipelines::TableApproach::Msac);
     o.estimator = Estimator::Prosac;
-    CHECK(o.effective_approach() == pipelines::TableApproach::prosac);
+    CHECK(o.effective_approach() == pipelines::TableApproach::Prosac);
     o.estimator = Estimator::Lmeds;
-    CHECK(o.effective_approach() == pipelines::TableApproach::lmeds);
-    o.approach = pipelines::TableApproach::hough;
-    CHECK(o.effective_approach() == pipelines::TableApproach::hough);
+    CHECK(o.effective_approach() == pipelines::TableApproach::Lmeds);
+    o.approach = pipelines::TableApproach::Hough;
+    CHECK(o.effective_approach() == pipelines::TableApproach::Hough);
 }
 
 TEST_CASE("paper 000 Table 1: every approach on simulated frames") {
@@ -193,7 +193,7 @@ TEST_CASE("paper 000 Table 1: every approach on simulated frames") {
             ++found_count[k];
             // Every approach but the baseline returns only planes that satisfy the constraints
             // (least squares included: its one plane per region is tested, not trusted).
-            if (*o.approach != TableApproach::baseline) CHECK(pipelines::TableGeometry(o).accept_hypothesis(*r.plane));
+            if (*o.approach != TableApproach::Baseline) CHECK(pipelines::TableGeometry(o).accept_hypothesis(*r.plane));
             true_count[k] += eval::is_true_table_detection(r.plane->normal().cast<double>(), double(r.plane->offset()), f.truth);
         }
     }
@@ -206,14 +206,14 @@ TEST_CASE("paper 000 Table 1: every approach on simulated frames") {
         const auto a = pipelines::all_table_approaches()[k];
         MESSAGE(std::string(pipelines::to_string(a)) << ": " << true_count[k] << " / " << frames << " true, " << found_count[k]
                                                      << " found");
-        if (a != TableApproach::baseline && a != TableApproach::least_squares) CHECK(true_count[k] >= frames - 1);
+        if (a != TableApproach::Baseline && a != TableApproach::LeastSquares) CHECK(true_count[k] >= frames - 1);
     }
     // The baseline has no constraint to fail: it returns the largest plane of every frame.
-    CHECK(found_count[index_of(TableApproach::baseline)] == frames);
+    CHECK(found_count[index_of(TableApproach::Baseline)] == frames);
     // Paper 000's ranking: neither the unconstrained baseline nor one least-squares plane per
     // region (which a wall or an object in the region tilts) beats the constraints inside MSAC.
-    CHECK(true_count[index_of(TableApproach::baseline)] <= true_count[index_of(TableApproach::msac)]);
-    CHECK(true_count[index_of(TableApproach::least_squares)] <= true_count[index_of(TableApproach::msac)]);
+    CHECK(true_count[index_of(TableApproach::Baseline)] <= true_count[index_of(TableApproach::Msac)]);
+    CHECK(true_count[index_of(TableApproach::LeastSquares)] <= true_count[index_of(TableApproach::Msac)]);
 }
 
 TEST_CASE("paper 000 Algorithm 3: PROSAC repeated until the plane satisfies the constraints") {
@@ -246,14 +246,14 @@ TEST_CASE("paper 000 Algorithm 3: PROSAC repeated until the plane satisfies the 
     const Eigen::Vector3d up_in_camera = cam_to_world.transpose() * Eigen::Vector3d::UnitZ();
 
     pipelines::TablePlaneOptions o;
-    o.approach = pipelines::TableApproach::baseline;
+    o.approach = pipelines::TableApproach::Baseline;
     const auto baseline = pipelines::detect_table_plane(cloud, o);
     REQUIRE(baseline.found());
     REQUIRE(baseline.regions == 1);
     // The baseline's (largest) plane is the wall: its normal is horizontal.
     CHECK(std::abs(baseline.plane->normal().cast<double>().dot(up_in_camera)) < 0.1);
 
-    o.approach = pipelines::TableApproach::prosac_algorithm3;
+    o.approach = pipelines::TableApproach::ProsacAlgorithm3;
     o.max_repeats = 1;  // the first PROSAC run is the baseline's (same region, same seed): the wall, refused
     const auto once = pipelines::detect_table_plane(cloud, o);
     CHECK_FALSE(once.found());
@@ -267,7 +267,7 @@ TEST_CASE("paper 000 Algorithm 3: PROSAC repeated until the plane satisfies the 
     // The constraints inside the estimator find it in one run. (Not PROSAC here:
     // the wall above the camera is nearer in depth than the table, so the
     // depth-ordered sampling spends its 2000 hypotheses on the wall.)
-    o.approach = pipelines::TableApproach::msac;
+    o.approach = pipelines::TableApproach::Msac;
     const auto inside = pipelines::detect_table_plane(cloud, o);
     CAPTURE(inside.message);
     REQUIRE(inside.found());

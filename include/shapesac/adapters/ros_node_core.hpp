@@ -20,7 +20,7 @@
 
 #include <shapesac/adapters/point_cloud2.hpp>
 #include <shapesac/consensus/estimators.hpp>
-#include <shapesac/consensus/refiners.hpp>
+#include <shapesac/consensus/refinement/refiners.hpp>
 #include <shapesac/constraints/axis_angle.hpp>
 #include <shapesac/core/error.hpp>
 #include <shapesac/io/result_json.hpp>

@@ -7,18 +7,19 @@
 // the verification (none, the bail-out test, SPRT) at run time.
 #pragma once
 
-#include <shapesac/consensus/inlier_count.hpp>
-#include <shapesac/consensus/least_median.hpp>
-#include <shapesac/consensus/magsac_score.hpp>
-#include <shapesac/consensus/mixture_likelihood.hpp>
-#include <shapesac/consensus/napsac_sampler.hpp>
-#include <shapesac/consensus/progressive_napsac_sampler.hpp>
-#include <shapesac/consensus/progressive_sampler.hpp>
-#include <shapesac/consensus/prosac_stopping.hpp>
+#include <shapesac/consensus/registry.hpp>
+#include <shapesac/consensus/scoring/inlier_count.hpp>
+#include <shapesac/consensus/scoring/least_median.hpp>
+#include <shapesac/consensus/scoring/magsac_score.hpp>
+#include <shapesac/consensus/scoring/mixture_likelihood.hpp>
+#include <shapesac/consensus/samplers/napsac_sampler.hpp>
+#include <shapesac/consensus/samplers/progressive_napsac_sampler.hpp>
+#include <shapesac/consensus/samplers/progressive_sampler.hpp>
+#include <shapesac/consensus/stopping/prosac_stopping.hpp>
 #include <shapesac/consensus/sample_consensus.hpp>
-#include <shapesac/consensus/sigma_consensus_refiner.hpp>
-#include <shapesac/consensus/sprt_verification.hpp>
-#include <shapesac/consensus/truncated_quadratic.hpp>
+#include <shapesac/consensus/refinement/sigma_consensus_refiner.hpp>
+#include <shapesac/consensus/verification/sprt_verification.hpp>
+#include <shapesac/consensus/scoring/truncated_quadratic.hpp>
 
 #include <algorithm>
 #include <cctype>
@@ -128,29 +129,11 @@ inline SamplerChoice sampler_from_string(std::string name) {
     detail::throw_invalid("unknown sampler '" + name + "' (choose uniform, prosac, napsac or pnapsac)");
 }
 
-/// Extra inputs of the runtime facade.
-struct EstimatorInputs {
-    /// PROSAC's per-point quality (higher first). Required for Estimator::Prosac.
-    const std::vector<float>* quality = nullptr;
-};
-
 /// Runs the named estimator with the given options and constraint.
 template <class Model, class Refiner = LeastSquares, class View, class C = NoConstraint>
 Result<Model> fit_with(Estimator estimator, const View& cloud, const ConsensusOptions& options, std::uint64_t seed,
                        const C& constraint = C{}, const EstimatorInputs& inputs = {}) {
-    switch (estimator) {
-        case Estimator::Ransac: return Ransac<Model, Refiner>(options).fit(cloud, seed, constraint);
-        case Estimator::Msac: return Msac<Model, Refiner>(options).fit(cloud, seed, constraint);
-        case Estimator::Mlesac: return Mlesac<Model, Refiner>(options).fit(cloud, seed, constraint);
-        case Estimator::Lmeds: return Lmeds<Model, Refiner>(options).fit(cloud, seed, constraint);
-        case Estimator::Prosac: {
-            if (!inputs.quality) detail::throw_invalid("prosac needs a per-point quality (EstimatorInputs::quality)");
-            Prosac<Model, Refiner> prosac(options);
-            prosac.sampler().set_quality(*inputs.quality);
-            return prosac.fit(cloud, seed, constraint);
-        }
-    }
-    detail::throw_invalid("unknown estimator");
+    return BuiltinEstimators::fit<Model, Refiner>(to_string(estimator), cloud, options, seed, constraint, inputs);
 }
 
 /// The sampler and the verification of fit_with's second form.
@@ -186,20 +169,15 @@ Result<Model> fit_with(RobustEstimator estimator, const PolicyChoice& policies, 
     sampler.kind = policies.sampler == SamplerChoice::Napsac              ? SamplerKind::Napsac
                    : policies.sampler == SamplerChoice::ProgressiveNapsac ? SamplerKind::ProgressiveNapsac
                                                                           : SamplerKind::Uniform;
-    const auto run = [&](auto scorer, auto refiner) {
-        SampleConsensus<Model, AnySampler, decltype(scorer), AdaptiveStopping, decltype(refiner), AnyVerification> e(options, sampler, scorer,
-                                                                                                                  {}, refiner, verify);
+    // Every entry's scorer (and MAGSAC++'s own refiner) with the chosen sampler
+    // and verification; PROSAC's entry keeps its scorer, the inlier count.
+    return RobustEstimators::visit(to_string(estimator), [&](auto entry) {
+        using Entry = decltype(entry);
+        SampleConsensus<Model, AnySampler, typename Entry::Scorer, AdaptiveStopping, typename Entry::template RefinerFor<Refiner>,
+                        AnyVerification>
+            e(options, sampler, {}, {}, {}, verify);
         return e.fit(cloud, seed, constraint);
-    };
-    switch (estimator) {
-        case RobustEstimator::Ransac:
-        case RobustEstimator::Prosac: return run(InlierCount{}, Refiner{});
-        case RobustEstimator::Msac: return run(TruncatedQuadratic{}, Refiner{});
-        case RobustEstimator::Mlesac: return run(MixtureLikelihood{}, Refiner{});
-        case RobustEstimator::Lmeds: return run(LeastMedian{}, Refiner{});
-        case RobustEstimator::Magsac: return run(MagsacScore{}, SigmaConsensus{});
-    }
-    detail::throw_invalid("unknown estimator");
+    });
 }
 
 }  // namespace shapesac

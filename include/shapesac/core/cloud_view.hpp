@@ -113,4 +113,17 @@ inline std::pair<std::size_t, Index> count_non_finite(const Map& points) {
     return {bad, first};
 }
 
+namespace detail {
+/// The estimators' check of a view whose producer does not promise finite
+/// points: a non-finite row throws, naming how many and the first.
+template <class View>
+void require_finite(const View& view) {
+    if (view.known_finite()) return;
+    const auto [bad, first] = count_non_finite(view.points());
+    if (bad)
+        throw_invalid("points contain " + std::to_string(bad) + " non-finite rows (first at index " + std::to_string(first) +
+                      "); build a PointCloud from them, which drops such rows");
+}
+}  // namespace detail
+
 }  // namespace shapesac

@@ -1,4 +1,4 @@
-// shapesac/consensus/progressive_sampler.hpp — PROSAC's sampler (Chum & Matas,
+// shapesac/consensus/samplers/progressive_sampler.hpp — PROSAC's sampler (Chum & Matas,
 // "Matching with PROSAC — Progressive Sample Consensus", CVPR 2005).
 //
 // Points are ordered by a user-supplied quality (higher = more likely an
@@ -17,7 +17,7 @@
 #include <shapesac/core/error.hpp>
 #include <shapesac/core/random.hpp>
 #include <shapesac/core/types.hpp>
-#include <shapesac/consensus/uniform_sampler.hpp>
+#include <shapesac/consensus/samplers/uniform_sampler.hpp>
 
 #include <algorithm>
 #include <cmath>

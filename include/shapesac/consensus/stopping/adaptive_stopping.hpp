@@ -1,10 +1,8 @@
-// shapesac/consensus/stopping.hpp — when the loop may stop.
-//
-// A stopping policy is asked, after each new best model, how many hypotheses
-// the loop needs in total; the engine stops at that count, at the iteration
-// cap, or at the deadline, and always reports which.
+// shapesac/consensus/stopping/adaptive_stopping.hpp — the classic adaptive
+// rule and a fixed iteration count (the slot's contract: contract.hpp).
 #pragma once
 
+#include <shapesac/consensus/stopping/contract.hpp>
 #include <shapesac/core/types.hpp>
 
 #include <algorithm>
@@ -14,18 +12,6 @@
 #include <vector>
 
 namespace shapesac {
-
-/// What a stopping policy sees after a new best.
-template <class SamplerState>
-struct StoppingContext {
-    std::size_t points = 0;
-    std::size_t sample_size = 0;
-    double confidence = 0.99;
-    std::size_t iteration = 0;               ///< hypotheses generated so far
-    std::size_t best_inliers = 0;
-    const std::vector<Index>* inliers = nullptr;  ///< the best model's inliers, ascending
-    SamplerState* sampler = nullptr;
-};
 
 namespace detail {
 /// k = log(1 - p) / log(1 - w^m), the number of samples after which an
@@ -45,6 +31,8 @@ inline std::size_t required_samples(double inlier_share, std::size_t m, double c
 /// Confidence-based k from the best inlier share (the classic adaptive rule).
 struct AdaptiveStopping {
     static constexpr const char* kName = "adaptive";
+    /// SPRT's corrected rule replaces this one where SPRT runs (stopping/contract.hpp).
+    static constexpr bool kAdaptive = true;
     template <class Ctx>
     std::size_t required(const Ctx& ctx) const {
         return detail::required_samples(double(ctx.best_inliers) / double(std::max<std::size_t>(ctx.points, 1)), ctx.sample_size,

@@ -1,4 +1,4 @@
-// shapesac/consensus/napsac_sampler.hpp — NAPSAC's sampler (Nasuto & Craddock,
+// shapesac/consensus/samplers/napsac_sampler.hpp — NAPSAC's sampler (Nasuto & Craddock,
 // "NAPSAC: High noise, high dimensional robust estimation — it's in the bag",
 // BMVC 2002; Myatt, Torr, Nasuto, Bishop & Craddock, BMVC 2002): the first
 // point of a minimal sample is drawn uniformly, the others from its spatial
@@ -15,7 +15,7 @@
 // (8 tries), then the sample is drawn uniformly.
 #pragma once
 
-#include <shapesac/consensus/uniform_sampler.hpp>
+#include <shapesac/consensus/samplers/uniform_sampler.hpp>
 #include <shapesac/core/cloud_view.hpp>
 #include <shapesac/core/error.hpp>
 #include <shapesac/core/random.hpp>

@@ -1,4 +1,4 @@
-// shapesac/consensus/sprt_verification.hpp — randomized verification by Wald's
+// shapesac/consensus/verification/sprt_verification.hpp — randomized verification by Wald's
 // sequential probability ratio test (Matas & Chum, "Randomized RANSAC with
 // sequential probability ratio test", ICCV 2005; Chum & Matas, "Optimal
 // Randomized RANSAC", PAMI 30(8) 2008).
@@ -31,7 +31,7 @@
 // epsilon is unknown and nothing is rejected.
 #pragma once
 
-#include <shapesac/consensus/verification.hpp>
+#include <shapesac/consensus/verification/verification.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-// shapesac/consensus/refiners.hpp — what happens to a winning hypothesis.
+// shapesac/consensus/refinement/refiners.hpp — what happens to a winning hypothesis.
 //
 //   NoRefit            the minimal-sample model as it is
 //   LeastSquares       one non-minimal refit on the final inliers (PCL's
@@ -9,6 +9,8 @@
 // The engine checks the constraints on every refined model and keeps the
 // unrefined one when a refit would break them.
 #pragma once
+
+#include <shapesac/consensus/refinement/contract.hpp>
 
 #include <cstddef>
 

@@ -1,4 +1,4 @@
-// shapesac/consensus/prosac_stopping.hpp — PROSAC's own termination (Chum &
+// shapesac/consensus/stopping/prosac_stopping.hpp — PROSAC's own termination (Chum &
 // Matas 2005, §2.2): among the top-n prefixes of the quality order, pick the
 // termination length n* that minimises the samples needed, subject to
 //  * non-randomness (Eq. 8-9): the support I_n within the top n must exceed
@@ -10,8 +10,8 @@
 // The loop stops once that holds for some n; the sampler stops growing at n*.
 #pragma once
 
-#include <shapesac/consensus/progressive_sampler.hpp>
-#include <shapesac/consensus/stopping.hpp>
+#include <shapesac/consensus/samplers/progressive_sampler.hpp>
+#include <shapesac/consensus/stopping/adaptive_stopping.hpp>
 
 #include <algorithm>
 #include <cmath>

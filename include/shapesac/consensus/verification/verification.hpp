@@ -1,4 +1,4 @@
-// shapesac/consensus/verification.hpp — the verification slot: what may reject
+// shapesac/consensus/verification/verification.hpp — the verification slot: what may reject
 // a hypothesis on a few points before it is scored on the whole cloud.
 //
 //   DefaultVerification   the engine's bail-out test (bail_out_test.hpp) where
@@ -15,6 +15,7 @@
 // is a constant, so the default engine compiles to what it was.
 #pragma once
 
+#include <shapesac/consensus/verification/contract.hpp>
 #include <shapesac/core/error.hpp>
 
 #include <algorithm>
@@ -22,8 +23,6 @@
 #include <string>
 
 namespace shapesac {
-
-enum class VerificationKind { None, BailOut, Sprt };
 
 inline const char* to_string(VerificationKind k) noexcept {
     switch (k) {

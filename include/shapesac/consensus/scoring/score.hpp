@@ -1,4 +1,4 @@
-// shapesac/consensus/score.hpp — what a scorer says about one hypothesis.
+// shapesac/consensus/scoring/score.hpp — what a scorer says about one hypothesis.
 #pragma once
 
 #include <cstddef>

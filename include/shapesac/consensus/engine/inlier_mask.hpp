@@ -1,4 +1,4 @@
-// shapesac/consensus/inlier_mask.hpp — inliers as a bit mask, then as indices.
+// shapesac/consensus/engine/inlier_mask.hpp — inliers as a bit mask, then as indices.
 //
 // Collecting inliers in parallel needs each block's output offset before it
 // is written. The engine therefore marks a block's inliers as bits (one pass

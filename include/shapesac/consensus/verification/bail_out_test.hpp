@@ -1,4 +1,4 @@
-// shapesac/consensus/bail_out_test.hpp — rejecting a hypothesis on a random
+// shapesac/consensus/verification/bail_out_test.hpp — rejecting a hypothesis on a random
 // subset before it is scored on the whole cloud (Capel 2005, "An effective
 // bail-out test for RANSAC consensus scoring"; Matas & Chum's T(d,d) test is
 // the case of a tiny subset).

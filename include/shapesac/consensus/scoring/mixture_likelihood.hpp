@@ -1,4 +1,4 @@
-// shapesac/consensus/mixture_likelihood.hpp — MLESAC's score (Torr & Zisserman
+// shapesac/consensus/scoring/mixture_likelihood.hpp — MLESAC's score (Torr & Zisserman
 // 2000, §3): the negative log-likelihood of the residuals under a mixture of
 // Gaussian inliers and uniform outliers,
 //     p(r) = gamma * 2 N(r; 0, sigma) + (1 - gamma) / v,       r = |residual| in [0, v]
@@ -10,7 +10,7 @@
 // residuals. The outlier range v is the diagonal of the data's bounding box.
 #pragma once
 
-#include <shapesac/consensus/score.hpp>
+#include <shapesac/consensus/scoring/contract.hpp>
 #include <shapesac/core/error.hpp>
 
 #include <Eigen/Core>

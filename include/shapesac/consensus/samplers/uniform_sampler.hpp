@@ -1,7 +1,8 @@
-// shapesac/consensus/uniform_sampler.hpp — RANSAC's sampler: m distinct points
+// shapesac/consensus/samplers/uniform_sampler.hpp — RANSAC's sampler: m distinct points
 // uniformly at random (Fischler & Bolles 1981).
 #pragma once
 
+#include <shapesac/consensus/samplers/contract.hpp>
 #include <shapesac/core/random.hpp>
 #include <shapesac/core/types.hpp>
 

@@ -1,11 +1,11 @@
-// shapesac/consensus/least_median.hpp — LMedS (Rousseeuw 1984): minimise the
+// shapesac/consensus/scoring/least_median.hpp — LMedS (Rousseeuw 1984): minimise the
 // median of squared residuals. Needs no threshold; the final inliers are the
 // points within 2.5 robust sigma, sigma = 1.4826 (1 + 5 / (n - p)) sqrt(median)
 // (Rousseeuw & Leroy 1987, ch. 5). Breaks down beyond 50 % outliers. The
 // user's threshold only drives the adaptive iteration count (Score::support).
 #pragma once
 
-#include <shapesac/consensus/score.hpp>
+#include <shapesac/consensus/scoring/contract.hpp>
 
 #include <Eigen/Core>
 

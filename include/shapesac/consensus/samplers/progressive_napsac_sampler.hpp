@@ -1,4 +1,4 @@
-// shapesac/consensus/progressive_napsac_sampler.hpp — Progressive NAPSAC
+// shapesac/consensus/samplers/progressive_napsac_sampler.hpp — Progressive NAPSAC
 // (Barath, Noskova, Ivashechkin & Matas, "MAGSAC++, a fast, reliable and
 // accurate robust estimator", CVPR 2020, §4): local samples first, growing
 // towards global sampling.
@@ -20,7 +20,7 @@
 // where a quality exists; use ProgressiveSampler for quality-ordered data).
 #pragma once
 
-#include <shapesac/consensus/napsac_sampler.hpp>
+#include <shapesac/consensus/samplers/napsac_sampler.hpp>
 
 #include <cstdint>
 #include <vector>

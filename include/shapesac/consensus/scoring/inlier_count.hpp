@@ -1,8 +1,8 @@
-// shapesac/consensus/inlier_count.hpp — RANSAC's score (Fischler & Bolles 1981):
+// shapesac/consensus/scoring/inlier_count.hpp — RANSAC's score (Fischler & Bolles 1981):
 // the number of points within the threshold.
 #pragma once
 
-#include <shapesac/consensus/score.hpp>
+#include <shapesac/consensus/scoring/contract.hpp>
 
 #include <shapesac/core/types.hpp>
 
@@ -13,6 +13,8 @@ namespace shapesac {
 struct InlierCount {
     static constexpr bool kNeedsAllResiduals = false;
     static constexpr const char* kName = "ransac";
+    /// The bail-out test compares subset inlier counts (Capel 2005).
+    static constexpr BailOutStatistic kBailOut = BailOutStatistic::InlierCount;
 
     struct Accumulator {
         std::size_t inliers = 0;

@@ -1,9 +1,9 @@
-// shapesac/consensus/truncated_quadratic.hpp — MSAC's score (Torr & Zisserman
+// shapesac/consensus/scoring/truncated_quadratic.hpp — MSAC's score (Torr & Zisserman
 // 2000, Eq. 6): sum of min(r^2, t^2). Inliers count by how well they fit, not
 // only by being inside the band.
 #pragma once
 
-#include <shapesac/consensus/score.hpp>
+#include <shapesac/consensus/scoring/contract.hpp>
 
 #include <shapesac/core/types.hpp>
 
@@ -14,6 +14,8 @@ namespace shapesac {
 struct TruncatedQuadratic {
     static constexpr bool kNeedsAllResiduals = false;
     static constexpr const char* kName = "msac";
+    /// Each point adds min(r^2, t^2), a term in [0, t^2]: the bail-out test applies.
+    static constexpr BailOutStatistic kBailOut = BailOutStatistic::BoundedCost;
 
     struct Accumulator {
         double cost = 0.0;
@@ -36,6 +38,9 @@ struct TruncatedQuadratic {
     }
 
     Score finish(const Accumulator& acc, float*, std::size_t) const { return Score{acc.cost, acc.inliers, double(threshold_), acc.inliers}; }
+
+    /// The largest per-point term, t^2 (after prepare).
+    double cost_bound() const noexcept { return double(threshold_) * double(threshold_); }
 
 private:
     float threshold_ = 0.f;

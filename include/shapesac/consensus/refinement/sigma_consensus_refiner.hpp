@@ -1,4 +1,4 @@
-// shapesac/consensus/sigma_consensus_refiner.hpp — sigma-consensus++, MAGSAC++'s
+// shapesac/consensus/refinement/sigma_consensus_refiner.hpp — sigma-consensus++, MAGSAC++'s
 // refinement (Barath, Noskova, Ivashechkin & Matas, CVPR 2020, §3 and
 // Algorithm 2): iteratively reweighted least squares in which each point's
 // weight is the MAGSAC++ weight marginalised over sigma in [0, sigma_max],
@@ -26,7 +26,8 @@
 // instead of the final least-squares refit, after the loop.
 #pragma once
 
-#include <shapesac/consensus/magsac_score.hpp>
+#include <shapesac/consensus/refinement/contract.hpp>
+#include <shapesac/consensus/scoring/magsac_score.hpp>
 #include <shapesac/core/cloud_view.hpp>
 #include <shapesac/core/types.hpp>
 #include <shapesac/models/plane.hpp>
@@ -41,15 +42,6 @@
 #include <vector>
 
 namespace shapesac {
-
-/// What a refiner with a refine() hook returns to the engine.
-template <class Model>
-struct RefinedFit {
-    std::optional<Model> model;     ///< empty: keep the hypothesis
-    double sigma = 0.0;             ///< the estimated noise scale, metres
-    double inlier_threshold = 0.0;  ///< distance of the final inliers
-    std::size_t refits = 0;
-};
 
 namespace detail {
 

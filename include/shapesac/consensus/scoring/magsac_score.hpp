@@ -1,4 +1,4 @@
-// shapesac/consensus/magsac_score.hpp — MAGSAC++'s score (Barath, Noskova,
+// shapesac/consensus/scoring/magsac_score.hpp — MAGSAC++'s score (Barath, Noskova,
 // Ivashechkin & Matas, "MAGSAC++, a fast, reliable and accurate robust
 // estimator", CVPR 2020): the quality of a hypothesis marginalised over the
 // noise scale sigma in [0, sigma_max] instead of being tied to one threshold.
@@ -23,7 +23,7 @@
 // within that band.
 #pragma once
 
-#include <shapesac/consensus/score.hpp>
+#include <shapesac/consensus/scoring/contract.hpp>
 #include <shapesac/core/error.hpp>
 
 #include <array>
@@ -90,6 +90,8 @@ struct MagsacConstants {
 struct MagsacScore {
     static constexpr bool kNeedsAllResiduals = false;
     static constexpr const char* kName = "magsac";
+    /// The normalised loss of each point lies in [0, 1]: the bail-out test applies.
+    static constexpr BailOutStatistic kBailOut = BailOutStatistic::BoundedCost;
 
     /// sigma_max in metres; 0 takes ConsensusOptions::threshold (the default).
     double max_sigma = 0.0;
@@ -135,6 +137,8 @@ struct MagsacScore {
     /// sigma_max and the band k sigma_max of the current fit (after prepare).
     double sigma_max() const noexcept { return sigma_max_; }
     double band() const noexcept { return double(band_); }
+    /// The largest per-point term of the normalised loss.
+    static constexpr double cost_bound() noexcept { return 1.0; }
 
 private:
     static constexpr int kTable = 4096;
