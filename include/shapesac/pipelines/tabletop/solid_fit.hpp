@@ -180,22 +180,16 @@ inline bool settle_axis(const SolidPoints& s, double threshold, const TabletopOb
     return true;
 }
 
-}  // namespace detail
-
-/// The solid as a box, or nothing (and `why`).
-inline std::optional<SolidFit> fit_solid_cuboid(const SolidPoints& s, double threshold, const TabletopObjectsOptions& o, std::string& why) {
-    // The faces' directions set the box; every point of the solid, on a face
-    // or on a piece found curved (a top seen at a grazing angle, bent by the
-    // depth edge's smear), counts in its inlier share.
+/// The box's face directions, the largest faces first: each face parallel
+/// to a direction so far (it joins it, weighted by its points), or
+/// perpendicular to all of them (a new one, three at most). False (and
+/// `why`) when the faces do not make a box's.
+inline bool box_face_directions(const SolidPoints& s, const TabletopObjectsOptions& o, double cos_tol, double sin_tol, std::vector<Eigen::Vector3d>& dirs,
+                                std::vector<double>& weights, std::string& why) {
     const Eigen::Index n = s.q.rows();
-    const double cos_tol = std::cos(deg_to_rad(o.face_angle_tolerance_deg)), sin_tol = std::sin(deg_to_rad(o.face_angle_tolerance_deg));
-    // Face directions, the largest faces first: each face parallel to a
-    // direction so far, or perpendicular to all of them.
     std::vector<std::size_t> order(s.faces.size());
     for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
     std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return s.faces[a].points > s.faces[b].points; });
-    std::vector<Eigen::Vector3d> dirs;
-    std::vector<double> weights;
     // A face sets a direction when it holds a few per cent of the solid (a
     // box's top seen at a grazing angle holds that much); a smaller piece (a
     // crease, a label's edge) only counts in the share. A face that fits no
@@ -219,22 +213,145 @@ inline std::optional<SolidFit> fit_solid_cuboid(const SolidPoints& s, double thr
         if (!perpendicular || dirs.size() == 3) {
             if (f.points < conflicting) continue;
             why = "faces neither parallel nor perpendicular";
-            return std::nullopt;
+            return false;
         }
         dirs.push_back(f.normal);
         weights.push_back(double(f.points));
     }
     if (dirs.empty()) {
         why = "no face";
-        return std::nullopt;
+        return false;
     }
     // A box rests on a surface: a face seen alone is its top or one of its
     // sides. A lone face tilted from both is a patch of something else (the
     // inside of a bowl, a bag's side).
     if (dirs.size() == 1 && std::abs(dirs[0].z()) < cos_tol && std::abs(dirs[0].z()) > sin_tol) {
         why = "a lone face neither horizontal nor vertical";
-        return std::nullopt;
+        return false;
     }
+    return true;
+}
+
+/// The points' spread along the box's axes (`local`: the points in the
+/// box's frame), 1 % trimmed at each end against noise.
+inline void box_spread(const Points3d& local, Eigen::Vector3d& lo, Eigen::Vector3d& hi) {
+    const Eigen::Index n = local.rows();
+    for (int k = 0; k < 3; ++k) {
+        std::vector<double> along(static_cast<std::size_t>(n));
+        for (Eigen::Index i = 0; i < n; ++i) along[std::size_t(i)] = local(i, k);
+        std::tie(lo(k), hi(k)) = detail::spread_of(std::move(along), 0.01);
+    }
+}
+
+/// ProcedureInlierCuboid's count on the box as seen (centre `seen_centre`,
+/// half extents `h`, in the box's frame): the points within `threshold` of
+/// its surface; `cost` gets the sum of min(d, threshold)^2.
+inline std::size_t box_inliers(const Points3d& local, const Eigen::Vector3d& seen_centre, const Eigen::Vector3d& h, double threshold, double& cost) {
+    std::size_t on = 0;
+    for (Eigen::Index i = 0; i < local.rows(); ++i) {
+        const Eigen::Vector3d qi = local.row(i).transpose() - seen_centre;
+        const double d = detail::box_surface_distance(qi, h);
+        on += d <= threshold;
+        cost += std::min(d * d, threshold * threshold);
+    }
+    return on;
+}
+
+/// Hypotheses for the cylinder: the wall's points with normals (the curved
+/// pieces', or every point's when `walls_only` is false), an even stride
+/// through them, at most `limit`. False when fewer than 20.
+inline bool wall_samples(const SolidPoints& s, bool walls_only, std::size_t limit, PointMatrix& pts, PointMatrix& nrm) {
+    std::vector<Eigen::Index> rows;
+    for (Eigen::Index i = 0; i < s.q.rows(); ++i)
+        if ((!walls_only || s.face[std::size_t(i)] < 0) && std::isfinite(s.nq(i, 0))) rows.push_back(i);
+    const std::size_t m = std::min(rows.size(), limit);
+    if (m < 20) return false;
+    pts.resize(Eigen::Index(m), 3);
+    nrm.resize(Eigen::Index(m), 3);
+    for (std::size_t k = 0; k < m; ++k) {
+        const Eigen::Index i = rows[k * rows.size() / m];
+        pts.row(Eigen::Index(k)) = s.q.row(i).cast<float>();
+        nrm.row(Eigen::Index(k)) = s.nq.row(i).cast<float>();
+    }
+    return true;
+}
+
+/// The solid's extent along the cylinder's axis (from `p0`), 1 % trimmed at each end.
+inline std::pair<double, double> axis_extent(const SolidPoints& s, const Eigen::Vector3d& p0, const Eigen::Vector3d& axis) {
+    std::vector<double> t(static_cast<std::size_t>(s.q.rows()));
+    for (Eigen::Index i = 0; i < s.q.rows(); ++i) t[std::size_t(i)] = (s.q.row(i).transpose() - p0).dot(axis);
+    return detail::spread_of(std::move(t), 0.01);
+}
+
+/// What the solid's points say of a closed cylinder (axis through `p0`,
+/// radius `rad`, from t0 to t1 along the axis).
+struct CylinderTally {
+    std::size_t on = 0;      ///< points within the threshold of its surface
+    std::size_t wall = 0;    ///< points on the near wall with a normal
+    std::size_t inside = 0;  ///< points on the far wall's inner face, below the rim
+    double cost = 0;         ///< sum of min(d, threshold)^2
+    double outward = 0;      ///< sum of the near wall's normals' cosines with the radial directions
+};
+
+inline CylinderTally cylinder_tally(const SolidPoints& s, const Eigen::Vector3d& p0, const Eigen::Vector3d& axis, double rad, double t0, double t1,
+                                    double threshold) {
+    CylinderTally c;
+    for (Eigen::Index i = 0; i < s.q.rows(); ++i) {
+        const Eigen::Vector3d v = s.q.row(i).transpose() - p0;
+        const double ti = v.dot(axis);
+        const Eigen::Vector3d radial = v - ti * axis;
+        const double rho = radial.norm();
+        // Distance to the closed surface: the wall between the ends, the discs at the ends.
+        const double beyond = std::max({0.0, t0 - ti, ti - t1});
+        const double to_wall = std::hypot(rho - rad, beyond);
+        const double to_end = std::hypot(std::max(0.0, rho - rad), std::min(std::abs(ti - t0), std::abs(ti - t1)));
+        double d = std::min(to_wall, to_end);
+        // The camera sees a closed cylinder's wall on its own side of the
+        // axis only; a point behind the axis, inside the wall, is the inside
+        // of an open one (a cup's far inner wall above its rim).
+        const bool near_side = radial.dot(s.camera - s.q.row(i).transpose()) > 0;
+        if (!near_side && rho <= rad + threshold && beyond <= threshold) d = 0;
+        // The far wall's inner face, below the rim (not the lid of a closed can).
+        c.inside += !near_side && std::abs(rho - rad) <= threshold && ti < t1 - 2 * threshold;
+        c.on += d <= threshold;
+        c.cost += std::min(d * d, threshold * threshold);
+        if (near_side && to_wall <= threshold && rho > 0 && std::isfinite(s.nq(i, 0))) {
+            c.outward += s.nq.row(i).dot(radial / rho);
+            ++c.wall;
+        }
+    }
+    return c;
+}
+
+/// The arc the wall turns by around the axis (x, y across it), in degrees:
+/// the 10-degree bins that hold a point within `threshold` of the wall.
+inline double wall_arc_deg(const SolidPoints& s, bool walls_only, const Eigen::Vector3d& p0, const Eigen::Vector3d& axis, const Eigen::Vector3d& x,
+                           const Eigen::Vector3d& y, double rad, double threshold) {
+    constexpr int kBins = 36;
+    bool seen[kBins] = {};
+    for (Eigen::Index i = 0; i < s.q.rows(); ++i) {
+        if (walls_only && s.face[std::size_t(i)] >= 0) continue;
+        const Eigen::Vector3d v = s.q.row(i).transpose() - p0;
+        const Eigen::Vector3d radial = v - v.dot(axis) * axis;
+        if (std::abs(radial.norm() - rad) > threshold) continue;
+        const double a = std::atan2(radial.dot(y), radial.dot(x));
+        seen[std::min(kBins - 1, std::max(0, int((a / (2 * 3.141592653589793) + 0.5) * kBins)))] = true;
+    }
+    return 360.0 * double(std::count(seen, seen + kBins, true)) / kBins;
+}
+
+}  // namespace detail
+
+/// The solid as a box, or nothing (and `why`).
+inline std::optional<SolidFit> fit_solid_cuboid(const SolidPoints& s, double threshold, const TabletopObjectsOptions& o, std::string& why) {
+    // The faces' directions set the box; every point of the solid, on a face
+    // or on a piece found curved (a top seen at a grazing angle, bent by the
+    // depth edge's smear), counts in its inlier share.
+    const Eigen::Index n = s.q.rows();
+    const double cos_tol = std::cos(deg_to_rad(o.face_angle_tolerance_deg)), sin_tol = std::sin(deg_to_rad(o.face_angle_tolerance_deg));
+    std::vector<Eigen::Vector3d> dirs;
+    std::vector<double> weights;
+    if (!detail::box_face_directions(s, o, cos_tol, sin_tol, dirs, weights, why)) return std::nullopt;
     const auto axes = detail::box_axes(dirs, weights, s, cos_tol);
     if (!axes) {
         why = "too few points on the top";
@@ -245,14 +362,9 @@ inline std::optional<SolidFit> fit_solid_cuboid(const SolidPoints& s, double thr
     fit.rotation = *axes;
     fit.faces = int(dirs.size());
     fit.upright = std::abs(fit.rotation(2, 2)) >= cos_tol;
-    // Extents: the points' spread along the axes, 1 % trimmed at each end against noise.
     const Points3d local = s.q * fit.rotation;
     Eigen::Vector3d lo, hi;
-    for (int k = 0; k < 3; ++k) {
-        std::vector<double> along(static_cast<std::size_t>(n));
-        for (Eigen::Index i = 0; i < n; ++i) along[std::size_t(i)] = local(i, k);
-        std::tie(lo(k), hi(k)) = detail::spread_of(std::move(along), 0.01);
-    }
+    detail::box_spread(local, lo, hi);
     // ProcedureInlierCuboid, below, on the box as seen.
     const Eigen::Vector3d seen_centre = 0.5 * (lo + hi), h = 0.5 * (hi - lo);
     // An axis the visible faces do not span (a side face seen alone) has no
@@ -266,14 +378,8 @@ inline std::optional<SolidFit> fit_solid_cuboid(const SolidPoints& s, double thr
         }
     fit.size = hi - lo;
     fit.center = fit.rotation * (0.5 * (lo + hi));
-    std::size_t on = 0;
     double cost = 0;
-    for (Eigen::Index i = 0; i < n; ++i) {
-        const Eigen::Vector3d qi = local.row(i).transpose() - seen_centre;
-        const double d = detail::box_surface_distance(qi, h);
-        on += d <= threshold;
-        cost += std::min(d * d, threshold * threshold);
-    }
+    const std::size_t on = detail::box_inliers(local, seen_centre, h, threshold, cost);
     fit.inlier_share = double(on) / double(n);
     fit.cost = cost / (threshold * threshold * double(n));
     if (fit.inlier_share < o.min_inlier_share) {
@@ -291,27 +397,12 @@ inline std::optional<SolidFit> fit_solid_cylinder(const SolidPoints& s, double t
     // mostly its lid). A far cup's wall can come out of the split as narrow
     // "faces" (the depth noise's distance spans a third of its circle): with
     // no curved piece, every point is a wall candidate, and the share, the
-    // arc and the wall's normals below decide.
+    // arc and the wall's normals below decide. The flat ends count in the share.
     const bool walls_only = s.curved >= o.segmentation.min_curved_points;
-    // Hypotheses from the wall: the curved pieces' points with normals (an
-    // even stride through them); the flat ends count in the share below.
     PointMatrix pts, nrm;
-    {
-        std::vector<Eigen::Index> rows;
-        for (Eigen::Index i = 0; i < n; ++i)
-            if ((!walls_only || s.face[std::size_t(i)] < 0) && std::isfinite(s.nq(i, 0))) rows.push_back(i);
-        const std::size_t m = std::min(rows.size(), o.max_fit_points);
-        if (m < 20) {
-            why = "too few normals";
-            return std::nullopt;
-        }
-        pts.resize(Eigen::Index(m), 3);
-        nrm.resize(Eigen::Index(m), 3);
-        for (std::size_t k = 0; k < m; ++k) {
-            const Eigen::Index i = rows[k * rows.size() / m];
-            pts.row(Eigen::Index(k)) = s.q.row(i).cast<float>();
-            nrm.row(Eigen::Index(k)) = s.nq.row(i).cast<float>();
-        }
+    if (!detail::wall_samples(s, walls_only, o.max_fit_points, pts, nrm)) {
+        why = "too few normals";
+        return std::nullopt;
     }
     ConsensusOptions co(threshold, o.confidence, o.max_iterations);
     const RadiusRange radius(o.cylinder_radius_min, o.cylinder_radius_max);
@@ -336,41 +427,13 @@ inline std::optional<SolidFit> fit_solid_cylinder(const SolidPoints& s, double t
     fit.shape = SolidShape::cylinder;
     fit.radius = rad;
     fit.upright = axis.z() >= cos_tol;
-    // The extent along the axis, and the outward normals of the wall.
-    std::vector<double> t(static_cast<std::size_t>(n));
-    for (Eigen::Index i = 0; i < n; ++i) t[std::size_t(i)] = (s.q.row(i).transpose() - p0).dot(axis);
-    const auto [t0, t1] = detail::spread_of(t, 0.01);
-    std::size_t on = 0, wall = 0, inside = 0;
-    double cost = 0, outward = 0;
-    for (Eigen::Index i = 0; i < n; ++i) {
-        const Eigen::Vector3d v = s.q.row(i).transpose() - p0;
-        const double ti = v.dot(axis);
-        const Eigen::Vector3d radial = v - ti * axis;
-        const double rho = radial.norm();
-        // Distance to the closed surface: the wall between the ends, the discs at the ends.
-        const double beyond = std::max({0.0, t0 - ti, ti - t1});
-        const double to_wall = std::hypot(rho - rad, beyond);
-        const double to_end = std::hypot(std::max(0.0, rho - rad), std::min(std::abs(ti - t0), std::abs(ti - t1)));
-        double d = std::min(to_wall, to_end);
-        // The camera sees a closed cylinder's wall on its own side of the
-        // axis only; a point behind the axis, inside the wall, is the inside
-        // of an open one (a cup's far inner wall above its rim).
-        const bool near_side = radial.dot(s.camera - s.q.row(i).transpose()) > 0;
-        if (!near_side && rho <= rad + threshold && beyond <= threshold) d = 0;
-        // The far wall's inner face, below the rim (not the lid of a closed can).
-        inside += !near_side && std::abs(rho - rad) <= threshold && ti < t1 - 2 * threshold;
-        on += d <= threshold;
-        cost += std::min(d * d, threshold * threshold);
-        if (near_side && to_wall <= threshold && rho > 0 && std::isfinite(s.nq(i, 0))) {
-            outward += s.nq.row(i).dot(radial / rho);
-            ++wall;
-        }
-    }
-    fit.inlier_share = double(on) / double(n);
-    fit.cost = cost / (threshold * threshold * double(n));
+    const auto [t0, t1] = detail::axis_extent(s, p0, axis);
+    const detail::CylinderTally c = detail::cylinder_tally(s, p0, axis, rad, t0, t1, threshold);
+    fit.inlier_share = double(c.on) / double(n);
+    fit.cost = c.cost / (threshold * threshold * double(n));
     // A closed cylinder hides its far wall; a tenth of the points on its
     // inner face is more than the noise of the rim puts there.
-    fit.open = double(inside) >= kOpenInsideShare * double(n);
+    fit.open = double(c.inside) >= kOpenInsideShare * double(n);
     if (fit.inlier_share < o.min_inlier_share) {
         why = "cylinder inlier share " + std::to_string(fit.inlier_share) + " below " + std::to_string(o.min_inlier_share);
         return std::nullopt;
@@ -380,10 +443,10 @@ inline std::optional<SolidFit> fit_solid_cylinder(const SolidPoints& s, double t
     // and a cup's taper (a mean cosine above 0.9). A concave wall (a bowl's
     // inside) points inward, and the wall of a bowl, a ball or a cone, cut
     // by a cylinder, tilts from the radial by 30 degrees and more on average.
-    if (wall == 0 || outward / double(wall) < kMinWallCosine) {
-        why = outward < 0 ? "the curved surface is concave"
-                          : "the wall's normals are not radial (mean cosine " + std::to_string(wall ? outward / double(wall) : 0.0) +
-                                " below " + std::to_string(kMinWallCosine) + ": a bowl, a ball or a cone)";
+    if (c.wall == 0 || c.outward / double(c.wall) < kMinWallCosine) {
+        why = c.outward < 0 ? "the curved surface is concave"
+                            : "the wall's normals are not radial (mean cosine " + std::to_string(c.wall ? c.outward / double(c.wall) : 0.0) +
+                                  " below " + std::to_string(kMinWallCosine) + ": a bowl, a ball or a cone)";
         return std::nullopt;
     }
     // The wall must turn: a strip a few degrees wide of a wide cylinder is
@@ -391,22 +454,10 @@ inline std::optional<SolidFit> fit_solid_cylinder(const SolidPoints& s, double t
     // same of a cup's circle (cup_min_arc_deg); an occluded cylinder shows
     // less than the half a camera sees, but no less than cylinder_min_arc_deg.
     const Eigen::Vector3d x = shapesac::detail::complete_basis(axis).first, y = axis.cross(x);
-    {
-        constexpr int kBins = 36;
-        bool seen[kBins] = {};
-        for (Eigen::Index i = 0; i < n; ++i) {
-            if (walls_only && s.face[std::size_t(i)] >= 0) continue;
-            const Eigen::Vector3d v = s.q.row(i).transpose() - p0;
-            const Eigen::Vector3d radial = v - v.dot(axis) * axis;
-            if (std::abs(radial.norm() - rad) > threshold) continue;
-            const double a = std::atan2(radial.dot(y), radial.dot(x));
-            seen[std::min(kBins - 1, std::max(0, int((a / (2 * 3.141592653589793) + 0.5) * kBins)))] = true;
-        }
-        const double arc = 360.0 * double(std::count(seen, seen + kBins, true)) / kBins;
-        if (arc < o.cylinder_min_arc_deg) {
-            why = "the wall turns by " + std::to_string(int(arc)) + " degrees only";
-            return std::nullopt;
-        }
+    const double arc = detail::wall_arc_deg(s, walls_only, p0, axis, x, y, rad, threshold);
+    if (arc < o.cylinder_min_arc_deg) {
+        why = "the wall turns by " + std::to_string(int(arc)) + " degrees only";
+        return std::nullopt;
     }
     fit.rotation.col(0) = x;
     fit.rotation.col(1) = y;
