@@ -135,6 +135,94 @@ inline DetectedObject as_detected(const SolidObject& s, const Eigen::Isometry3d&
     return d;
 }
 
+namespace detail {
+
+/// Algorithm 1's regions of the object points, each judged whole by
+/// Algorithm 2 (one cup or one box standing on the table; `r`, `t`: table
+/// from sensor): the objects it finds go to `solids`, their regions' points
+/// marked in `taken`. Returns how many it found.
+inline std::size_t paper_objects(const PointCloud& objects_cloud, const PointMatrix& normals, const Segmentation& seg, const Eigen::Matrix3f& r,
+                                 const Eigen::Vector3f& t, const Eigen::Matrix3d& tr, const Eigen::Vector3d& tt, const TabletopObjectsOptions& options,
+                                 std::vector<char>& taken, std::vector<SolidObject>& solids) {
+    spatial::ClusteringOptions co;
+    co.tolerance = options.cluster_tolerance;
+    co.min_size = Index(options.min_cluster_points);
+    co.search = spatial::ClusterSearch::automatic;  // the organized fast path on depth frames
+    co.pixel_window = options.cluster_pixel_window;
+    const auto regions = spatial::euclidean_clusters(objects_cloud, co);
+    std::size_t found = 0;
+    for (std::size_t c = 0; c < regions.size(); ++c) {
+        std::string why;
+        auto obj = paper_region_object(objects_cloud, regions[c], r, t, options, options.seed + 7919 * std::uint64_t(c), why);
+        if (!obj) continue;
+        for (const Index i : regions[c]) taken[std::size_t(i)] = 1;
+        obj->points = points_of_members(objects_cloud, normals, seg, obj->members, tr, tt);
+        ++found;
+        solids.push_back(std::move(*obj));
+    }
+    return found;
+}
+
+/// The solids of the surface split (surfaces grouped by convexity) that no
+/// region Algorithm 2 explained holds the most of, each a cuboid or a
+/// cylinder in any pose: those go to `solids`, the others to `refused` with
+/// why. Returns the solids examined.
+inline std::size_t fit_solids(const PointCloud& objects_cloud, const PointMatrix& normals, const Segmentation& seg, const std::vector<char>& taken,
+                              const Eigen::Matrix3d& tr, const Eigen::Vector3d& tt, const TabletopObjectsOptions& options,
+                              std::vector<SolidObject>& solids, std::vector<RefusedSolid>& refused) {
+    std::size_t examined = 0;
+    std::vector<std::int32_t> members;
+    for (std::size_t k = 0; k < seg.solids.size(); ++k) {
+        const SolidPoints s = solid_points(objects_cloud, normals, seg, seg.solids[k], tr, tt, members);
+        if (members.size() < options.min_cluster_points) continue;  // ThresSizeRegion: clutter, not an object
+        std::size_t in_taken = 0;
+        for (const std::int32_t i : members) in_taken += taken[std::size_t(i)];
+        if (2 * in_taken > members.size()) continue;  // a region Algorithm 2 explained whole
+        ++examined;
+        double depth = 0;
+        for (const std::int32_t i : members) depth += double(objects_cloud.point(Index(i)).norm());
+        depth /= double(members.size());
+        std::string why;
+        auto obj = classify_solid(s, depth, options, options.seed + 7919 * std::uint64_t(k), why);
+        if (!obj) {
+            refused.push_back({s, members, std::to_string(members.size()) + " points: " + why});
+            continue;
+        }
+        obj->members = members;
+        solids.push_back(std::move(*obj));
+    }
+    return examined;
+}
+
+/// The object points in the table frame, against which an unorganized
+/// frame's solids are judged (a depth frame's are judged against its
+/// pixels around each solid: empty).
+inline Points3d objects_in_table_frame(const PointCloud& cloud, const PointCloud& objects_cloud, const Eigen::Isometry3d& table_from_sensor) {
+    Points3d objects_in_table;
+    if (!cloud.is_organized()) {
+        objects_in_table.resize(Eigen::Index(objects_cloud.size()), 3);
+        for (Index i = 0; i < objects_cloud.size(); ++i)
+            objects_in_table.row(Eigen::Index(i)) = (table_from_sensor * objects_cloud.point(i).cast<double>()).transpose();
+    }
+    return objects_in_table;
+}
+
+/// What the solids are judged against (see-through points, occluded parts);
+/// it refers to `cloud`, `object_points` and `objects_in_table`.
+inline SeeThroughFrame see_through_frame(const PointCloud& cloud, const std::vector<Index>& object_points, const Points3d& objects_in_table,
+                                         const Eigen::Isometry3d& table_from_sensor, const TabletopObjectsOptions& options) {
+    SeeThroughFrame frame_view;
+    frame_view.cloud = &cloud;
+    frame_view.object_points = &object_points;
+    frame_view.objects = &objects_in_table;
+    frame_view.table_from_sensor = table_from_sensor;
+    // Mixed pixels float up to a centimetre off a depth edge (more on the far table).
+    frame_view.margin = std::max(0.01, options.threshold_at(1.0, options.box_threshold));
+    return frame_view;
+}
+
+}  // namespace detail
+
 }  // namespace tabletop
 
 /// Paper 003, Steps 2-5.
@@ -184,60 +272,12 @@ inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, co
     // the solids.
     std::vector<tabletop::SolidObject> solids;
     std::vector<char> taken(std::size_t(objects_cloud.size()), 0);
-    {
-        spatial::ClusteringOptions co;
-        co.tolerance = options.cluster_tolerance;
-        co.min_size = Index(options.min_cluster_points);
-        co.search = spatial::ClusterSearch::automatic;  // the organized fast path on depth frames
-        co.pixel_window = options.cluster_pixel_window;
-        const auto regions = spatial::euclidean_clusters(objects_cloud, co);
-        for (std::size_t c = 0; c < regions.size(); ++c) {
-            std::string why;
-            auto obj = tabletop::paper_region_object(objects_cloud, regions[c], r, t, options, options.seed + 7919 * std::uint64_t(c), why);
-            if (!obj) continue;
-            for (const Index i : regions[c]) taken[std::size_t(i)] = 1;
-            obj->points = tabletop::points_of_members(objects_cloud, normals, seg, obj->members, tr, tt);
-            ++out.clusters;
-            solids.push_back(std::move(*obj));
-        }
-    }
-    std::vector<std::int32_t> members;
+    out.clusters += tabletop::detail::paper_objects(objects_cloud, normals, seg, r, t, tr, tt, options, taken, solids);
     std::vector<tabletop::RefusedSolid> refused;
-    for (std::size_t k = 0; k < seg.solids.size(); ++k) {
-        const tabletop::SolidPoints s = tabletop::solid_points(objects_cloud, normals, seg, seg.solids[k], tr, tt, members);
-        if (members.size() < options.min_cluster_points) continue;  // ThresSizeRegion: clutter, not an object
-        std::size_t in_taken = 0;
-        for (const std::int32_t i : members) in_taken += taken[std::size_t(i)];
-        if (2 * in_taken > members.size()) continue;  // a region Algorithm 2 explained whole
-        ++out.clusters;
-        double depth = 0;
-        for (const std::int32_t i : members) depth += double(objects_cloud.point(Index(i)).norm());
-        depth /= double(members.size());
-        std::string why;
-        auto obj = tabletop::classify_solid(s, depth, options, options.seed + 7919 * std::uint64_t(k), why);
-        if (!obj) {
-            refused.push_back({s, members, std::to_string(members.size()) + " points: " + why});
-            continue;
-        }
-        obj->members = members;
-        solids.push_back(std::move(*obj));
-    }
+    out.clusters += tabletop::detail::fit_solids(objects_cloud, normals, seg, taken, tr, tt, options, solids, refused);
     // Solids no visible point contradicts, the parts of one occluded object joined.
-    // (An unorganized frame is judged against the object points, in the table
-    // frame; a depth frame against its pixels around each solid.)
-    Points3d objects_in_table;
-    if (!cloud.is_organized()) {
-        objects_in_table.resize(Eigen::Index(objects_cloud.size()), 3);
-        for (Index i = 0; i < objects_cloud.size(); ++i)
-            objects_in_table.row(Eigen::Index(i)) = (table_from_sensor * objects_cloud.point(i).cast<double>()).transpose();
-    }
-    tabletop::SeeThroughFrame frame_view;
-    frame_view.cloud = &cloud;
-    frame_view.object_points = &object_points;
-    frame_view.objects = &objects_in_table;
-    frame_view.table_from_sensor = table_from_sensor;
-    // Mixed pixels float up to a centimetre off a depth edge (more on the far table).
-    frame_view.margin = std::max(0.01, options.threshold_at(1.0, options.box_threshold));
+    const Points3d objects_in_table = tabletop::detail::objects_in_table_frame(cloud, objects_cloud, table_from_sensor);
+    const tabletop::SeeThroughFrame frame_view = tabletop::detail::see_through_frame(cloud, object_points, objects_in_table, table_from_sensor, options);
     tabletop::drop_see_through(solids, frame_view, refused);
     tabletop::join_refused(refused, solids, frame_view, options, options.seed + 15485863);
     for (const tabletop::RefusedSolid& f : refused) out.rejected.push_back(f.why);
