@@ -32,6 +32,8 @@
 #include <shapesac/core/cloud_view.hpp>
 #include <shapesac/core/error.hpp>
 #include <shapesac/core/types.hpp>
+#include <shapesac/models/cuboid/box_from_faces.hpp>    // detail::min_area_rectangle_angle, the refit's later steps
+#include <shapesac/models/cuboid/face_assignment.hpp>  // the refit's first steps
 #include <shapesac/models/cylinder.hpp>  // Points3d, detail::complete_basis, detail::float_resolution
 #include <shapesac/models/plane.hpp>
 
@@ -44,7 +46,6 @@
 #include <cstddef>
 #include <limits>
 #include <optional>
-#include <tuple>
 #include <type_traits>
 #include <vector>
 
@@ -68,34 +69,6 @@ struct RestingOnTable {
     static constexpr bool kNeedsNormals = false;
     static constexpr bool kUpright = true;
 };
-
-namespace detail {
-/// The angle in [0, pi/2) that minimises the area of the axis-aligned bounding
-/// rectangle of the 2-D points rotated by it (coarse-to-fine search): the
-/// orientation of a rectangular face seen alone.
-inline double min_area_rectangle_angle(const Eigen::Matrix<double, Eigen::Dynamic, 2>& p) {
-    const auto area = [&](double th) {
-        const double c = std::cos(th), s = std::sin(th);
-        const Eigen::ArrayXd u = p.col(0).array() * c + p.col(1).array() * s;
-        const Eigen::ArrayXd v = p.col(1).array() * c - p.col(0).array() * s;
-        return (u.maxCoeff() - u.minCoeff()) * (v.maxCoeff() - v.minCoeff());
-    };
-    constexpr double kPi = 3.14159265358979323846;
-    double best = 0.0, best_area = std::numeric_limits<double>::infinity();
-    for (double step = kPi / 180.0, lo = 0.0, hi = kPi / 2; step > 1e-4; step /= 20.0) {
-        for (double th = lo; th < hi; th += step) {
-            const double a = area(th);
-            if (a < best_area) {
-                best_area = a;
-                best = th;
-            }
-        }
-        lo = best - step;
-        hi = best + step;
-    }
-    return std::fmod(best + kPi / 2, kPi / 2);
-}
-}  // namespace detail
 
 template <class T, class Solver = SixPointFaces>
 class Cuboid {
@@ -450,267 +423,48 @@ std::optional<Cuboid<T, Solver>> Cuboid<T, Solver>::fit(const Points3d& points, 
     const Eigen::Index n = points.rows();
     if (n < 6 || !points.allFinite()) return std::nullopt;
     constexpr bool upright = Solver::kUpright;
-    constexpr double kPi = 3.14159265358979323846;
     Eigen::Matrix3d r = hint.rotation_.template cast<double>();
     Eigen::Vector3d origin = hint.center_.template cast<double>();
     if (!r.allFinite() || !origin.allFinite()) return std::nullopt;
-    // Candidate face planes in the box frame: (axis, offset from origin).
-    struct FacePlane {
-        int axis;
-        double offset;
-    };
-    std::vector<FacePlane> planes;
+    // Candidate face planes in the box frame (origin, r).
     Eigen::Vector3d half = hint.half_.template cast<double>();
-    bool bounded = hint.bounded_;
-    const auto set_planes = [&] {
-        planes.clear();
-        for (int k = 0; k < 3; ++k) {
-            if (bounded) {
-                planes.push_back({k, -half(k)});
-                planes.push_back({k, half(k)});
-            } else {
-                planes.push_back({k, 0.0});
-            }
-        }
-    };
-    set_planes();
-    std::vector<int> label(std::size_t(n), -1);
-    std::vector<std::size_t> count;
-    std::vector<char> seen;
+    detail::BoxFaces faces;
+    faces.set_planes(hint.bounded_, half);
+    faces.label.assign(std::size_t(n), -1);
+    const detail::SeenFaceLimits limits{kMinFacePoints, kMinFaceFraction, kMinFaceSpread, kMinFaceShare};
     Points3d local(n, 3);
-    const auto to_local = [&] { local = (points.rowwise() - origin.transpose()) * r; };
     Cuboid result;
     for (int round = 0; round < rounds; ++round) {
-        // 1. Nearest face plane per point.
-        to_local();
-        count.assign(planes.size(), 0);
-        for (Eigen::Index i = 0; i < n; ++i) {
-            label[std::size_t(i)] = -1;
-            int best = 0;
-            double best_d = std::numeric_limits<double>::infinity();
-            for (std::size_t j = 0; j < planes.size(); ++j) {
-                const double d = std::abs(local(i, planes[j].axis) - planes[j].offset);
-                if (d < best_d) {
-                    best_d = d;
-                    best = int(j);
-                }
-            }
-            label[std::size_t(i)] = best;
-            ++count[std::size_t(best)];
-        }
-        {
-            // The face planes are infinite and hold stray points far from the
-            // faces; keep the densest run along every axis (never a trim by
-            // the current box: it would freeze an extent that is too short).
-            std::array<std::pair<double, double>, 3> range;
-            for (int k = 0; k < 3; ++k) {
-                std::vector<double> along;
-                for (Eigen::Index i = 0; i < n; ++i)
-                    if (label[std::size_t(i)] >= 0) along.push_back(local(i, k));
-                range[std::size_t(k)] = detail::dense_range(along);
-                const double margin = 0.02 * (range[std::size_t(k)].second - range[std::size_t(k)].first);
-                range[std::size_t(k)].first -= margin;
-                range[std::size_t(k)].second += margin;
-            }
-            for (Eigen::Index i = 0; i < n; ++i) {
-                int& l = label[std::size_t(i)];
-                if (l < 0) continue;
-                for (int k = 0; k < 3; ++k)
-                    if (local(i, k) < range[std::size_t(k)].first || local(i, k) > range[std::size_t(k)].second) {
-                        --count[std::size_t(l)];
-                        l = -1;
-                        break;
-                    }
-            }
-        }
-        // 2. Which faces are seen: enough points spread over a patch, not a
-        //    strip along an edge (compared with the spread of all the points).
-        Eigen::Vector3d all_sum = Eigen::Vector3d::Zero(), all_sq = Eigen::Vector3d::Zero();
-        std::size_t all = 0;
-        for (Eigen::Index i = 0; i < n; ++i)
-            if (label[std::size_t(i)] >= 0) {
-                const Eigen::Vector3d q = local.row(i).transpose();
-                all_sum += q;
-                all_sq += q.cwiseProduct(q);
-                ++all;
-            }
-        if (all == 0) return std::nullopt;
-        const Eigen::Vector3d all_mean = all_sum / double(all);
-        const Eigen::Vector3d all_std = (all_sq / double(all) - all_mean.cwiseProduct(all_mean)).cwiseMax(0.0).cwiseSqrt();
-        seen.assign(planes.size(), 0);
-        for (std::size_t j = 0; j < planes.size(); ++j) {
-            if (count[j] < std::max(kMinFacePoints, std::size_t(kMinFaceFraction * double(all)))) continue;
-            const int k = planes[j].axis;
-            Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-            Eigen::Matrix3d sq = Eigen::Matrix3d::Zero();
-            for (Eigen::Index i = 0; i < n; ++i)
-                if (label[std::size_t(i)] == int(j)) {
-                    const Eigen::Vector3d q = local.row(i).transpose();
-                    sum += q;
-                    sq.noalias() += q * q.transpose();
-                }
-            const Eigen::Vector3d mean = sum / double(count[j]);
-            const Eigen::Matrix3d cov = sq / double(count[j]) - mean * mean.transpose();
-            // Flatness against the face's own best plane (PCA), not the
-            // hypothesis's plane, which a minimal sample leaves a little tilted.
-            const Eigen::Vector3d lambda = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvalues().cwiseMax(0.0);
-            const double off = std::sqrt(lambda(0));
-            const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
-            const double s1 = std::sqrt(std::max(cov(k1, k1), 0.0)), s2 = std::sqrt(std::max(cov(k2, k2), 0.0));
-            seen[j] = std::min(s1, s2) >= kMinFaceSpread * off && s1 >= kMinFaceShare * all_std(k1) && s2 >= kMinFaceShare * all_std(k2) &&
-                      std::min(s1, s2) > 0.0;
-        }
-        const auto on_seen = [&](Eigen::Index i) { return label[std::size_t(i)] >= 0 && seen[std::size_t(label[std::size_t(i)])]; };
-        const auto axis_of = [&](Eigen::Index i) { return planes[std::size_t(label[std::size_t(i)])].axis; };
-        std::array<bool, 3> axis_seen{false, false, false};
-        for (std::size_t j = 0; j < planes.size(); ++j)
-            if (seen[j]) axis_seen[std::size_t(planes[j].axis)] = true;
-        const int axes = int(axis_seen[0]) + int(axis_seen[1]) + int(axis_seen[2]);
+        // 1. Nearest face plane per point, within the densest runs.
+        detail::box_local_coordinates(points, origin, r, local);
+        detail::assign_nearest_faces(local, faces);
+        detail::drop_beyond_dense_runs(local, faces);
+        // 2. Which faces are seen.
+        const int axes = detail::mark_seen_faces(local, faces, limits);
         if (axes == 0) return std::nullopt;
-
-        // 3. Rotation.
-        const bool vertical_seen = axis_seen[0] || axis_seen[1];
-        if ((!upright && axes >= 2) || (upright && vertical_seen)) {
-            // Gauss-Newton on R <- R exp([w]x) over all seen faces at once: face
-            // j's residual for point i is e_k · (q_i - mean_j), and rotating the
-            // frame by w changes it by w · (e_k x (q_i - mean_j)).
-            for (int it = 0; it < 6; ++it) {
-                to_local();
-                std::vector<Eigen::Vector3d> mean(planes.size(), Eigen::Vector3d::Zero());
-                for (Eigen::Index i = 0; i < n; ++i)
-                    if (label[std::size_t(i)] >= 0) mean[std::size_t(label[std::size_t(i)])] += local.row(i).transpose();
-                for (std::size_t j = 0; j < planes.size(); ++j)
-                    if (count[j]) mean[j] /= double(count[j]);
-                Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
-                Eigen::Vector3d g = Eigen::Vector3d::Zero();
-                for (Eigen::Index i = 0; i < n; ++i) {
-                    if (!on_seen(i)) continue;
-                    const int k = axis_of(i);
-                    if (upright && k == 2) continue;  // the top does not constrain the yaw
-                    const Eigen::Vector3d w = local.row(i).transpose() - mean[std::size_t(label[std::size_t(i)])];
-                    Eigen::Vector3d jac = Eigen::Vector3d::Unit(k).cross(w);
-                    if (upright) jac = Eigen::Vector3d(0, 0, jac.z());
-                    h.noalias() += jac * jac.transpose();
-                    g += jac * w(k);
-                }
-                if (upright) h(0, 0) = h(1, 1) = 1.0;
-                const Eigen::Vector3d step = -(h + 1e-12 * h.trace() * Eigen::Matrix3d::Identity()).ldlt().solve(g);
-                if (!step.allFinite()) break;
-                if (step.norm() > 0.0) r = r * Eigen::AngleAxisd(step.norm(), step.normalized()).toRotationMatrix();
-                if (step.norm() < 1e-10) break;
-            }
-        } else {
-            // One face direction: its normal by PCA (z when upright), the
-            // in-plane orientation from the minimum-area rectangle.
-            const int k = upright ? 2 : int(std::find(axis_seen.begin(), axis_seen.end(), true) - axis_seen.begin());
-            std::vector<Eigen::Index> rows;
-            for (Eigen::Index i = 0; i < n; ++i)
-                if (on_seen(i) && axis_of(i) == k) rows.push_back(i);
-            Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
-            if (!upright) {
-                Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-                for (const auto i : rows) mean += points.row(i).transpose();
-                mean /= double(rows.size());
-                Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-                for (const auto i : rows) {
-                    const Eigen::Vector3d d = points.row(i).transpose() - mean;
-                    scatter.noalias() += d * d.transpose();
-                }
-                normal = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvectors().col(0);
-                if (normal.dot(r.col(k)) < 0) normal = -normal;
-            }
-            const auto [b1, b2] = detail::complete_basis(normal);
-            Eigen::Matrix<double, Eigen::Dynamic, 2> flat(Eigen::Index(rows.size()), 2);
-            for (std::size_t m = 0; m < rows.size(); ++m) {
-                const Eigen::Vector3d p = points.row(rows[m]).transpose();
-                flat(Eigen::Index(m), 0) = p.dot(b1);
-                flat(Eigen::Index(m), 1) = p.dot(b2);
-            }
-            const double th = detail::min_area_rectangle_angle(flat);
-            const Eigen::Vector3d ea = std::cos(th) * b1 + std::sin(th) * b2;
-            r.col(k) = normal;
-            r.col((k + 1) % 3) = ea;
-            r.col((k + 2) % 3) = normal.cross(ea);
-        }
-        if (upright) {
-            // Keep the third axis exactly vertical.
-            Eigen::Vector3d x = r.col(0);
-            x.z() = 0.0;
-            x.normalize();
-            r.col(0) = x;
-            r.col(1) = Eigen::Vector3d::UnitZ().cross(x);
-            r.col(2) = Eigen::Vector3d::UnitZ();
-        }
-
-        // 4. Offsets of the seen faces and the extents.
-        to_local();
-        std::vector<double> offset(planes.size(), 0.0);
-        for (Eigen::Index i = 0; i < n; ++i)
-            if (label[std::size_t(i)] >= 0) offset[std::size_t(label[std::size_t(i)])] += local(i, axis_of(i));
-        for (std::size_t j = 0; j < planes.size(); ++j)
-            if (count[j]) offset[j] /= double(count[j]);
+        // 3. Rotation: one for all seen faces, or from a face seen alone.
+        const bool vertical_seen = faces.axis_seen[0] || faces.axis_seen[1];
+        if ((!upright && axes >= 2) || (upright && vertical_seen))
+            detail::refine_rotation_over_faces(points, origin, faces, upright, r, local);
+        else
+            detail::rotation_from_one_face(points, faces, upright, r);
+        if (upright) detail::keep_third_axis_vertical(r);
+        // 4. Offsets of the seen faces and the extents; the independent-normal
+        //    perpendicularity check.
+        detail::box_local_coordinates(points, origin, r, local);
         Eigen::Vector3d lo, hi;
-        for (int k = 0; k < 3; ++k) {
-            // The faces spanning axis k give its extent (the densest run of
-            // their projections: stray points beyond the edges fall away).
-            std::vector<double> along;
-            for (Eigen::Index i = 0; i < n; ++i)
-                if (on_seen(i) && axis_of(i) != k) along.push_back(local(i, k));
-            std::vector<double> faces;
-            for (std::size_t j = 0; j < planes.size(); ++j)
-                if (seen[j] && planes[j].axis == k) faces.push_back(offset[j]);
-            double a, b;
-            if (along.empty()) {  // no other face spans this axis: a flat box at the face
-                double m = 0.0;
-                for (const double f : faces) m += f;
-                a = b = faces.empty() ? 0.0 : m / double(faces.size());
-            } else {
-                std::tie(a, b) = detail::dense_range(along);
-                for (const double f : faces) {
-                    // A seen face fixes the end of the box it is nearer to.
-                    if (std::abs(f - a) <= std::abs(f - b)) a = f;
-                    else b = f;
-                }
-                if (a > b) std::swap(a, b);
-            }
-            lo(k) = a;
-            hi(k) = b;
-        }
-        // Faces seen, and the independent-normal perpendicularity check.
-        int faces = 0;
-        std::vector<Eigen::Vector3d> normals;
-        for (std::size_t j = 0; j < seen.size(); ++j) {
-            if (!seen[j]) continue;
-            ++faces;
-            Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-            for (Eigen::Index i = 0; i < n; ++i)
-                if (label[std::size_t(i)] == int(j)) mean += points.row(i).transpose();
-            mean /= double(count[j]);
-            Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-            for (Eigen::Index i = 0; i < n; ++i)
-                if (label[std::size_t(i)] == int(j)) {
-                    const Eigen::Vector3d d = points.row(i).transpose() - mean;
-                    scatter.noalias() += d * d.transpose();
-                }
-            normals.push_back(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvectors().col(0));
-        }
-        double worst = 0.0;
-        for (std::size_t a = 0; a < normals.size(); ++a)
-            for (std::size_t b = a + 1; b < normals.size(); ++b) {
-                const double angle = std::atan2(normals[a].cross(normals[b]).norm(), std::abs(normals[a].dot(normals[b])));
-                if (angle > kPi / 4) worst = std::max(worst, std::abs(kPi / 2 - angle));  // a perpendicular pair
-            }
+        detail::box_span(local, faces, lo, hi);
+        const std::pair<int, double> seen = detail::seen_faces_perpendicularity(points, faces);
         // 5. The bounded box, and its faces for the next round.
         origin += r * (0.5 * (lo + hi));
         half = 0.5 * (hi - lo);
-        bounded = true;
-        set_planes();
+        faces.set_planes(true, half);
         result.center_ = origin.cast<T>();
         result.rotation_ = r.cast<T>();
         result.half_ = half.cast<T>();
         result.bounded_ = true;
-        result.faces_seen_ = faces;
-        result.perpendicularity_error_ = T(worst);
+        result.faces_seen_ = seen.first;
+        result.perpendicularity_error_ = T(seen.second);
     }
     if (!result.center_.allFinite() || !result.rotation_.allFinite() || !result.half_.allFinite()) return std::nullopt;
     return result;
