@@ -39,6 +39,7 @@
 #include <shapesac/core/result.hpp>
 #include <shapesac/hough/ball_accumulator.hpp>
 #include <shapesac/hough/detail/refine.hpp>
+#include <shapesac/hough/detail/run_steps.hpp>
 #include <shapesac/hough/hough_result.hpp>
 #include <shapesac/hough/plane_detector_interface.hpp>
 #include <shapesac/hough/plane_parameters.hpp>
@@ -113,6 +114,99 @@ struct VoteSum {
     }
 };
 
+/// Three distinct positions in `remaining` (of at least 3), drawn without
+/// rejection loops: three draws from m, m - 1 and m - 2 positions.
+inline std::array<Index, 3> draw_distinct_triple(Random& rng, const std::vector<Index>& remaining) {
+    const auto m = std::uint32_t(remaining.size());
+    std::uint32_t a = rng.uniform_index(m), b = rng.uniform_index(m - 1), c = rng.uniform_index(m - 2);
+    if (b >= a) ++b;
+    const std::uint32_t lo = std::min(a, b), hi = std::max(a, b);
+    if (c >= lo) ++c;
+    if (c >= hi) ++c;
+    return {remaining[a], remaining[b], remaining[c]};
+}
+
+/// The counts of one RHT run beyond HoughResult's: those of the plane being
+/// searched for (its Result's), and why triples cast no vote.
+struct RhtTally {
+    Statistics plane_stats;
+    std::size_t plane_iterations = 0;
+    double plane_start_ms = 0.0;
+    std::size_t degenerate = 0, hypothesis_rejected = 0;
+
+    void account(HoughResult& out, std::size_t Statistics::*field) {
+        ++(plane_stats.*field);
+        ++(out.statistics.*field);
+    }
+    std::string summary(const HoughResult& out, std::size_t wanted) const {
+        return std::to_string(out.planes.size()) + " of " + std::to_string(wanted) + " planes found in " +
+               std::to_string(out.iterations) + " triples (" + std::to_string(degenerate) + " degenerate, " +
+               std::to_string(hypothesis_rejected) + " rejected before voting, " + std::to_string(out.out_of_range) +
+               " beyond rho_max, " + std::to_string(out.rejected_candidates) + " candidates rejected)";
+    }
+};
+
+/// One vote: the plane's normal oriented away from the origin (so rho >= 0,
+/// plane_parameters.hpp), its rho and its accumulator cell.
+struct RhtVote {
+    Eigen::Vector3d normal;
+    double rho;
+    Index cell;
+};
+
+/// The vote of a sampled triple, or nothing (counted in `tally` / `out`) for
+/// a triple outside the distance range [sqrt(min2), sqrt(max2)], one the
+/// sample constraints refuse, a degenerate one, a plane the hypothesis
+/// constraints refuse (the cheapest rejection: its vote never enters the
+/// accumulator), or one beyond rho_max.
+template <class View, class C>
+std::optional<RhtVote> rht_vote(const View& view, const std::array<Index, 3>& sample, double min2, double max2, const C& constraint,
+                                const BallLayout& layout, HoughResult& out, RhtTally& tally) {
+    const Eigen::Vector3f pa = view.point(sample[0]), pb = view.point(sample[1]), pc = view.point(sample[2]);
+    const double dab = double((pa - pb).squaredNorm()), dac = double((pa - pc).squaredNorm()), dbc = double((pb - pc).squaredNorm());
+    if (dab < min2 || dac < min2 || dbc < min2 || dab > max2 || dac > max2 || dbc > max2 || !check_sample(constraint, view, sample.data(), 3)) {
+        ++tally.degenerate;
+        tally.account(out, &Statistics::degenerate_samples);
+        return std::nullopt;
+    }
+    const auto plane = Plane<double>::from_points(pa.cast<double>(), pb.cast<double>(), pc.cast<double>());
+    if (!plane) {
+        ++tally.degenerate;
+        tally.account(out, &Statistics::degenerate_samples);
+        return std::nullopt;
+    }
+    if (!check_hypothesis(constraint, plane->cast<float>())) {
+        ++tally.hypothesis_rejected;
+        tally.account(out, &Statistics::rejected_hypotheses);
+        return std::nullopt;
+    }
+    Eigen::Vector3d normal = plane->normal();
+    double rho = -plane->offset();
+    if (rho < 0.0) {
+        normal = -normal;
+        rho = -rho;
+    }
+    const auto [theta, phi] = angles_from_normal(normal);
+    const std::optional<Index> cell = layout.cell_of(SphericalPlane{rho, theta, phi});
+    if (!cell) {
+        ++out.out_of_range;
+        return std::nullopt;
+    }
+    return RhtVote{normal, rho, *cell};
+}
+
+/// A full cell's plane: the mean of its votes (CandidatePlane::VoteMean) or
+/// the cell's centre.
+inline Plane<float> full_cell_plane(const BallAccumulator<VoteSum>::Slot& slot, const BallLayout& layout, Index cell, CandidatePlane kind) {
+    if (kind == CandidatePlane::VoteMean) {
+        const Eigen::Vector3d sum(slot.payload.nx, slot.payload.ny, slot.payload.nz);
+        const double len = sum.norm();
+        return len > 0.0 ? Plane<float>::from_raw((sum / len).cast<float>(), float(-slot.payload.rho / double(slot.count)))
+                         : layout.plane<float>(cell);
+    }
+    return layout.plane<float>(cell);
+}
+
 }  // namespace detail
 
 class RandomizedHough : public PlaneDetectorInterface<RandomizedHough> {
@@ -137,24 +231,15 @@ HoughResult RandomizedHough::run(const BasicCloudView<Map>& view, std::uint64_t 
     o.validate();
     Stopwatch clock;
     HoughResult out;
-    const Index n = view.size();
     const auto finish = [&](StopReason reason, std::string message) {
         out.stop_reason = reason;
         out.message = std::move(message);
         out.elapsed_ms = clock.elapsed_ms();
         return out;
     };
-    if (!view.known_finite()) {
-        const auto [bad, first] = count_non_finite(view.points());
-        if (bad)
-            shapesac::detail::throw_invalid("points contain " + std::to_string(bad) + " non-finite rows (first at index " +
-                                            std::to_string(first) + "); build a PointCloud from them, which drops such rows");
-    }
+    const Index n = view.size();
     out.remaining_points = n;
-    if (n < 3)
-        return finish(StopReason::TooFewPoints, "the cloud has " + std::to_string(n) + " points; a plane needs 3");
-    if (!(detail::bounding_extent(view.points()) > 0.0))
-        return finish(StopReason::NoValidModel, "all " + std::to_string(n) + " points coincide; no plane is defined");
+    if (auto why = detail::unsearchable_cloud(view)) return finish(why->first, std::move(why->second));
 
     BallAccumulator<detail::VoteSum> acc(o.ball);
     const BallLayout& layout = acc.layout();
@@ -165,143 +250,80 @@ HoughResult RandomizedHough::run(const BasicCloudView<Map>& view, std::uint64_t 
     const double min2 = o.min_distance * o.min_distance;
     const double max2 = o.max_distance * o.max_distance;  // DBL_MAX^2 = inf: no upper bound
     const std::size_t floor_points = std::max<std::size_t>(3, o.min_inliers);
-    Statistics plane_stats;
-    std::size_t plane_iterations = 0;
-    double plane_start_ms = 0.0;
-    std::size_t degenerate = 0, hypothesis_rejected = 0;
-    const auto account = [&](std::size_t Statistics::*field) {
-        ++(plane_stats.*field);
-        ++(out.statistics.*field);
-    };
-
-    const auto summary = [&] {
-        return std::to_string(out.planes.size()) + " of " + std::to_string(wanted) + " planes found in " +
-               std::to_string(out.iterations) + " triples (" + std::to_string(degenerate) + " degenerate, " +
-               std::to_string(hypothesis_rejected) + " rejected before voting, " + std::to_string(out.out_of_range) +
-               " beyond rho_max, " + std::to_string(out.rejected_candidates) + " candidates rejected)";
-    };
-
-    std::array<Index, 3> sample{};
+    detail::RhtTally tally;
     bool candidate_since_check = false;
     for (;;) {
         out.remaining_points = remaining.size();
         if (remaining.size() < floor_points)
-            return finish(StopReason::TooFewPoints, summary() + "; " + std::to_string(remaining.size()) + " points left, fewer than " +
-                                                        std::to_string(floor_points));
-        if (out.iterations >= o.max_iterations) return finish(StopReason::MaxIterations, summary() + "; iteration cap reached");
+            return finish(StopReason::TooFewPoints, tally.summary(out, wanted) + "; " + std::to_string(remaining.size()) +
+                                                        " points left, fewer than " + std::to_string(floor_points));
+        if (out.iterations >= o.max_iterations) return finish(StopReason::MaxIterations, tally.summary(out, wanted) + "; iteration cap reached");
         // The clock is read every 64 triples (a triple costs nanoseconds) and
         // after every candidate (which costs a pass over the remaining points),
         // so the call returns within the budget plus one candidate.
         if (o.time_budget_ms && ((out.iterations & 63u) == 0 || candidate_since_check)) {
             candidate_since_check = false;
-            if (clock.elapsed_ms() >= *o.time_budget_ms) return finish(StopReason::Deadline, summary() + "; deadline reached");
+            if (clock.elapsed_ms() >= *o.time_budget_ms) return finish(StopReason::Deadline, tally.summary(out, wanted) + "; deadline reached");
         }
 
-        // Three distinct positions in `remaining`, without rejection loops.
-        const auto m = std::uint32_t(remaining.size());
-        std::uint32_t a = rng.uniform_index(m), b = rng.uniform_index(m - 1), c = rng.uniform_index(m - 2);
-        if (b >= a) ++b;
-        const std::uint32_t lo = std::min(a, b), hi = std::max(a, b);
-        if (c >= lo) ++c;
-        if (c >= hi) ++c;
-        sample = {remaining[a], remaining[b], remaining[c]};
+        // A triple, its plane and its vote.
+        const std::array<Index, 3> sample = detail::draw_distinct_triple(rng, remaining);
         ++out.iterations;
-        ++plane_iterations;
-        account(&Statistics::samples_drawn);
-
-        const Eigen::Vector3f pa = view.point(sample[0]), pb = view.point(sample[1]), pc = view.point(sample[2]);
-        const double dab = double((pa - pb).squaredNorm()), dac = double((pa - pc).squaredNorm()), dbc = double((pb - pc).squaredNorm());
-        if (dab < min2 || dac < min2 || dbc < min2 || dab > max2 || dac > max2 || dbc > max2 ||
-            !check_sample(constraint, view, sample.data(), 3)) {
-            ++degenerate;
-            account(&Statistics::degenerate_samples);
-            continue;
-        }
-        const auto plane = Plane<double>::from_points(pa.cast<double>(), pb.cast<double>(), pc.cast<double>());
-        if (!plane) {
-            ++degenerate;
-            account(&Statistics::degenerate_samples);
-            continue;
-        }
-        if (!check_hypothesis(constraint, plane->cast<float>())) {
-            ++hypothesis_rejected;
-            account(&Statistics::rejected_hypotheses);
-            continue;
-        }
-        // Oriented away from the origin so that rho >= 0 (plane_parameters.hpp).
-        Eigen::Vector3d normal = plane->normal();
-        double rho = -plane->offset();
-        if (rho < 0.0) {
-            normal = -normal;
-            rho = -rho;
-        }
-        const auto [theta, phi] = angles_from_normal(normal);
-        const std::optional<Index> cell = layout.cell_of(SphericalPlane{rho, theta, phi});
-        if (!cell) {
-            ++out.out_of_range;
-            continue;
-        }
+        ++tally.plane_iterations;
+        tally.account(out, &Statistics::samples_drawn);
+        const std::optional<detail::RhtVote> vote = detail::rht_vote(view, sample, min2, max2, constraint, layout, out, tally);
+        if (!vote) continue;
         ++out.votes;
-        auto& slot = acc.vote(*cell);
-        slot.payload.add(normal, rho);
+        auto& slot = acc.vote(vote->cell);
+        slot.payload.add(vote->normal, vote->rho);
         if (slot.count < o.accum_max) continue;
 
-        // A full cell: its plane is a candidate.
+        // A full cell: its plane is a candidate, refined on the remaining points.
         ++out.candidates;
         candidate_since_check = true;
-        account(&Statistics::scored_hypotheses);
-        Plane<float> candidate;
-        if (o.candidate == CandidatePlane::VoteMean) {
-            const Eigen::Vector3d sum(slot.payload.nx, slot.payload.ny, slot.payload.nz);
-            const double len = sum.norm();
-            candidate = len > 0.0 ? Plane<float>::from_raw((sum / len).cast<float>(), float(-slot.payload.rho / double(slot.count)))
-                                  : layout.plane<float>(*cell);
-        } else {
-            candidate = layout.plane<float>(*cell);
-        }
+        tally.account(out, &Statistics::scored_hypotheses);
+        const Plane<float> candidate = detail::full_cell_plane(slot, layout, vote->cell, o.candidate);
         std::optional<Plane<float>> accepted;
         if (check_hypothesis(constraint, candidate)) {
             std::size_t refits = 0;
             accepted = detail::refine_candidate(view, remaining, candidate, o.threshold, o.min_inliers, o.refit_rounds, constraint,
                                                 inliers, scratch, accepted_inliers, refits);
-            plane_stats.refits += refits;
+            tally.plane_stats.refits += refits;
             out.statistics.refits += refits;
         } else {
             detail::collect_inliers(view, remaining, candidate, float(o.threshold), inliers);
         }
         if (accepted) {
-            Result<Plane<float>> r;
-            r.model = *accepted;
-            r.inliers = accepted_inliers;
-            r.score = -double(accepted_inliers.size());
-            r.iterations = plane_iterations;
-            r.stop_reason = StopReason::Converged;
+            // Its inliers leave the point set; the accumulator starts afresh.
+            Result<Plane<float>> r = detail::accepted_plane(*accepted, accepted_inliers, tally.plane_iterations);
             const double now = clock.elapsed_ms();
-            r.elapsed_ms = now - plane_start_ms;
-            r.statistics = plane_stats;
+            r.elapsed_ms = now - tally.plane_start_ms;
+            r.statistics = tally.plane_stats;
             detail::remove_sorted(remaining, accepted_inliers);
             out.planes.push_back(std::move(r));
             acc.reset();
-            plane_start_ms = now;
-            plane_iterations = 0;
-            plane_stats = Statistics{};
+            tally.plane_start_ms = now;
+            tally.plane_iterations = 0;
+            tally.plane_stats = Statistics{};
             if (out.planes.size() >= wanted) {
                 out.remaining_points = remaining.size();
-                return finish(StopReason::Converged, summary());
+                return finish(StopReason::Converged, tally.summary(out, wanted));
             }
             continue;
         }
+        // A rejected candidate: paper 002 deletes its inliers and retries.
         ++out.rejected_candidates;
-        account(&Statistics::rejected_consensus);
+        tally.account(out, &Statistics::rejected_consensus);
         if (o.remove_rejected_inliers) {
             detail::remove_sorted(remaining, inliers);
             acc.reset();
         } else {
-            acc.erase(*cell);
+            acc.erase(vote->cell);
         }
         if (out.rejected_candidates >= o.max_rejected) {
             out.remaining_points = remaining.size();
-            return finish(StopReason::NoValidModel, summary() + "; stopped after max_rejected = " + std::to_string(o.max_rejected) + " rejected candidates");
+            return finish(StopReason::NoValidModel, tally.summary(out, wanted) + "; stopped after max_rejected = " + std::to_string(o.max_rejected) +
+                                                        " rejected candidates");
         }
     }
 }
