@@ -27,6 +27,7 @@
 #include <shapesac/core/result.hpp>
 #include <shapesac/hough/ball_accumulator.hpp>
 #include <shapesac/hough/detail/refine.hpp>
+#include <shapesac/hough/detail/run_steps.hpp>
 #include <shapesac/hough/hough_result.hpp>
 #include <shapesac/hough/plane_detector_interface.hpp>
 #include <shapesac/hough/plane_parameters.hpp>
@@ -41,6 +42,54 @@
 #include <vector>
 
 namespace shapesac::hough {
+
+namespace detail {
+
+/// The voters: all n points, or max_points of them drawn by a seeded partial
+/// Fisher-Yates shuffle, ascending.
+inline std::vector<Index> seeded_voters(Index n, std::size_t max_points, std::uint64_t seed) {
+    std::vector<Index> voters(n);
+    for (Index i = 0; i < n; ++i) voters[i] = i;
+    if (max_points != 0 && max_points < n) {
+        Random rng(seed);
+        for (std::size_t k = 0; k < max_points; ++k) {
+            const std::size_t j = k + rng.uniform_index(std::uint32_t(n - k));
+            std::swap(voters[k], voters[j]);
+        }
+        voters.resize(max_points);
+        std::sort(voters.begin(), voters.end());
+    }
+    return voters;
+}
+
+/// The cells with at least `floor_votes`, strongest first (ties: the lower
+/// cell, so the order is fixed).
+inline void peaks_above(const std::vector<std::uint32_t>& work, std::uint32_t floor_votes, std::vector<std::pair<std::uint32_t, Index>>& peaks) {
+    peaks.clear();
+    for (std::size_t c = 0; c < work.size(); ++c)
+        if (work[c] >= floor_votes) peaks.emplace_back(work[c], Index(c));
+    std::sort(peaks.begin(), peaks.end(), [](const auto& a, const auto& b) { return a.first != b.first ? a.first > b.first : a.second < b.second; });
+}
+
+/// The strongest peak whose plane is not within (merge_angle, merge_rho) of
+/// a plane already examined (its neighbours are the same plane), or nothing.
+inline std::optional<std::pair<std::uint32_t, Index>> first_new_peak(const std::vector<std::pair<std::uint32_t, Index>>& peaks,
+                                                                    const BallLayout& layout, const std::vector<Plane<double>>& examined,
+                                                                    double merge_angle, double merge_rho) {
+    for (const auto& peak : peaks) {
+        const Plane<double> p = layout.plane<double>(peak.second);
+        bool near = false;
+        for (const Plane<double>& e : examined)
+            if (e.angle_to(p) <= merge_angle && e.offset_difference(p) <= merge_rho) {
+                near = true;
+                break;
+            }
+        if (!near) return peak;
+    }
+    return std::nullopt;
+}
+
+}  // namespace detail
 
 struct StandardHoughOptions {
     StandardHoughOptions() { ball.rho_num = 100; }
@@ -181,29 +230,11 @@ HoughResult StandardHough::run(const BasicCloudView<Map>& view, std::uint64_t se
         out.elapsed_ms = clock.elapsed_ms();
         return out;
     };
-    if (!view.known_finite()) {
-        const auto [bad, first] = count_non_finite(view.points());
-        if (bad)
-            shapesac::detail::throw_invalid("points contain " + std::to_string(bad) + " non-finite rows (first at index " +
-                                            std::to_string(first) + "); build a PointCloud from them, which drops such rows");
-    }
     out.remaining_points = n;
-    if (n < 3) return finish(StopReason::TooFewPoints, "the cloud has " + std::to_string(n) + " points; a plane needs 3");
-    if (!(detail::bounding_extent(view.points()) > 0.0))
-        return finish(StopReason::NoValidModel, "all " + std::to_string(n) + " points coincide; no plane is defined");
+    if (auto why = detail::unsearchable_cloud(view)) return finish(why->first, std::move(why->second));
 
-    // Voters: all points, or a seeded subset (partial Fisher-Yates), ascending.
-    std::vector<Index> voters(n);
-    for (Index i = 0; i < n; ++i) voters[i] = i;
-    if (o.max_points != 0 && o.max_points < n) {
-        Random rng(seed);
-        for (std::size_t k = 0; k < o.max_points; ++k) {
-            const std::size_t j = k + rng.uniform_index(std::uint32_t(n - k));
-            std::swap(voters[k], voters[j]);
-        }
-        voters.resize(o.max_points);
-        std::sort(voters.begin(), voters.end());
-    }
+    // Every voter votes once per direction (paper 000, Eq. 1).
+    const std::vector<Index> voters = detail::seeded_voters(n, o.max_points, seed);
     out.iterations = voters.size();
     const Stopwatch* deadline = o.time_budget_ms ? &clock : nullptr;
     const double budget_ms = o.time_budget_ms.value_or(0.0);
@@ -220,10 +251,10 @@ HoughResult StandardHough::run(const BasicCloudView<Map>& view, std::uint64_t se
     out.votes = total;
     out.out_of_range = voters.size() * layout_.directions() - total;
 
-    // Peaks above a fraction of the highest count, strongest first (ties: the
-    // lower cell, so the order is fixed). After a plane is taken its voters'
-    // votes are removed and the peaks recomputed, so the spread of a big
-    // plane (tilted cells that cut it along a strip) cannot pose as a plane.
+    // Peaks above a fraction of the highest count, strongest first. After a
+    // plane is taken its voters' votes are removed and the peaks recomputed,
+    // so the spread of a big plane (tilted cells that cut it along a strip)
+    // cannot pose as a plane.
     const auto floor_votes = std::max<std::uint32_t>(std::uint32_t(o.min_votes), std::uint32_t(std::ceil(o.peak_fraction * best)));
     std::vector<std::uint8_t> is_voter(n, 0);
     for (const Index v : voters) is_voter[v] = 1;
@@ -241,25 +272,9 @@ HoughResult StandardHough::run(const BasicCloudView<Map>& view, std::uint64_t se
             deadline_reached = true;
             break;
         }
-        peaks.clear();
-        for (std::size_t c = 0; c < work.size(); ++c)
-            if (work[c] >= floor_votes) peaks.emplace_back(work[c], Index(c));
+        detail::peaks_above(work, floor_votes, peaks);
         if (out.candidates == 0) peak_cells = peaks.size();
-        std::sort(peaks.begin(), peaks.end(), [](const auto& a, const auto& b) { return a.first != b.first ? a.first > b.first : a.second < b.second; });
-        std::optional<std::pair<std::uint32_t, Index>> pick;
-        for (const auto& peak : peaks) {
-            const Plane<double> p = layout_.plane<double>(peak.second);
-            bool near = false;
-            for (const Plane<double>& e : examined)
-                if (e.angle_to(p) <= o.merge_angle && e.offset_difference(p) <= o.merge_rho) {
-                    near = true;
-                    break;
-                }
-            if (!near) {
-                pick = peak;
-                break;
-            }
-        }
+        const auto pick = detail::first_new_peak(peaks, layout_, examined, o.merge_angle, o.merge_rho);
         if (!pick) break;
         const auto [votes, cell] = *pick;
         const Plane<double> cell_plane = layout_.plane<double>(cell);
@@ -281,12 +296,7 @@ HoughResult StandardHough::run(const BasicCloudView<Map>& view, std::uint64_t se
             ++out.statistics.rejected_consensus;
             continue;
         }
-        Result<Plane<float>> r;
-        r.model = *accepted;
-        r.inliers = accepted_inliers;
-        r.score = -double(accepted_inliers.size());
-        r.iterations = votes;  // the peak's vote count
-        r.stop_reason = StopReason::Converged;
+        Result<Plane<float>> r = detail::accepted_plane(*accepted, accepted_inliers, votes);  // iterations: the peak's vote count
         detail::remove_sorted(remaining, accepted_inliers);
         unvote.clear();
         for (const Index i : accepted_inliers)
