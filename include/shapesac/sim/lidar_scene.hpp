@@ -156,10 +156,204 @@ inline Eigen::Isometry3d wall_pose(const Eigen::Vector3d& centre, const Eigen::V
 
 }  // namespace detail
 
-/// A random instance of environment `env` and a rolling sequence in it.
+namespace detail {
+
+/// Where the sphere rolls in an environment: its centre c(u) and the ground
+/// normal n(u) at the contact along a path parameter u, the start u0 and du
+/// per frame.
+struct LidarPath {
+    std::function<void(double, Eigen::Vector3d&, Eigen::Vector3d&)> at;
+    double u0 = 0.0;
+    double du = 0.0;
+};
+
+/// A: a hallway 1.8 - 2.6 m wide, walls and ceiling; a straight run along it.
+inline LidarPath hallway_environment(Scene& sc, Random& rng, double r, double step) {
+    const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
+    const double w = rng.uniform(1.8, 2.6), h = rng.uniform(2.6, 3.2);
+    sc.add(Primitive::plane(Z, 0.0, ObjectClass::floor));
+    for (const double sgn : {-1.0, 1.0})
+        sc.add(Primitive::rectangle(wall_pose({0, sgn * w / 2, h / 2}, -sgn * Y, X), 60.0, h, ObjectClass::wall));
+    for (const double sgn : {-1.0, 1.0})
+        sc.add(Primitive::rectangle(wall_pose({sgn * 30, 0, h / 2}, -sgn * X, Y), w, h, ObjectClass::wall));
+    sc.add(Primitive::rectangle(wall_pose({0, 0, h}, -Z, X), 60.0, w, ObjectClass::ceiling));
+    const double y0 = rng.uniform(-0.2, 0.2) * w, x0 = rng.uniform(-3.0, 3.0);
+    const double jitter = rng.uniform(-0.05, 0.05);  // before the next draw: the operands of + are unsequenced
+    const double hd = jitter + (rng.uniform01() < 0.5 ? 0.0 : kPi);
+    const Eigen::Vector3d t(std::cos(hd), std::sin(hd), 0.0);
+    LidarPath path;
+    path.at = [=](double u, Eigen::Vector3d& c, Eigen::Vector3d& n) {
+        c = Eigen::Vector3d(x0, y0, r) + u * t;
+        n = Z;
+    };
+    path.du = step;
+    return path;
+}
+
+/// B: a hall 15 - 25 m by 10 - 20 m (the ground dominates); a run in any direction.
+inline LidarPath hall_environment(Scene& sc, Random& rng, double r, double step) {
+    const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
+    const double lx = rng.uniform(15, 25), ly = rng.uniform(10, 20), h = rng.uniform(5, 8);
+    sc.add(Primitive::plane(Z, 0.0, ObjectClass::floor));
+    for (const double sgn : {-1.0, 1.0}) {
+        sc.add(Primitive::rectangle(wall_pose({0, sgn * ly / 2, h / 2}, -sgn * Y, X), lx, h, ObjectClass::wall));
+        sc.add(Primitive::rectangle(wall_pose({sgn * lx / 2, 0, h / 2}, -sgn * X, Y), ly, h, ObjectClass::wall));
+    }
+    sc.add(Primitive::rectangle(wall_pose({0, 0, h}, -Z, X), lx, ly, ObjectClass::ceiling));
+    const double x0 = rng.uniform(-0.2, 0.2) * lx, y0 = rng.uniform(-0.2, 0.2) * ly, hd = rng.uniform(-kPi, kPi);
+    const Eigen::Vector3d t(std::cos(hd), std::sin(hd), 0.0);
+    LidarPath path;
+    path.at = [=](double u, Eigen::Vector3d& c, Eigen::Vector3d& n) {
+        c = Eigen::Vector3d(x0, y0, r) + u * t;
+        n = Z;
+    };
+    path.du = step;
+    return path;
+}
+
+/// C: a wall 0.25 - 0.5 m from the centre (it fills half the view); a run along it.
+inline LidarPath wall_environment(Scene& sc, Random& rng, double r, double step) {
+    const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
+    const double d = rng.uniform(0.25, 0.5);
+    sc.add(Primitive::plane(Z, 0.0, ObjectClass::floor));
+    sc.add(Primitive::rectangle(wall_pose({0, d, 2.5}, -Y, X), 60.0, 5.0, ObjectClass::wall));
+    const double x0 = rng.uniform(-3.0, 3.0);
+    LidarPath path;
+    path.at = [=](double u, Eigen::Vector3d& c, Eigen::Vector3d& n) {
+        c = Eigen::Vector3d(x0 + u, 0.0, r);
+        n = Z;
+    };
+    path.du = step;
+    return path;
+}
+
+/// D, E: a base floor, a narrow ramp of 5 - 10 degrees between dominant
+/// walls and a landing; a run up the ramp.
+inline LidarPath ramp_environment(Scene& sc, Random& rng, double r, double step) {
+    const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
+    const double beta = rng.uniform(5.0, 10.0) * kPi / 180, len = rng.uniform(4.0, 8.0), w = rng.uniform(1.5, 2.5);
+    const double rise = len * std::sin(beta), run = len * std::cos(beta);
+    sc.add(Primitive::plane(Z, 0.0, ObjectClass::floor));
+    const Eigen::Vector3d nr(-std::sin(beta), 0.0, std::cos(beta)), along(std::cos(beta), 0.0, std::sin(beta));
+    sc.add(Primitive::rectangle(wall_pose({run / 2, 0, rise / 2}, nr, along), len, w, ObjectClass::floor));
+    sc.add(Primitive::rectangle(wall_pose({run + 5.0, 0, rise}, Z, X), 10.0, w, ObjectClass::floor));
+    const double wh = 3.0 + rise;
+    for (const double sgn : {-1.0, 1.0})
+        sc.add(Primitive::rectangle(wall_pose({5.0, sgn * w / 2, wh / 2}, -sgn * Y, X), 30.0, wh, ObjectClass::wall));
+    const double x0 = -rng.uniform(0.3, 1.0);
+    const double cb = std::cos(beta), sb = std::sin(beta);
+    LidarPath path;
+    // u = the centre's x. Concave foot: the centre keeps r_s from the floor
+    // and from the ramp (the larger height wins). Convex top edge E: the
+    // sphere pivots about E while the normal turns from the ramp's to up.
+    path.at = [=](double u, Eigen::Vector3d& c, Eigen::Vector3d& n) {
+        if (u >= run) {
+            c = Eigen::Vector3d(u, 0, rise + r);
+            n = Z;
+        } else if (u >= run - r * sb) {
+            const double s_phi = (run - u) / r;
+            n = Eigen::Vector3d(-s_phi, 0.0, std::sqrt(std::max(0.0, 1 - s_phi * s_phi)));
+            c = Eigen::Vector3d(run, 0, rise) + r * n;
+        } else if ((r + sb * u) / cb > r) {
+            c = Eigen::Vector3d(u, 0, (r + sb * u) / cb);
+            n = nr;
+        } else {
+            c = Eigen::Vector3d(u, 0, r);
+            n = Z;
+        }
+    };
+    path.u0 = x0;
+    path.du = step * std::cos(beta);
+    return path;
+}
+
+/// F, G: a hill, a lying cylinder of radius 12 - 25 m; a run up to or down
+/// from its top.
+inline LidarPath hill_environment(Scene& sc, Random& rng, double r, double step, bool up) {
+    const Eigen::Vector3d X = Eigen::Vector3d::UnitX();
+    const double big_r = rng.uniform(12.0, 25.0);
+    Eigen::Isometry3d axis = Eigen::Isometry3d::Identity();
+    axis.linear() = Eigen::AngleAxisd(kPi / 2, X).toRotationMatrix();  // local z = world -y
+    axis.translation() = Eigen::Vector3d(0, 0, -big_r);
+    sc.add(Primitive::cylinder(axis, big_r, 60.0, ObjectClass::floor, false));
+    LidarPath path;
+    // u = the angle from the top; moving +x climbs for u < 0 and descends for u > 0.
+    path.at = [=](double u, Eigen::Vector3d& c, Eigen::Vector3d& n) {
+        n = Eigen::Vector3d(std::sin(u), 0.0, std::cos(u));
+        c = Eigen::Vector3d(0, 0, -big_r) + (big_r + r) * n;
+    };
+    path.u0 = up ? -rng.uniform(8.0, 15.0) * kPi / 180 : rng.uniform(0.0, 2.0) * kPi / 180;
+    path.du = step / (big_r + r);
+    return path;
+}
+
+/// H: a tunnel of radius 0.8 - 1.2 m (no planar ground); a run along it.
+inline LidarPath tunnel_environment(Scene& sc, Random& rng, double r, double step) {
+    const Eigen::Vector3d Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
+    const double rt = rng.uniform(0.8, 1.2);
+    Eigen::Isometry3d axis = Eigen::Isometry3d::Identity();
+    axis.linear() = Eigen::AngleAxisd(kPi / 2, Y).toRotationMatrix();  // local z = world x
+    axis.translation() = Eigen::Vector3d(0, 0, rt);
+    sc.add(Primitive::cylinder(axis, rt, 40.0, ObjectClass::wall, false));
+    const double x0 = rng.uniform(-3.0, 3.0);
+    LidarPath path;
+    path.at = [=](double u, Eigen::Vector3d& c, Eigen::Vector3d& n) {
+        c = Eigen::Vector3d(x0 + u, 0, r);
+        n = Z;
+    };
+    path.du = step;
+    return path;
+}
+
+/// The static geometry of `env` added to `sc`, and the sphere's path in it.
+inline LidarPath lidar_environment(LidarEnvironment env, Scene& sc, Random& rng, double r, double step) {
+    switch (env) {
+        case LidarEnvironment::hallway: return hallway_environment(sc, rng, r, step);
+        case LidarEnvironment::hall: return hall_environment(sc, rng, r, step);
+        case LidarEnvironment::wall: return wall_environment(sc, rng, r, step);
+        case LidarEnvironment::ramp_slow:
+        case LidarEnvironment::ramp_fast: return ramp_environment(sc, rng, r, step);
+        case LidarEnvironment::hill_up:
+        case LidarEnvironment::hill_down: return hill_environment(sc, rng, r, step, env == LidarEnvironment::hill_up);
+        case LidarEnvironment::tunnel: return tunnel_environment(sc, rng, r, step);
+    }
+    LidarPath none;
+    none.du = step;
+    return none;
+}
+
+/// `frames` states of a sphere of radius r rolling without slipping along
+/// `path` from orientation `rot`: v = w x (r n), so w = n x v / r.
+inline std::vector<LidarFrameState> roll_along(const LidarPath& path, Eigen::Matrix3d rot, double r, int frames) {
+    std::vector<LidarFrameState> out;
+    Eigen::Vector3d c, n, c_next, n_next;
+    double u = path.u0;
+    path.at(u, c, n);
+    out.reserve(std::size_t(frames));
+    for (int k = 0; k < frames; ++k) {
+        path.at(u + path.du, c_next, n_next);
+        const Eigen::Vector3d dc = c_next - c;
+        LidarFrameState f;
+        f.world_from_sensor = pose_at(c, rot);
+        f.ground_normal_world = n;
+        f.contact_world = c - r * n;
+        f.heading_world = dc.norm() > 0 ? dc.normalized() : Eigen::Vector3d(Eigen::Vector3d::UnitX());
+        out.push_back(f);
+        const Eigen::Vector3d w_axis = n.cross(dc);
+        if (w_axis.norm() > 1e-15) rot = Eigen::AngleAxisd(dc.norm() / r, w_axis.normalized()).toRotationMatrix() * rot;
+        u += path.du;
+        c = c_next;
+        n = n_next;
+    }
+    return out;
+}
+
+}  // namespace detail
+
+/// A random instance of environment `env` and a rolling sequence in it: the
+/// environment's draws, then the start orientation's (uniformly random).
 inline LidarSequence make_lidar_sequence(LidarEnvironment env, Random& rng, const LidarSequenceParams& prm = {}) {
     prm.validate();
-    using detail::kPi;
     LidarSequence seq;
     seq.environment = env;
     seq.sphere_radius = prm.sphere_radius;
@@ -167,146 +361,9 @@ inline LidarSequence make_lidar_sequence(LidarEnvironment env, Random& rng, cons
     seq.angular_speed = prm.angular_speed > 0 ? prm.angular_speed : (env == LidarEnvironment::ramp_fast ? 5.0 : 2.0);
     const double r = prm.sphere_radius;
     const double step = seq.angular_speed * r / prm.rate_hz;  // centre travel per frame
-    Scene& sc = seq.environment_scene;
-    const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
-
-    // centre(u) and ground normal(u) along a path parameter u, and du per frame.
-    std::function<void(double, Eigen::Vector3d&, Eigen::Vector3d&)> path;
-    double u0 = 0.0, du = step;
-    switch (env) {
-        case LidarEnvironment::hallway: {
-            const double w = rng.uniform(1.8, 2.6), h = rng.uniform(2.6, 3.2);
-            sc.add(Primitive::plane(Z, 0.0, ObjectClass::floor));
-            for (const double sgn : {-1.0, 1.0})
-                sc.add(Primitive::rectangle(detail::wall_pose({0, sgn * w / 2, h / 2}, -sgn * Y, X), 60.0, h, ObjectClass::wall));
-            for (const double sgn : {-1.0, 1.0})
-                sc.add(Primitive::rectangle(detail::wall_pose({sgn * 30, 0, h / 2}, -sgn * X, Y), w, h, ObjectClass::wall));
-            sc.add(Primitive::rectangle(detail::wall_pose({0, 0, h}, -Z, X), 60.0, w, ObjectClass::ceiling));
-            const double y0 = rng.uniform(-0.2, 0.2) * w, x0 = rng.uniform(-3.0, 3.0);
-            const double jitter = rng.uniform(-0.05, 0.05);  // before the next draw: the operands of + are unsequenced
-            const double hd = jitter + (rng.uniform01() < 0.5 ? 0.0 : kPi);
-            const Eigen::Vector3d t(std::cos(hd), std::sin(hd), 0.0);
-            path = [=](double u, Eigen::Vector3d& c, Eigen::Vector3d& n) {
-                c = Eigen::Vector3d(x0, y0, r) + u * t;
-                n = Z;
-            };
-            break;
-        }
-        case LidarEnvironment::hall: {
-            const double lx = rng.uniform(15, 25), ly = rng.uniform(10, 20), h = rng.uniform(5, 8);
-            sc.add(Primitive::plane(Z, 0.0, ObjectClass::floor));
-            for (const double sgn : {-1.0, 1.0}) {
-                sc.add(Primitive::rectangle(detail::wall_pose({0, sgn * ly / 2, h / 2}, -sgn * Y, X), lx, h, ObjectClass::wall));
-                sc.add(Primitive::rectangle(detail::wall_pose({sgn * lx / 2, 0, h / 2}, -sgn * X, Y), ly, h, ObjectClass::wall));
-            }
-            sc.add(Primitive::rectangle(detail::wall_pose({0, 0, h}, -Z, X), lx, ly, ObjectClass::ceiling));
-            const double x0 = rng.uniform(-0.2, 0.2) * lx, y0 = rng.uniform(-0.2, 0.2) * ly, hd = rng.uniform(-kPi, kPi);
-            const Eigen::Vector3d t(std::cos(hd), std::sin(hd), 0.0);
-            path = [=](double u, Eigen::Vector3d& c, Eigen::Vector3d& n) {
-                c = Eigen::Vector3d(x0, y0, r) + u * t;
-                n = Z;
-            };
-            break;
-        }
-        case LidarEnvironment::wall: {
-            const double d = rng.uniform(0.25, 0.5);  // centre to wall: the wall fills half the view
-            sc.add(Primitive::plane(Z, 0.0, ObjectClass::floor));
-            sc.add(Primitive::rectangle(detail::wall_pose({0, d, 2.5}, -Y, X), 60.0, 5.0, ObjectClass::wall));
-            const double x0 = rng.uniform(-3.0, 3.0);
-            path = [=](double u, Eigen::Vector3d& c, Eigen::Vector3d& n) {
-                c = Eigen::Vector3d(x0 + u, 0.0, r);
-                n = Z;
-            };
-            break;
-        }
-        case LidarEnvironment::ramp_slow:
-        case LidarEnvironment::ramp_fast: {
-            const double beta = rng.uniform(5.0, 10.0) * kPi / 180, len = rng.uniform(4.0, 8.0), w = rng.uniform(1.5, 2.5);
-            const double rise = len * std::sin(beta), run = len * std::cos(beta);
-            sc.add(Primitive::plane(Z, 0.0, ObjectClass::floor));
-            const Eigen::Vector3d nr(-std::sin(beta), 0.0, std::cos(beta)), along(std::cos(beta), 0.0, std::sin(beta));
-            sc.add(Primitive::rectangle(detail::wall_pose({run / 2, 0, rise / 2}, nr, along), len, w, ObjectClass::floor));
-            sc.add(Primitive::rectangle(detail::wall_pose({run + 5.0, 0, rise}, Z, X), 10.0, w, ObjectClass::floor));
-            const double wh = 3.0 + rise;
-            for (const double sgn : {-1.0, 1.0})
-                sc.add(Primitive::rectangle(detail::wall_pose({5.0, sgn * w / 2, wh / 2}, -sgn * Y, X), 30.0, wh, ObjectClass::wall));
-            const double x0 = -rng.uniform(0.3, 1.0);
-            const double cb = std::cos(beta), sb = std::sin(beta);
-            // u = the centre's x. Concave foot: the centre keeps r_s from the floor
-            // and from the ramp (the larger height wins). Convex top edge E: the
-            // sphere pivots about E while the normal turns from the ramp's to up.
-            path = [=](double u, Eigen::Vector3d& c, Eigen::Vector3d& n) {
-                if (u >= run) {
-                    c = Eigen::Vector3d(u, 0, rise + r);
-                    n = Z;
-                } else if (u >= run - r * sb) {
-                    const double s_phi = (run - u) / r;
-                    n = Eigen::Vector3d(-s_phi, 0.0, std::sqrt(std::max(0.0, 1 - s_phi * s_phi)));
-                    c = Eigen::Vector3d(run, 0, rise) + r * n;
-                } else if ((r + sb * u) / cb > r) {
-                    c = Eigen::Vector3d(u, 0, (r + sb * u) / cb);
-                    n = nr;
-                } else {
-                    c = Eigen::Vector3d(u, 0, r);
-                    n = Z;
-                }
-            };
-            u0 = x0;
-            du = step * std::cos(beta);
-            break;
-        }
-        case LidarEnvironment::hill_up:
-        case LidarEnvironment::hill_down: {
-            const double big_r = rng.uniform(12.0, 25.0);
-            Eigen::Isometry3d axis = Eigen::Isometry3d::Identity();
-            axis.linear() = Eigen::AngleAxisd(kPi / 2, X).toRotationMatrix();  // local z = world -y
-            axis.translation() = Eigen::Vector3d(0, 0, -big_r);
-            sc.add(Primitive::cylinder(axis, big_r, 60.0, ObjectClass::floor, false));
-            // u = the angle from the top; moving +x climbs for u < 0 and descends for u > 0.
-            path = [=](double u, Eigen::Vector3d& c, Eigen::Vector3d& n) {
-                n = Eigen::Vector3d(std::sin(u), 0.0, std::cos(u));
-                c = Eigen::Vector3d(0, 0, -big_r) + (big_r + r) * n;
-            };
-            u0 = env == LidarEnvironment::hill_up ? -rng.uniform(8.0, 15.0) * kPi / 180 : rng.uniform(0.0, 2.0) * kPi / 180;
-            du = step / (big_r + r);
-            break;
-        }
-        case LidarEnvironment::tunnel: {
-            const double rt = rng.uniform(0.8, 1.2);
-            Eigen::Isometry3d axis = Eigen::Isometry3d::Identity();
-            axis.linear() = Eigen::AngleAxisd(kPi / 2, Y).toRotationMatrix();  // local z = world x
-            axis.translation() = Eigen::Vector3d(0, 0, rt);
-            sc.add(Primitive::cylinder(axis, rt, 40.0, ObjectClass::wall, false));
-            const double x0 = rng.uniform(-3.0, 3.0);
-            path = [=](double u, Eigen::Vector3d& c, Eigen::Vector3d& n) {
-                c = Eigen::Vector3d(x0 + u, 0, r);
-                n = Z;
-            };
-            break;
-        }
-    }
-
-    Eigen::Matrix3d rot = detail::random_rotation(rng);
-    Eigen::Vector3d c, n, c_next, n_next;
-    double u = u0;
-    path(u, c, n);
-    seq.frames.reserve(std::size_t(prm.frames));
-    for (int k = 0; k < prm.frames; ++k) {
-        path(u + du, c_next, n_next);
-        const Eigen::Vector3d dc = c_next - c;
-        LidarFrameState f;
-        f.world_from_sensor = detail::pose_at(c, rot);
-        f.ground_normal_world = n;
-        f.contact_world = c - r * n;
-        f.heading_world = dc.norm() > 0 ? dc.normalized() : Eigen::Vector3d(X);
-        seq.frames.push_back(f);
-        // Roll without slipping: v = w x (r n)  =>  w = n x v / r.
-        const Eigen::Vector3d w_axis = n.cross(dc);
-        if (w_axis.norm() > 1e-15) rot = Eigen::AngleAxisd(dc.norm() / r, w_axis.normalized()).toRotationMatrix() * rot;
-        u += du;
-        c = c_next;
-        n = n_next;
-    }
+    const detail::LidarPath path = detail::lidar_environment(env, seq.environment_scene, rng, r, step);
+    const Eigen::Matrix3d rot = detail::random_rotation(rng);
+    seq.frames = detail::roll_along(path, rot, r, prm.frames);
     return seq;
 }
 
