@@ -203,95 +203,105 @@ inline bool pixel_bounds(const DepthCameraModel& m, const PreparedPrimitive& pp,
 
 }  // namespace detail
 
-/// Renders `scene` seen from `world_from_camera` into `out` (buffers reused).
-/// `rng` drives noise and dropouts; the ideal model draws nothing from it.
-inline void render(const DepthCameraModel& m, const Scene& scene, const Eigen::Isometry3d& world_from_camera, Random& rng,
-                   CameraFrame& out) {
-    m.validate();
-    const std::size_t n = std::size_t(m.width) * std::size_t(m.height);
-    out.width = m.width;
-    out.height = m.height;
-    std::vector<double>& t_buf = out.true_depth;
-    t_buf.assign(n, detail::kInf);
-    out.pixel_labels.assign(n, kNoLabel);
-    std::vector<double> ray_x(std::size_t(m.width));
-    for (int u = 0; u < m.width; ++u) ray_x[std::size_t(u)] = (u - m.cx) / m.fx;
+namespace detail {
 
-    const auto prepared = detail::prepare(scene, world_from_camera);
+/// Rasterises a box. Seen from outside, a ray enters a box through one of the
+/// (at most three) faces turned towards the origin: test only those, with the
+/// bounds checked multiplied through by d_a (one division, on a hit).
+inline void raster_box(const DepthCameraModel& m, const PreparedPrimitive& pp, int u0, int u1, int v0, int v1, const std::vector<double>& ray_x,
+                       std::vector<double>& t_buf, std::vector<std::int32_t>& labels) {
+    const Eigen::Vector3d h = pp.primitive->half_extents;
+    const Eigen::Vector3d& o = pp.origin_local;
+    int front[3], nf = 0;
+    for (int a = 0; a < 3; ++a)
+        if (std::abs(o[a]) > h[a]) front[nf++] = a;
+    if (nf == 0) {  // the camera is inside the box
+        raster_primitive(m, pp, u0, u1, v0, v1, ray_x, t_buf, labels,
+                         [&](const Eigen::Vector3d& oo, const Eigen::Vector3d& d) { return intersect_box(h, oo, d, 0.0); });
+        return;
+    }
+    raster_primitive(m, pp, u0, u1, v0, v1, ray_x, t_buf, labels, [&](const Eigen::Vector3d& oo, const Eigen::Vector3d& d) {
+        for (int f = 0; f < nf; ++f) {
+            const int a = front[f], b = (a + 1) % 3, c = (a + 2) % 3;
+            const double side = oo[a] > 0 ? h[a] : -h[a];
+            if (!(d[a] * oo[a] < 0.0)) continue;  // moving away from this face
+            const double gap = side - oo[a], ad = std::abs(d[a]);
+            if (std::abs(oo[b] * d[a] + gap * d[b]) <= h[b] * ad && std::abs(oo[c] * d[a] + gap * d[c]) <= h[c] * ad) return gap / d[a];
+        }
+        return kInf;
+    });
+}
+
+/// The nearest surface of every primitive along every pixel's ray: t_buf
+/// (depth along z), `labels` (the primitive's index).
+inline void raster_scene(const DepthCameraModel& m, const std::vector<PreparedPrimitive>& prepared, const std::vector<double>& ray_x,
+                         std::vector<double>& t_buf, std::vector<std::int32_t>& labels) {
     for (const auto& pp : prepared) {
         int u0, u1, v0, v1;
-        if (!detail::pixel_bounds(m, pp, u0, u1, v0, v1)) continue;
+        if (!pixel_bounds(m, pp, u0, u1, v0, v1)) continue;
         const Eigen::Vector3d h = pp.primitive->half_extents;
         switch (pp.primitive->shape) {
-            case Shape::plane: detail::raster_plane(m, pp, u0, u1, v0, v1, ray_x, t_buf, out.pixel_labels); break;
-            case Shape::box: {
-                // Seen from outside, a ray enters a box through one of the (at most
-                // three) faces turned towards the origin: test only those, with the
-                // bounds checked multiplied through by d_a (one division, on a hit).
-                const Eigen::Vector3d& o = pp.origin_local;
-                int front[3], nf = 0;
-                for (int a = 0; a < 3; ++a)
-                    if (std::abs(o[a]) > h[a]) front[nf++] = a;
-                if (nf == 0) {  // the camera is inside the box
-                    detail::raster_primitive(m, pp, u0, u1, v0, v1, ray_x, t_buf, out.pixel_labels,
-                                             [&](const Eigen::Vector3d& oo, const Eigen::Vector3d& d) {
-                                                 return detail::intersect_box(h, oo, d, 0.0);
-                                             });
-                    break;
-                }
-                detail::raster_primitive(m, pp, u0, u1, v0, v1, ray_x, t_buf, out.pixel_labels,
-                                         [&](const Eigen::Vector3d& oo, const Eigen::Vector3d& d) {
-                                             for (int f = 0; f < nf; ++f) {
-                                                 const int a = front[f], b = (a + 1) % 3, c = (a + 2) % 3;
-                                                 const double side = oo[a] > 0 ? h[a] : -h[a];
-                                                 if (!(d[a] * oo[a] < 0.0)) continue;  // moving away from this face
-                                                 const double gap = side - oo[a], ad = std::abs(d[a]);
-                                                 if (std::abs(oo[b] * d[a] + gap * d[b]) <= h[b] * ad &&
-                                                     std::abs(oo[c] * d[a] + gap * d[c]) <= h[c] * ad)
-                                                     return gap / d[a];
-                                             }
-                                             return detail::kInf;
-                                         });
-                break;
-            }
+            case Shape::plane: raster_plane(m, pp, u0, u1, v0, v1, ray_x, t_buf, labels); break;
+            case Shape::box: raster_box(m, pp, u0, u1, v0, v1, ray_x, t_buf, labels); break;
             case Shape::cylinder: {
                 const bool capped = pp.primitive->capped;
-                detail::raster_primitive(m, pp, u0, u1, v0, v1, ray_x, t_buf, out.pixel_labels,
-                                         [&](const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
-                                             return detail::intersect_cylinder(h, capped, o, d, 0.0);
-                                         });
+                raster_primitive(m, pp, u0, u1, v0, v1, ray_x, t_buf, labels, [&](const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+                    return intersect_cylinder(h, capped, o, d, 0.0);
+                });
                 break;
             }
             case Shape::sphere:
-                detail::raster_primitive(m, pp, u0, u1, v0, v1, ray_x, t_buf, out.pixel_labels,
-                                         [&](const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
-                                             return detail::intersect_sphere(h, o, d, 0.0);
-                                         });
+                raster_primitive(m, pp, u0, u1, v0, v1, ray_x, t_buf, labels,
+                                 [&](const Eigen::Vector3d& o, const Eigen::Vector3d& d) { return intersect_sphere(h, o, d, 0.0); });
                 break;
         }
     }
+}
 
-    // Sensor effects, pixel by pixel, in a fixed order (determinism).
-    const float nan = std::numeric_limits<float>::quiet_NaN();
-    out.pixels.resize(Eigen::Index(n), 3);
-    out.depth_mm.assign(n, 0);
-    const double cos_max_incidence = m.max_incidence_deg >= 90.0 ? -1.0 : std::cos(m.max_incidence_deg * detail::kPi / 180.0);
-    const double cos2_max_incidence = cos_max_incidence * cos_max_incidence;
+/// What the sensor effects need, computed once per frame.
+struct SensorEffects {
+    double cos_max_incidence;
+    double cos2_max_incidence;
+    std::uint32_t dropout_threshold;
+    bool drop_all;
+    double inv_step;
+    std::vector<double> quantised;               ///< the quantised depths 1 / (k q)
+    std::vector<Eigen::Vector3d> plane_normals;  ///< sensor frame, planes only
+};
+
+inline SensorEffects sensor_effects(const DepthCameraModel& m, const std::vector<PreparedPrimitive>& prepared) {
+    SensorEffects e;
+    e.cos_max_incidence = m.max_incidence_deg >= 90.0 ? -1.0 : std::cos(m.max_incidence_deg * kPi / 180.0);
+    e.cos2_max_incidence = e.cos_max_incidence * e.cos_max_incidence;
     // Dropout when a 32-bit draw falls below p * 2^32 (one draw, no division).
-    const std::uint32_t dropout_threshold =
-        m.dropout_probability >= 1.0 ? 0xffffffffu : std::uint32_t(m.dropout_probability * 4294967296.0);
-    const bool drop_all = m.dropout_probability >= 1.0;
+    e.dropout_threshold = m.dropout_probability >= 1.0 ? 0xffffffffu : std::uint32_t(m.dropout_probability * 4294967296.0);
+    e.drop_all = m.dropout_probability >= 1.0;
     // Table of the quantised depths 1 / (k q) for k up to 1 / (min_depth q) + 2 (larger k: computed).
-    const double inv_step = m.disparity_step > 0.0 ? 1.0 / m.disparity_step : 0.0;
-    std::vector<double> quantised;
+    e.inv_step = m.disparity_step > 0.0 ? 1.0 / m.disparity_step : 0.0;
     if (m.disparity_step > 0.0) {
-        const double k_max = std::min(65536.0, inv_step / std::max(m.min_depth, 1e-6) + 2.0);
-        quantised.resize(std::size_t(k_max));
-        quantised[0] = detail::kInf;  // k = 0: beyond any range
-        for (std::size_t k = 1; k < quantised.size(); ++k) quantised[k] = 1.0 / (double(k) * m.disparity_step);
+        const double k_max = std::min(65536.0, e.inv_step / std::max(m.min_depth, 1e-6) + 2.0);
+        e.quantised.resize(std::size_t(k_max));
+        e.quantised[0] = kInf;  // k = 0: beyond any range
+        for (std::size_t k = 1; k < e.quantised.size(); ++k) e.quantised[k] = 1.0 / (double(k) * m.disparity_step);
     }
-    std::vector<Eigen::Vector3d> plane_normals(prepared.size());  // sensor frame, planes only
-    for (std::size_t k = 0; k < prepared.size(); ++k) plane_normals[k] = prepared[k].local_from_sensor.row(2).transpose();
+    e.plane_normals.resize(prepared.size());
+    for (std::size_t k = 0; k < prepared.size(); ++k) e.plane_normals[k] = prepared[k].local_from_sensor.row(2).transpose();
+    return e;
+}
+
+/// Sensor effects, pixel by pixel, in a fixed order (determinism): incidence
+/// cut-off, dropout, depth noise, disparity quantisation, range and
+/// millimetre depth; out.pixels and out.depth_mm from out.true_depth.
+inline void apply_sensor_effects(const DepthCameraModel& m, const std::vector<PreparedPrimitive>& prepared, const SensorEffects& e,
+                                 const std::vector<double>& ray_x, Random& rng, CameraFrame& out) {
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const std::vector<double>& t_buf = out.true_depth;
+    const double cos_max_incidence = e.cos_max_incidence, cos2_max_incidence = e.cos2_max_incidence;
+    const std::uint32_t dropout_threshold = e.dropout_threshold;
+    const bool drop_all = e.drop_all;
+    const double inv_step = e.inv_step;
+    const std::vector<double>& quantised = e.quantised;
+    const std::vector<Eigen::Vector3d>& plane_normals = e.plane_normals;
     for (int v = 0; v < m.height; ++v) {
         const double ray_y = (v - m.cy) / m.fy;
         for (int u = 0; u < m.width; ++u) {
@@ -313,7 +323,7 @@ inline void render(const DepthCameraModel& m, const Scene& scene, const Eigen::I
                 valid = nd * nd >= cos2_max_incidence * d.squaredNorm();
             }
             if (valid && m.dropout_probability > 0.0) valid = !drop_all && rng.next_u32() >= dropout_threshold;
-            if (valid && m.noise.enabled()) z += m.noise.sigma(z) * detail::fast_normal(rng);
+            if (valid && m.noise.enabled()) z += m.noise.sigma(z) * fast_normal(rng);
             if (valid && m.disparity_step > 0.0 && z > 0.0) {
                 // Positive values: truncating x + 0.5 rounds (and avoids libm's round).
                 const double kd = inv_step / z + 0.5;
@@ -341,6 +351,28 @@ inline void render(const DepthCameraModel& m, const Scene& scene, const Eigen::I
             out.pixels(Eigen::Index(i), 2) = float(z);
         }
     }
+}
+
+}  // namespace detail
+
+/// Renders `scene` seen from `world_from_camera` into `out` (buffers reused).
+/// `rng` drives noise and dropouts; the ideal model draws nothing from it.
+inline void render(const DepthCameraModel& m, const Scene& scene, const Eigen::Isometry3d& world_from_camera, Random& rng,
+                   CameraFrame& out) {
+    m.validate();
+    const std::size_t n = std::size_t(m.width) * std::size_t(m.height);
+    out.width = m.width;
+    out.height = m.height;
+    out.true_depth.assign(n, detail::kInf);
+    out.pixel_labels.assign(n, kNoLabel);
+    std::vector<double> ray_x(std::size_t(m.width));
+    for (int u = 0; u < m.width; ++u) ray_x[std::size_t(u)] = (u - m.cx) / m.fx;
+    const auto prepared = detail::prepare(scene, world_from_camera);
+    detail::raster_scene(m, prepared, ray_x, out.true_depth, out.pixel_labels);
+
+    out.pixels.resize(Eigen::Index(n), 3);
+    out.depth_mm.assign(n, 0);
+    detail::apply_sensor_effects(m, prepared, detail::sensor_effects(m, prepared), ray_x, rng, out);
     out.cloud = PointCloud::organized(m.width, m.height, out.pixels);
     out.point_labels.resize(out.cloud.size());
     for (Index k = 0; k < out.cloud.size(); ++k) out.point_labels[k] = out.pixel_labels[std::size_t(out.cloud.source_index(k))];
