@@ -17,6 +17,7 @@
 #include <shapesac/sim/ground_truth.hpp>
 #include <shapesac/sim/scene.hpp>
 
+#include <optional>
 #include <vector>
 
 namespace shapesac::sim {
@@ -230,17 +231,21 @@ void add_harder_objects(TabletopScene& s, Random& rng, const TabletopParams& prm
 }
 
 
-/// A random tabletop room; deterministic in the state of `rng`.
-inline TabletopScene make_tabletop_scene(Random& rng, const TabletopParams& prm = {}) {
-    prm.validate();
-    using detail::kPi;
-    TabletopScene s;
-    s.floor_id = s.scene.add(Primitive::plane(Eigen::Vector3d::UnitZ(), 0.0, ObjectClass::floor));
-    s.wall_ids.push_back(s.scene.add(Primitive::plane(Eigen::Vector3d::UnitX(), 0.0, ObjectClass::wall)));
-    const bool second_wall = rng.uniform01() < prm.second_wall_probability;
-    if (second_wall) s.wall_ids.push_back(s.scene.add(Primitive::plane(Eigen::Vector3d::UnitY(), 0.0, ObjectClass::wall)));
+namespace detail {
 
-    // Table: the long side along the wall, or any yaw when free-standing.
+/// The table's frame on the floor: centre, half sizes, yaw (and its 2-D
+/// rotation) and the height of its top.
+struct TableFrame {
+    Eigen::Vector2d centre;
+    Eigen::Vector2d half;
+    double yaw;
+    Eigen::Matrix2d rot;
+    double height;
+};
+
+/// The table: the long side along the wall (s.near_wall), or any yaw when
+/// free-standing; its top and four legs.
+inline TableFrame add_table(TabletopScene& s, Random& rng, const TabletopParams& prm) {
     s.near_wall = rng.uniform01() < prm.near_wall_probability;
     const double length = rng.uniform(prm.table_length_min, prm.table_length_max);
     const double width = rng.uniform(prm.table_width_min, prm.table_width_max);
@@ -260,117 +265,153 @@ inline TabletopScene make_tabletop_scene(Random& rng, const TabletopParams& prm 
     s.table_height = height;
     s.table_size = {length, width};
     s.table_centre_world = {cx, cy, height};
-    const Eigen::Vector2d centre2(cx, cy);
-    const Eigen::Vector2d half(length / 2, width / 2);
-    const Eigen::Matrix2d rot2 = Eigen::Rotation2Dd(yaw).toRotationMatrix();
-    Primitive top = Primitive::box(detail::yaw_pose({cx, cy, height - prm.table_thickness / 2}, yaw),
-                                   {length, width, prm.table_thickness}, ObjectClass::table);
+    const TableFrame t{Eigen::Vector2d(cx, cy), Eigen::Vector2d(length / 2, width / 2), yaw, Eigen::Rotation2Dd(yaw).toRotationMatrix(), height};
+    Primitive top = Primitive::box(yaw_pose({cx, cy, height - prm.table_thickness / 2}, yaw), {length, width, prm.table_thickness}, ObjectClass::table);
     s.table_id = s.scene.add(top);
     const double leg_h = height - prm.table_thickness;
     for (int k = 0; k < 4; ++k) {
-        const Eigen::Vector2d corner((k & 1 ? 1 : -1) * (half.x() - 0.05), (k & 2 ? 1 : -1) * (half.y() - 0.05));
-        const Eigen::Vector2d c = centre2 + rot2 * corner;
-        s.table_leg_ids.push_back(
-            s.scene.add(Primitive::box(detail::yaw_pose({c.x(), c.y(), leg_h / 2}, yaw), {0.04, 0.04, leg_h}, ObjectClass::table)));
+        const Eigen::Vector2d corner((k & 1 ? 1 : -1) * (t.half.x() - 0.05), (k & 2 ? 1 : -1) * (t.half.y() - 0.05));
+        const Eigen::Vector2d c = t.centre + t.rot * corner;
+        s.table_leg_ids.push_back(s.scene.add(Primitive::box(yaw_pose({c.x(), c.y(), leg_h / 2}, yaw), {0.04, 0.04, leg_h}, ObjectClass::table)));
     }
+    return t;
+}
 
-    // Chairs beside the table's free sides (seat, backrest, four legs).
-    const int chairs = detail::uniform_int(rng, prm.chairs_min, prm.chairs_max);
+/// Chairs beside the table's free sides (seat, backrest, four legs), facing it.
+inline void add_chairs(TabletopScene& s, Random& rng, const TabletopParams& prm, const TableFrame& t, bool second_wall) {
+    const int chairs = uniform_int(rng, prm.chairs_min, prm.chairs_max);
     for (int k = 0; k < chairs; ++k) {
         const int side = int(rng.uniform_index(4));  // +x, -x, +y, -y of the table frame
         const Eigen::Vector2d out_dir = side == 0 ? Eigen::Vector2d(1, 0) : side == 1 ? Eigen::Vector2d(-1, 0)
                                       : side == 2 ? Eigen::Vector2d(0, 1) : Eigen::Vector2d(0, -1);
-        const double reach = (side < 2 ? half.x() : half.y()) + rng.uniform(0.15, 0.35);
-        const double along = rng.uniform(-0.3, 0.3) * (side < 2 ? half.y() : half.x());
+        const double reach = (side < 2 ? t.half.x() : t.half.y()) + rng.uniform(0.15, 0.35);
+        const double along = rng.uniform(-0.3, 0.3) * (side < 2 ? t.half.y() : t.half.x());
         const Eigen::Vector2d local = out_dir * reach + Eigen::Vector2d(-out_dir.y(), out_dir.x()) * along;
-        const Eigen::Vector2d c = centre2 + rot2 * local;
+        const Eigen::Vector2d c = t.centre + t.rot * local;
         if (c.x() < 0.3 || (second_wall && c.y() < 0.3)) continue;  // would stand in a wall
-        const Eigen::Vector2d facing = rot2 * (-out_dir);             // the chair faces the table
+        const Eigen::Vector2d facing = t.rot * (-out_dir);           // the chair faces the table
         const double chair_yaw = std::atan2(facing.y(), facing.x());
         const double seat_h = rng.uniform(0.42, 0.48);
         const Eigen::Matrix2d cr = Eigen::Rotation2Dd(chair_yaw).toRotationMatrix();
-        s.chair_ids.push_back(s.scene.add(
-            Primitive::box(detail::yaw_pose({c.x(), c.y(), seat_h - 0.02}, chair_yaw), {0.42, 0.42, 0.04}, ObjectClass::chair)));
+        s.chair_ids.push_back(
+            s.scene.add(Primitive::box(yaw_pose({c.x(), c.y(), seat_h - 0.02}, chair_yaw), {0.42, 0.42, 0.04}, ObjectClass::chair)));
         const Eigen::Vector2d back = c + cr * Eigen::Vector2d(-0.19, 0);
-        s.chair_ids.push_back(s.scene.add(Primitive::box(detail::yaw_pose({back.x(), back.y(), seat_h + 0.22}, chair_yaw),
-                                                         {0.04, 0.42, 0.44}, ObjectClass::chair)));
+        s.chair_ids.push_back(
+            s.scene.add(Primitive::box(yaw_pose({back.x(), back.y(), seat_h + 0.22}, chair_yaw), {0.04, 0.42, 0.44}, ObjectClass::chair)));
         for (int l = 0; l < 4; ++l) {
             const Eigen::Vector2d lc = c + cr * Eigen::Vector2d((l & 1 ? 1 : -1) * 0.18, (l & 2 ? 1 : -1) * 0.18);
-            s.chair_ids.push_back(s.scene.add(Primitive::box(detail::yaw_pose({lc.x(), lc.y(), (seat_h - 0.04) / 2}, chair_yaw),
-                                                             {0.03, 0.03, seat_h - 0.04}, ObjectClass::chair)));
+            s.chair_ids.push_back(s.scene.add(
+                Primitive::box(yaw_pose({lc.x(), lc.y(), (seat_h - 0.04) / 2}, chair_yaw), {0.03, 0.03, seat_h - 0.04}, ObjectClass::chair)));
         }
     }
+}
 
-    // Cups and boxes on the top, footprints (bounding circles) apart by object_gap.
-    struct Foot {
-        Eigen::Vector2d c;
-        double r;
-    };
-    std::vector<Foot> feet;
-    auto place = [&](double r) -> std::optional<Eigen::Vector2d> {
+/// Free footprints on the table top: operator()(r) draws a centre (up to 200
+/// tries) whose bounding circle of radius r keeps object_gap from those
+/// placed, and records it.
+class TopPlacer {
+public:
+    TopPlacer(Random& rng, const TableFrame& t, double gap) : rng_(rng), t_(t), gap_(gap) {}
+
+    std::optional<Eigen::Vector2d> operator()(double r) {
         for (int attempt = 0; attempt < 200; ++attempt) {
             // One draw a statement: the order of a call's arguments is unspecified
             // (g++ and clang++ differ); this is the order the datasets were drawn in.
-            const double ly = rng.uniform(-half.y() + r + 0.03, half.y() - r - 0.03);
-            const double lx = rng.uniform(-half.x() + r + 0.03, half.x() - r - 0.03);
+            const double ly = rng_.uniform(-t_.half.y() + r + 0.03, t_.half.y() - r - 0.03);
+            const double lx = rng_.uniform(-t_.half.x() + r + 0.03, t_.half.x() - r - 0.03);
             const Eigen::Vector2d lp(lx, ly);
-            const Eigen::Vector2d p = centre2 + rot2 * lp;
+            const Eigen::Vector2d p = t_.centre + t_.rot * lp;
             bool ok = true;
-            for (const Foot& f : feet) ok = ok && (p - f.c).norm() >= f.r + r + prm.object_gap;
+            for (const Foot& f : feet_) ok = ok && (p - f.c).norm() >= f.r + r + gap_;
             if (ok) {
-                feet.push_back({p, r});
+                feet_.push_back({p, r});
                 return p;
             }
         }
         return std::nullopt;
+    }
+
+private:
+    struct Foot {
+        Eigen::Vector2d c;
+        double r;
     };
-    std::vector<detail::PlacedBox> placed_boxes;
-    const int cups = detail::uniform_int(rng, prm.cups_min, prm.cups_max);
-    const int boxes = detail::uniform_int(rng, prm.boxes_min, prm.boxes_max);
+    Random& rng_;
+    const TableFrame& t_;
+    double gap_;
+    std::vector<Foot> feet_;
+};
+
+/// Cups and boxes on the top, footprints (bounding circles) apart by
+/// object_gap; the boxes placed.
+inline std::vector<PlacedBox> add_cups_and_boxes(TabletopScene& s, Random& rng, const TabletopParams& prm, double height, TopPlacer& place) {
+    std::vector<PlacedBox> placed_boxes;
+    const int cups = uniform_int(rng, prm.cups_min, prm.cups_max);
+    const int boxes = uniform_int(rng, prm.boxes_min, prm.boxes_max);
     for (int k = 0; k < cups + boxes; ++k) {
         if (k < cups) {
             const double r = rng.uniform(prm.cup_radius_min, prm.cup_radius_max);
             const double h = rng.uniform(prm.cup_height_min, prm.cup_height_max);
             if (auto p = place(r))
-                s.object_ids.push_back(s.scene.add(
-                    Primitive::cylinder(detail::yaw_pose({p->x(), p->y(), height + h / 2}, 0.0), r, h, ObjectClass::cup)));
+                s.object_ids.push_back(s.scene.add(Primitive::cylinder(yaw_pose({p->x(), p->y(), height + h / 2}, 0.0), r, h, ObjectClass::cup)));
         } else {
-            const double sz = rng.uniform(prm.box_height_min, prm.box_height_max);  // one draw a statement (see place)
+            const double sz = rng.uniform(prm.box_height_min, prm.box_height_max);  // one draw a statement (see TopPlacer)
             const double sy = rng.uniform(prm.box_side_min, prm.box_side_max);
             const double sx = rng.uniform(prm.box_side_min, prm.box_side_max);
             const Eigen::Vector3d size(sx, sy, sz);
             const double box_yaw = rng.uniform(0.0, kPi);
             if (auto p = place(0.5 * std::hypot(size.x(), size.y()))) {
-                s.object_ids.push_back(s.scene.add(
-                    Primitive::box(detail::yaw_pose({p->x(), p->y(), height + size.z() / 2}, box_yaw), size, ObjectClass::box)));
+                s.object_ids.push_back(
+                    s.scene.add(Primitive::box(yaw_pose({p->x(), p->y(), height + size.z() / 2}, box_yaw), size, ObjectClass::box)));
                 placed_boxes.push_back({*p, box_yaw, size});
             }
         }
     }
-    add_harder_objects(s, rng, prm, height, placed_boxes, place);
+    return placed_boxes;
+}
 
-    // Camera: above the table, pitched down, looking at a point of the top,
-    // standing outside the table footprint and inside the room.
+/// The camera: above the table, pitched down, looking at a point of the top,
+/// standing outside the table footprint and inside the room (up to 200 tries;
+/// the last one's pose otherwise).
+inline Eigen::Isometry3d table_camera_pose(Random& rng, const TabletopParams& prm, const TableFrame& t, bool near_wall, bool second_wall) {
     const double roll_max = prm.camera_roll_max_deg * kPi / 180;
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
     for (int attempt = 0; attempt < 200; ++attempt) {
         const double above = rng.uniform(prm.camera_above_table_min, prm.camera_above_table_max);
         const double pitch = rng.uniform(prm.camera_pitch_min_deg, prm.camera_pitch_max_deg) * kPi / 180;
-        const double az = s.near_wall ? kPi + rng.uniform(-kPi / 3, kPi / 3) : rng.uniform(-kPi, kPi);
+        const double az = near_wall ? kPi + rng.uniform(-kPi / 3, kPi / 3) : rng.uniform(-kPi, kPi);
         const double spread = attempt < 100 ? 0.2 : 0.7;  // later attempts aim further from the centre
-        const double ty = rng.uniform(-spread, spread) * half.y();  // one draw a statement (see place)
-        const double tx = rng.uniform(-spread, spread) * half.x();
-        const Eigen::Vector2d target = centre2 + rot2 * Eigen::Vector2d(tx, ty);
+        const double ty = rng.uniform(-spread, spread) * t.half.y();  // one draw a statement (see TopPlacer)
+        const double tx = rng.uniform(-spread, spread) * t.half.x();
+        const Eigen::Vector2d target = t.centre + t.rot * Eigen::Vector2d(tx, ty);
         const double dist = above / std::tan(pitch);
         const Eigen::Vector2d dir(std::cos(az), std::sin(az));
         const Eigen::Vector2d eye2 = target - dist * dir;
         const double roll = rng.uniform(-roll_max, roll_max);
-        pose = detail::look_along({eye2.x(), eye2.y(), height + above},
-                                  {dir.x() * std::cos(pitch), dir.y() * std::cos(pitch), -std::sin(pitch)}, roll);
+        pose = look_along({eye2.x(), eye2.y(), t.height + above}, {dir.x() * std::cos(pitch), dir.y() * std::cos(pitch), -std::sin(pitch)}, roll);
         const bool in_room = eye2.x() > 0.3 && (!second_wall || eye2.y() > 0.3);
-        if (in_room && !detail::in_footprint(eye2, centre2, yaw, half, 0.1)) break;
+        if (in_room && !in_footprint(eye2, t.centre, t.yaw, t.half, 0.1)) break;
     }
-    s.world_from_camera = pose;
+    return pose;
+}
+
+}  // namespace detail
+
+/// A random tabletop room; deterministic in the state of `rng` (the draws in
+/// this order: walls, table, chairs, objects on the top, camera).
+inline TabletopScene make_tabletop_scene(Random& rng, const TabletopParams& prm = {}) {
+    prm.validate();
+    TabletopScene s;
+    s.floor_id = s.scene.add(Primitive::plane(Eigen::Vector3d::UnitZ(), 0.0, ObjectClass::floor));
+    s.wall_ids.push_back(s.scene.add(Primitive::plane(Eigen::Vector3d::UnitX(), 0.0, ObjectClass::wall)));
+    const bool second_wall = rng.uniform01() < prm.second_wall_probability;
+    if (second_wall) s.wall_ids.push_back(s.scene.add(Primitive::plane(Eigen::Vector3d::UnitY(), 0.0, ObjectClass::wall)));
+    const detail::TableFrame table = detail::add_table(s, rng, prm);
+    detail::add_chairs(s, rng, prm, table, second_wall);
+    detail::TopPlacer place(rng, table, prm.object_gap);
+    const std::vector<detail::PlacedBox> placed_boxes = detail::add_cups_and_boxes(s, rng, prm, table.height, place);
+    add_harder_objects(s, rng, prm, table.height, placed_boxes, place);
+    s.world_from_camera = detail::table_camera_pose(rng, prm, table, s.near_wall, second_wall);
     return s;
 }
 
