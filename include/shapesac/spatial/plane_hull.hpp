@@ -50,6 +50,113 @@ inline double cross2(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const E
 
 }  // namespace detail
 
+namespace detail {
+
+/// The positions k of q that may be hull vertices, ascending. Points strictly
+/// inside the polygon of the extremes in eight directions (Akl & Toussaint
+/// 1978) are no hull vertices: a dense face (a box top of thousands of
+/// points) leaves few to sort. The margin keeps every point within rounding
+/// of that polygon's edges. (32 points or fewer: all of them.)
+inline std::vector<std::size_t> hull_candidates(const std::vector<Eigen::Vector2d>& q) {
+    const std::size_t m = q.size();
+    std::vector<std::size_t> ord;
+    ord.reserve(m);
+    if (m <= 32) {
+        for (std::size_t k = 0; k < m; ++k) ord.push_back(k);
+        return ord;
+    }
+    std::size_t ext[8] = {0, 0, 0, 0, 0, 0, 0, 0};  // counter-clockwise: -y, (1,-1), +x, (1,1), +y, (-1,1), -x, (-1,-1)
+    const auto along = [&](int e, std::size_t k) {
+        static constexpr double kDir[8][2] = {{0, -1}, {1, -1}, {1, 0}, {1, 1}, {0, 1}, {-1, 1}, {-1, 0}, {-1, -1}};
+        return kDir[e][0] * q[k].x() + kDir[e][1] * q[k].y();
+    };
+    double best[8];  // along(e, ext[e]), kept instead of recomputed through the index
+    for (int e = 0; e < 8; ++e) best[e] = along(e, 0);
+    double lo_x = q[0].x(), hi_x = lo_x, lo_y = q[0].y(), hi_y = lo_y;
+    for (std::size_t k = 1; k < m; ++k) {
+        for (int e = 0; e < 8; ++e) {
+            const double a = along(e, k);
+            if (a > best[e]) {
+                best[e] = a;
+                ext[e] = k;
+            }
+        }
+        lo_x = std::min(lo_x, q[k].x()), hi_x = std::max(hi_x, q[k].x());
+        lo_y = std::min(lo_y, q[k].y()), hi_y = std::max(hi_y, q[k].y());
+    }
+    std::vector<std::size_t> poly;
+    for (const std::size_t e : ext)
+        if (poly.empty() || q[e] != q[poly.back()]) poly.push_back(e);
+    while (poly.size() > 1 && q[poly.front()] == q[poly.back()]) poly.pop_back();
+    const double extent = std::max(hi_x - lo_x, hi_y - lo_y);
+    const double margin = 1e-9 * extent * extent;
+    // Each edge a -> b as the line ex * y - ey * x > c: the same test as
+    // cross2(a, b, p) > margin up to rounding far below the margin, which
+    // only decides whether a point is sorted, not whether it is a vertex.
+    struct Edge {
+        double ex, ey, c;
+    };
+    std::vector<Edge> edges;
+    if (poly.size() >= 3)
+        for (std::size_t j = 0; j < poly.size(); ++j) {
+            const Eigen::Vector2d& a = q[poly[j]];
+            const Eigen::Vector2d& b = q[poly[(j + 1) % poly.size()]];
+            const double ex = b.x() - a.x(), ey = b.y() - a.y();
+            edges.push_back({ex, ey, ex * a.y() - ey * a.x() + margin});
+        }
+    for (std::size_t k = 0; k < m; ++k) {
+        bool inside = !edges.empty();
+        for (std::size_t j = 0; j < edges.size() && inside; ++j)
+            inside = edges[j].ex * q[k].y() - edges[j].ey * q[k].x() > edges[j].c;
+        if (!inside) ord.push_back(k);
+    }
+    return ord;
+}
+
+/// Andrew's monotone chain over `ord` (sorted by (a, b), no duplicates): the
+/// hull's positions in q, counter-clockwise.
+inline std::vector<std::size_t> monotone_chain(const std::vector<Eigen::Vector2d>& q, const std::vector<std::size_t>& ord) {
+    if (ord.size() <= 2) return ord;
+    std::vector<std::size_t> chain;
+    // Andrew's monotone chain: lower hull left to right, upper hull back;
+    // cross <= 0 pops, so collinear points are dropped.
+    chain.resize(2 * ord.size());
+    std::size_t k = 0;
+    for (std::size_t t = 0; t < ord.size(); ++t) {
+        while (k >= 2 && cross2(q[chain[k - 2]], q[chain[k - 1]], q[ord[t]]) <= 0.0) --k;
+        chain[k++] = ord[t];
+    }
+    for (std::size_t t = ord.size() - 1, lo = k + 1; t-- > 0;) {
+        while (k >= lo && cross2(q[chain[k - 2]], q[chain[k - 1]], q[ord[t]]) <= 0.0) --k;
+        chain[k++] = ord[t];
+    }
+    chain.resize(k - 1);  // the last point repeats the first
+    return chain;
+}
+
+/// The hull's area and perimeter from its polygon_2d.
+inline void hull_area_perimeter(PlaneHull& hull) {
+    const std::size_t h = hull.polygon_2d.size();
+    if (h < 2) return;
+    // Shoelace relative to the first vertex (a fan of triangles): the
+    // absolute form cancels catastrophically when the plane lies far from
+    // the origin (its coordinates share a large offset) and could return a
+    // negative area (found by fuzz_spatial). A convex polygon's area is >= 0;
+    // what rounding leaves below that is 0.
+    double area2 = 0.0, perim = 0.0;
+    const Eigen::Vector2d& first = hull.polygon_2d[0];
+    for (std::size_t a = 0; a < h; ++a) {
+        const Eigen::Vector2d& p0 = hull.polygon_2d[a];
+        const Eigen::Vector2d& p1 = hull.polygon_2d[(a + 1) % h];
+        area2 += cross2(first, p0, p1);
+        perim += (p1 - p0).norm();
+    }
+    hull.area = h >= 3 ? std::max(0.0, 0.5 * area2) : 0.0;
+    hull.perimeter = perim;  // h == 2: there and back, twice the length
+}
+
+}  // namespace detail
+
 /// Convex hull of the points `subset` of `cloud` (at least one), projected
 /// onto the plane n . p + d = 0. `n` need not be exactly unit: n and d are
 /// divided by |n|.
@@ -78,61 +185,7 @@ inline PlaneHull plane_hull(const CloudView& cloud, const std::vector<Index>& su
         const Eigen::Vector3d r = p - hull.origin;
         q[k] = {r.dot(hull.u), r.dot(hull.v)};
     }
-    // Points strictly inside the polygon of the extremes in eight directions
-    // (Akl & Toussaint 1978) are no hull vertices: a dense face (a box top of
-    // thousands of points) leaves few to sort. The margin keeps every point
-    // within rounding of that polygon's edges.
-    std::vector<std::size_t> ord;
-    ord.reserve(m);
-    if (m > 32) {
-        std::size_t ext[8] = {0, 0, 0, 0, 0, 0, 0, 0};  // counter-clockwise: -y, (1,-1), +x, (1,1), +y, (-1,1), -x, (-1,-1)
-        const auto along = [&](int e, std::size_t k) {
-            static constexpr double kDir[8][2] = {{0, -1}, {1, -1}, {1, 0}, {1, 1}, {0, 1}, {-1, 1}, {-1, 0}, {-1, -1}};
-            return kDir[e][0] * q[k].x() + kDir[e][1] * q[k].y();
-        };
-        double best[8];  // along(e, ext[e]), kept instead of recomputed through the index
-        for (int e = 0; e < 8; ++e) best[e] = along(e, 0);
-        double lo_x = q[0].x(), hi_x = lo_x, lo_y = q[0].y(), hi_y = lo_y;
-        for (std::size_t k = 1; k < m; ++k) {
-            for (int e = 0; e < 8; ++e) {
-                const double a = along(e, k);
-                if (a > best[e]) {
-                    best[e] = a;
-                    ext[e] = k;
-                }
-            }
-            lo_x = std::min(lo_x, q[k].x()), hi_x = std::max(hi_x, q[k].x());
-            lo_y = std::min(lo_y, q[k].y()), hi_y = std::max(hi_y, q[k].y());
-        }
-        std::vector<std::size_t> poly;
-        for (const std::size_t e : ext)
-            if (poly.empty() || q[e] != q[poly.back()]) poly.push_back(e);
-        while (poly.size() > 1 && q[poly.front()] == q[poly.back()]) poly.pop_back();
-        const double extent = std::max(hi_x - lo_x, hi_y - lo_y);
-        const double margin = 1e-9 * extent * extent;
-        // Each edge a -> b as the line ex * y - ey * x > c: the same test as
-        // cross2(a, b, p) > margin up to rounding far below the margin, which
-        // only decides whether a point is sorted, not whether it is a vertex.
-        struct Edge {
-            double ex, ey, c;
-        };
-        std::vector<Edge> edges;
-        if (poly.size() >= 3)
-            for (std::size_t j = 0; j < poly.size(); ++j) {
-                const Eigen::Vector2d& a = q[poly[j]];
-                const Eigen::Vector2d& b = q[poly[(j + 1) % poly.size()]];
-                const double ex = b.x() - a.x(), ey = b.y() - a.y();
-                edges.push_back({ex, ey, ex * a.y() - ey * a.x() + margin});
-            }
-        for (std::size_t k = 0; k < m; ++k) {
-            bool inside = !edges.empty();
-            for (std::size_t j = 0; j < edges.size() && inside; ++j)
-                inside = edges[j].ex * q[k].y() - edges[j].ey * q[k].x() > edges[j].c;
-            if (!inside) ord.push_back(k);
-        }
-    } else {
-        for (std::size_t k = 0; k < m; ++k) ord.push_back(k);
-    }
+    std::vector<std::size_t> ord = detail::hull_candidates(q);
     // Sort by (a, b, index): duplicates keep the smallest index, deterministically.
     std::sort(ord.begin(), ord.end(), [&](std::size_t a, std::size_t b) {
         if (q[a].x() != q[b].x()) return q[a].x() < q[b].x();
@@ -141,48 +194,12 @@ inline PlaneHull plane_hull(const CloudView& cloud, const std::vector<Index>& su
     });
     ord.erase(std::unique(ord.begin(), ord.end(), [&](std::size_t a, std::size_t b) { return q[a] == q[b]; }), ord.end());
 
-    std::vector<std::size_t> chain;
-    if (ord.size() <= 2) {
-        chain = ord;
-    } else {
-        // Andrew's monotone chain: lower hull left to right, upper hull back;
-        // cross <= 0 pops, so collinear points are dropped.
-        chain.resize(2 * ord.size());
-        std::size_t k = 0;
-        for (std::size_t t = 0; t < ord.size(); ++t) {
-            while (k >= 2 && detail::cross2(q[chain[k - 2]], q[chain[k - 1]], q[ord[t]]) <= 0.0) --k;
-            chain[k++] = ord[t];
-        }
-        for (std::size_t t = ord.size() - 1, lo = k + 1; t-- > 0;) {
-            while (k >= lo && detail::cross2(q[chain[k - 2]], q[chain[k - 1]], q[ord[t]]) <= 0.0) --k;
-            chain[k++] = ord[t];
-        }
-        chain.resize(k - 1);  // the last point repeats the first
-    }
-
-    for (std::size_t c : chain) {
+    for (std::size_t c : detail::monotone_chain(q, ord)) {
         hull.vertices.push_back(subset[c]);
         hull.polygon_2d.push_back(q[c]);
         hull.polygon_3d.push_back((hull.origin + q[c].x() * hull.u + q[c].y() * hull.v).cast<float>());
     }
-    const std::size_t h = chain.size();
-    if (h >= 2) {
-        // Shoelace relative to the first vertex (a fan of triangles): the
-        // absolute form cancels catastrophically when the plane lies far from
-        // the origin (its coordinates share a large offset) and could return a
-        // negative area (found by fuzz_spatial). A convex polygon's area is >= 0;
-        // what rounding leaves below that is 0.
-        double area2 = 0.0, perim = 0.0;
-        const Eigen::Vector2d& first = hull.polygon_2d[0];
-        for (std::size_t a = 0; a < h; ++a) {
-            const Eigen::Vector2d& p0 = hull.polygon_2d[a];
-            const Eigen::Vector2d& p1 = hull.polygon_2d[(a + 1) % h];
-            area2 += detail::cross2(first, p0, p1);
-            perim += (p1 - p0).norm();
-        }
-        hull.area = h >= 3 ? std::max(0.0, 0.5 * area2) : 0.0;
-        hull.perimeter = perim;  // h == 2: there and back, twice the length
-    }
+    detail::hull_area_perimeter(hull);
     return hull;
 }
 
