@@ -139,7 +139,53 @@ public:
         out.width = frame.width();
         out.height = frame.height();
         out.frame = frame_;
+        // Detection: PSO seeds (Eqs. 6-8), SPD (Eqs. 1-3) and region growing.
         Stopwatch detection_clock;
+        PlaneRegions grown = grow_from_seeds(frame, out);
+        out.detection_ms = detection_clock.elapsed_ms();
+        // Extraction: RANSAC and hulls (Sec. III-D), then the constraint.
+        Stopwatch extraction_clock;
+        extract_planes(frame, grown, constraint, out);
+        out.extraction_ms = extraction_clock.elapsed_ms();
+        label_planes(grid_, out);
+        if (options_.synthesize) {
+            Stopwatch clock;
+            std::vector<SynthesisPlane> sp(out.planes.size());
+            for (std::size_t k = 0; k < out.planes.size(); ++k) {
+                sp[k].plane = *out.planes[k].result.model;
+                sp[k].points = &out.planes[k].result.inliers;
+                sp[k].centroid = out.planes[k].centroid;
+                if (out.planes[k].hull)
+                    for (const auto& v : out.planes[k].hull->polygon_3d) sp[k].outline.push_back(v.cast<double>());
+            }
+            out.objects = synthesize_objects(frame.view(), sp, options_.synthesis);
+            out.synthesis_ms = clock.elapsed_ms();
+        }
+
+        if (temporal_) integrate(out);
+
+        previous_gravity_.clear();
+        for (const auto& p : out.planes) previous_gravity_.push_back(p.gravity);
+        previous_labels_ = out.labels;
+        ++frame_;
+
+        if (out.planes.empty()) {
+            out.stop_reason = out.spd_points == 0 ? StopReason::TooFewPoints : StopReason::NoValidModel;
+            out.message = out.spd_points == 0 ? "no point passed the SPD coplanarity test (Eq. 1)"
+                          : out.seeds == 0      ? "no PSO seed fell on a valid pixel"
+                          : grown.regions.size() == 0
+                              ? "no seed grew a region of at least min_region_size points"
+                              : "every plane was refused by the constraint";
+        } else {
+            out.stop_reason = StopReason::Converged;
+        }
+        return out;
+    }
+
+private:
+    /// The swarm's step (a new swarm on the first frame or a new size), the
+    /// SPD field (Eqs. 1-3) and the regions grown from the seeds on valid pixels.
+    PlaneRegions grow_from_seeds(const PointCloud& frame, FrameResult& out) {
         if (!pso_ || pso_->width() != frame.width() || pso_->height() != frame.height()) {
             reset();
             pso_.emplace(frame.width(), frame.height(), options_.pso, seed_);
@@ -164,10 +210,14 @@ public:
         out.seeds = seeds.size();
         SeedList order(seeds);
         const GridNeighbours query(grid, options_.connectivity);
-        PlaneRegions grown = grow_planes(query, frame, field, order, options_.growing);
-        out.detection_ms = detection_clock.elapsed_ms();
+        return grow_planes(query, frame, field, order, options_.growing);
+    }
 
-        Stopwatch extraction_clock;
+    /// Each grown region's plane: extracted (RANSAC and hull) or the region's
+    /// least-squares fit, kept in out.planes when the constraint accepts it.
+    template <class C>
+    void extract_planes(const PointCloud& frame, PlaneRegions& grown, const C& constraint, FrameResult& out) const {
+        const PixelGrid& grid = grid_;
         const Random frame_rng = Random(seed_).split(frame_);
         const auto view = frame.view();
         for (std::size_t r = 0; r < grown.regions.size(); ++r) {
@@ -196,9 +246,10 @@ public:
             }
             out.planes.push_back(std::move(p));
         }
-        out.extraction_ms = extraction_clock.elapsed_ms();
+    }
 
-        // Labels and image gravity positions (Eq. 6's hg, wg) of the kept planes.
+    /// Labels and image gravity positions (Eq. 6's hg, wg) of the kept planes.
+    static void label_planes(const PixelGrid& grid, FrameResult& out) {
         out.labels.assign(grid.pixels(), -1);
         for (std::size_t k = 0; k < out.planes.size(); ++k) {
             // Integer sums: exact (as the double sums of integers were) and
@@ -212,59 +263,29 @@ public:
             const double m = double(std::max<std::size_t>(1, out.planes[k].region.size()));
             out.planes[k].gravity = {double(sw) / m, double(sh) / m};
         }
-
-        if (options_.synthesize) {
-            Stopwatch clock;
-            std::vector<SynthesisPlane> sp(out.planes.size());
-            for (std::size_t k = 0; k < out.planes.size(); ++k) {
-                sp[k].plane = *out.planes[k].result.model;
-                sp[k].points = &out.planes[k].result.inliers;
-                sp[k].centroid = out.planes[k].centroid;
-                if (out.planes[k].hull)
-                    for (const auto& v : out.planes[k].hull->polygon_3d) sp[k].outline.push_back(v.cast<double>());
-            }
-            out.objects = synthesize_objects(view, sp, options_.synthesis);
-            out.synthesis_ms = clock.elapsed_ms();
-        }
-
-        if (temporal_) {
-            Stopwatch clock;
-            std::vector<Eigen::Vector3f> normals;
-            std::vector<float> rhos;
-            for (const auto& p : out.planes) {
-                normals.push_back(p.result.model->normal());
-                rhos.push_back(-p.result.model->offset());
-            }
-            const std::vector<std::int32_t> ids = temporal_->match(normals, rhos);
-            std::vector<std::int32_t> detected(grid.pixels(), -1);
-            for (std::size_t k = 0; k < out.planes.size(); ++k) {
-                out.planes[k].track = ids[k];
-                for (const Index i : out.planes[k].region) detected[grid.pixel_of(i)] = ids[k];
-            }
-            out.integration = temporal_->update(detected);
-            out.steady = temporal_->steady();
-            out.integration_ms = clock.elapsed_ms();
-        }
-
-        previous_gravity_.clear();
-        for (const auto& p : out.planes) previous_gravity_.push_back(p.gravity);
-        previous_labels_ = out.labels;
-        ++frame_;
-
-        if (out.planes.empty()) {
-            out.stop_reason = out.spd_points == 0 ? StopReason::TooFewPoints : StopReason::NoValidModel;
-            out.message = out.spd_points == 0 ? "no point passed the SPD coplanarity test (Eq. 1)"
-                          : out.seeds == 0      ? "no PSO seed fell on a valid pixel"
-                          : grown.regions.size() == 0
-                              ? "no seed grew a region of at least min_region_size points"
-                              : "every plane was refused by the constraint";
-        } else {
-            out.stop_reason = StopReason::Converged;
-        }
-        return out;
     }
 
-private:
+    /// Temporal integration (Eq. 9): track ids of the planes, steady pixels.
+    void integrate(FrameResult& out) {
+        const PixelGrid& grid = grid_;
+        Stopwatch clock;
+        std::vector<Eigen::Vector3f> normals;
+        std::vector<float> rhos;
+        for (const auto& p : out.planes) {
+            normals.push_back(p.result.model->normal());
+            rhos.push_back(-p.result.model->offset());
+        }
+        const std::vector<std::int32_t> ids = temporal_->match(normals, rhos);
+        std::vector<std::int32_t> detected(grid.pixels(), -1);
+        for (std::size_t k = 0; k < out.planes.size(); ++k) {
+            out.planes[k].track = ids[k];
+            for (const Index i : out.planes[k].region) detected[grid.pixel_of(i)] = ids[k];
+        }
+        out.integration = temporal_->update(detected);
+        out.steady = temporal_->steady();
+        out.integration_ms = clock.elapsed_ms();
+    }
+
     PsoPlaneDetectorOptions options_;
     std::uint64_t seed_;
     std::optional<PsoSeeds> pso_;
