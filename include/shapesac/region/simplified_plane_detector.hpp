@@ -270,6 +270,103 @@ inline PointMatrix smoothed_points(const PointCloud& cloud, const PixelGrid& gri
 
 namespace detail {
 
+/// Dense coordinate images of the frame's points. A frame with a point at
+/// every pixel, in pixel order, already is one (its x, y and z columns);
+/// otherwise the points are scattered into NaN images, padded so that a
+/// chunk's reads past the last interior pixel stay inside the buffer (they
+/// read NaN, and are ignored).
+inline void dense_xyz_images(const PointMatrix& pts, const PixelGrid& grid, int m, DenseXyz& img) {
+    const int w = grid.width();
+    if (grid.dense()) {
+        // Reads past a column's end fall in the next column (ignored values);
+        // past the z column's end they would leave the matrix: such chunks
+        // run on a padded copy of their window (spd_chunk_on_copy).
+        img.x = pts.col(0).data();
+        img.y = pts.col(1).data();
+        img.z = pts.col(2).data();
+        img.readable = grid.pixels();
+        return;
+    }
+    const std::size_t pad = std::size_t(kSpdChunk) + std::size_t(m) * std::size_t(w) + std::size_t(m) + 1;
+    const std::size_t size = grid.pixels() + pad;
+    img.storage.assign(3 * size, std::numeric_limits<float>::quiet_NaN());
+    float* x = img.storage.data();
+    float* y = x + size;
+    float* z = y + size;
+    for (Index i = 0; i < Index(pts.rows()); ++i) {
+        const std::uint32_t px = grid.pixel_of(i);
+        x[px] = pts(i, 0);
+        y[px] = pts(i, 1);
+        z[px] = pts(i, 2);
+    }
+    img.x = x;
+    img.y = y;
+    img.z = z;
+    img.readable = size;
+}
+
+/// spd_chunk for a chunk starting at pixel `first` whose reads, from
+/// first + lowest to first + kSpdChunk + reach, would pass the images' end:
+/// on a NaN-padded copy of that window (`tail`).
+inline void spd_chunk_on_copy(const DenseXyz& img, std::size_t pixels, std::ptrdiff_t first, int count, const std::ptrdiff_t (&offsets)[3],
+                              std::ptrdiff_t lowest, std::ptrdiff_t reach, float max_volume, float min_barycentric, DenseXyz& tail,
+                              SpdChunkOut& chunk) {
+    const std::ptrdiff_t lo = first + lowest, hi = first + kSpdChunk + reach;
+    tail.storage.assign(3 * std::size_t(hi - lo), std::numeric_limits<float>::quiet_NaN());
+    float* x = tail.storage.data();
+    float* y = x + (hi - lo);
+    float* z = y + (hi - lo);
+    for (std::ptrdiff_t k = lo; k < std::min(hi, std::ptrdiff_t(pixels)); ++k) {
+        x[k - lo] = img.x[k];
+        y[k - lo] = img.y[k];
+        z[k - lo] = img.z[k];
+    }
+    tail.x = x;
+    tail.y = y;
+    tail.z = z;
+    tail.readable = std::size_t(hi - lo);
+    spd_chunk(tail, -lowest, count, offsets, max_volume, min_barycentric, chunk);
+}
+
+/// A chunk's records (pixels col0 .. col0 + count - 1 of `row`) into `field`;
+/// a pixel whose first stencil failed goes to scalar(i, row, col, 1), which
+/// tries the rotated stencils.
+template <class Scalar>
+void store_spd_chunk(const PixelGrid& grid, const SpdChunkOut& chunk, std::ptrdiff_t row_start, int row, int col0, int count, SpdField& field,
+                     const Scalar& scalar) {
+    const auto first = std::size_t(row_start + col0);
+    const std::int32_t i0 = grid.at_unchecked(first);
+    // Points in pixel order: every pixel of the chunk holds a point
+    // exactly when the last one is count - 1 points after the first;
+    // the records are then consecutive and written as one block.
+    if (grid.ascending() && i0 >= 0 && grid.at_unchecked(first + std::size_t(count - 1)) == i0 + count - 1) {
+        std::array<float, 4>* planes = field.planes.data() + i0;
+        std::uint8_t* valid = field.valid.data() + i0;
+        bool all_ok = true;
+        for (int t = 0; t < count; ++t) {
+            const bool ok = chunk.ok(t);
+            all_ok &= ok;
+            // A failed pixel keeps the zero record (its values may be NaN).
+            planes[t] = {ok ? chunk.nx(t) : 0.f, ok ? chunk.ny(t) : 0.f, ok ? chunk.nz(t) : 0.f, ok ? chunk.rho(t) : 0.f};
+            valid[t] = std::uint8_t(ok);
+        }
+        if (all_ok) return;
+        for (int t = 0; t < count; ++t)
+            if (!chunk.ok(t)) scalar(Index(i0 + t), row, col0 + t, 1);  // the rotated stencils
+        return;
+    }
+    for (int t = 0; t < count; ++t) {
+        const std::int32_t i = grid.at_unchecked(std::size_t(row_start + col0 + t));
+        if (i < 0) continue;
+        if (chunk.ok(t)) {
+            field.planes[std::size_t(i)] = {chunk.nx(t), chunk.ny(t), chunk.nz(t), chunk.rho(t)};
+            field.valid[std::size_t(i)] = 1;
+        } else {
+            scalar(Index(i), row, col0 + t, 1);  // the first stencil just failed: the rotated ones
+        }
+    }
+}
+
 /// SPD at every point of an organized frame: interior pixels a chunk at a
 /// time through the vectorised first stencil (detail/spd_row_kernel.hpp),
 /// the rest — border pixels and pixels whose first stencil fails — through
@@ -286,41 +383,16 @@ inline void spd_field_on_grid(const PointMatrix& pts, const PixelGrid& grid, con
         else
             field.clear(i);
     };
+    const auto scalar_pixel = [&](std::ptrdiff_t row_start, int row, int col) {
+        const std::int32_t i = grid.at_unchecked(std::size_t(row_start + col));
+        if (i >= 0) scalar(Index(i), row, col);
+    };
     if (w <= 2 * m || h <= 2 * m) {  // no interior: every pixel is a border pixel
         for (Index i = 0; i < Index(pts.rows()); ++i) scalar(i, grid.row_of(i), grid.col_of(i));
         return;
     }
-    // Dense coordinate images. A frame with a point at every pixel, in pixel
-    // order, already is one (its x, y and z columns); otherwise the points
-    // are scattered into NaN images, padded so that a chunk's reads past the
-    // last interior pixel stay inside the buffer (they read NaN, and are ignored).
     DenseXyz img;
-    if (grid.dense()) {
-        // Reads past a column's end fall in the next column (ignored values);
-        // past the z column's end they would leave the matrix: such chunks
-        // run on a padded copy of their window below.
-        img.x = pts.col(0).data();
-        img.y = pts.col(1).data();
-        img.z = pts.col(2).data();
-        img.readable = grid.pixels();
-    } else {
-        const std::size_t pad = std::size_t(kSpdChunk) + std::size_t(m) * std::size_t(w) + std::size_t(m) + 1;
-        const std::size_t size = grid.pixels() + pad;
-        img.storage.assign(3 * size, std::numeric_limits<float>::quiet_NaN());
-        float* x = img.storage.data();
-        float* y = x + size;
-        float* z = y + size;
-        for (Index i = 0; i < Index(pts.rows()); ++i) {
-            const std::uint32_t px = grid.pixel_of(i);
-            x[px] = pts(i, 0);
-            y[px] = pts(i, 1);
-            z[px] = pts(i, 2);
-        }
-        img.x = x;
-        img.y = y;
-        img.z = z;
-        img.readable = size;
-    }
+    dense_xyz_images(pts, grid, m, img);
     std::ptrdiff_t offsets[3];
     std::ptrdiff_t reach = 0, lowest = 0;  // the farthest reads after and before a chunk's pixels
     for (std::size_t k = 0; k < 3; ++k) {
@@ -335,73 +407,19 @@ inline void spd_field_on_grid(const PointMatrix& pts, const PixelGrid& grid, con
         const bool interior_row = row >= m && row < h - m;
         const std::ptrdiff_t row_start = std::ptrdiff_t(row) * w;
         if (!interior_row) {
-            for (int col = 0; col < w; ++col) {
-                const std::int32_t i = grid.at_unchecked(std::size_t(row_start + col));
-                if (i >= 0) scalar(Index(i), row, col);
-            }
+            for (int col = 0; col < w; ++col) scalar_pixel(row_start, row, col);
             continue;
         }
-        for (int col = 0; col < m; ++col) {
-            const std::int32_t i = grid.at_unchecked(std::size_t(row_start + col));
-            if (i >= 0) scalar(Index(i), row, col);
-        }
+        for (int col = 0; col < m; ++col) scalar_pixel(row_start, row, col);
         for (int col0 = m; col0 < w - m; col0 += kSpdChunk) {
             const int count = std::min(kSpdChunk, w - m - col0);
-            if (std::size_t(row_start + col0 + kSpdChunk + reach) <= img.readable) {
+            if (std::size_t(row_start + col0 + kSpdChunk + reach) <= img.readable)
                 spd_chunk(img, row_start + col0, count, offsets, max_volume, min_barycentric, chunk);
-            } else {  // the chunk would read past the images: on a NaN-padded copy of its window
-                const std::ptrdiff_t lo = row_start + col0 + lowest, hi = row_start + col0 + kSpdChunk + reach;
-                tail.storage.assign(3 * std::size_t(hi - lo), std::numeric_limits<float>::quiet_NaN());
-                float* x = tail.storage.data();
-                float* y = x + (hi - lo);
-                float* z = y + (hi - lo);
-                for (std::ptrdiff_t k = lo; k < std::min(hi, std::ptrdiff_t(grid.pixels())); ++k) {
-                    x[k - lo] = img.x[k];
-                    y[k - lo] = img.y[k];
-                    z[k - lo] = img.z[k];
-                }
-                tail.x = x;
-                tail.y = y;
-                tail.z = z;
-                tail.readable = std::size_t(hi - lo);
-                spd_chunk(tail, -lowest, count, offsets, max_volume, min_barycentric, chunk);
-            }
-            const auto first = std::size_t(row_start + col0);
-            const std::int32_t i0 = grid.at_unchecked(first);
-            // Points in pixel order: every pixel of the chunk holds a point
-            // exactly when the last one is count - 1 points after the first;
-            // the records are then consecutive and written as one block.
-            if (grid.ascending() && i0 >= 0 && grid.at_unchecked(first + std::size_t(count - 1)) == i0 + count - 1) {
-                std::array<float, 4>* planes = field.planes.data() + i0;
-                std::uint8_t* valid = field.valid.data() + i0;
-                bool all_ok = true;
-                for (int t = 0; t < count; ++t) {
-                    const bool ok = chunk.ok(t);
-                    all_ok &= ok;
-                    // A failed pixel keeps the zero record (its values may be NaN).
-                    planes[t] = {ok ? chunk.nx(t) : 0.f, ok ? chunk.ny(t) : 0.f, ok ? chunk.nz(t) : 0.f, ok ? chunk.rho(t) : 0.f};
-                    valid[t] = std::uint8_t(ok);
-                }
-                if (all_ok) continue;
-                for (int t = 0; t < count; ++t)
-                    if (!chunk.ok(t)) scalar(Index(i0 + t), row, col0 + t, 1);  // the rotated stencils
-                continue;
-            }
-            for (int t = 0; t < count; ++t) {
-                const std::int32_t i = grid.at_unchecked(std::size_t(row_start + col0 + t));
-                if (i < 0) continue;
-                if (chunk.ok(t)) {
-                    field.planes[std::size_t(i)] = {chunk.nx(t), chunk.ny(t), chunk.nz(t), chunk.rho(t)};
-                    field.valid[std::size_t(i)] = 1;
-                } else {
-                    scalar(Index(i), row, col0 + t, 1);  // the first stencil just failed: the rotated ones
-                }
-            }
+            else
+                spd_chunk_on_copy(img, grid.pixels(), row_start + col0, count, offsets, lowest, reach, max_volume, min_barycentric, tail, chunk);
+            store_spd_chunk(grid, chunk, row_start, row, col0, count, field, scalar);
         }
-        for (int col = w - m; col < w; ++col) {
-            const std::int32_t i = grid.at_unchecked(std::size_t(row_start + col));
-            if (i >= 0) scalar(Index(i), row, col);
-        }
+        for (int col = w - m; col < w; ++col) scalar_pixel(row_start, row, col);
     }
 }
 
