@@ -61,115 +61,113 @@ inline std::optional<Scalar> pcd_scalar(char type, std::uint64_t size) {
 
 inline char pcd_type_letter(Scalar s) { return scalar_is_float(s) ? 'F' : scalar_is_signed(s) ? 'I' : 'U'; }
 
-inline PcdHeader parse_pcd_header(std::string_view bytes, const std::string& name) {
-    PcdHeader h;
-    std::vector<std::string_view> tok;
+/// What the header's lines said, before the record layout is derived.
+struct PcdHeaderLines {
     std::vector<std::uint64_t> sizes, counts;
     std::vector<char> types;
-    bool have_fields = false, have_width = false, have_points = false, have_size = false, have_type = false,
-         have_data = false, have_count = false;
-    std::size_t pos = 0;
-    std::uint64_t line_no = 0;
-    while (pos < bytes.size() && !have_data) {
-        const std::size_t eol = bytes.find('\n', pos);
-        const std::size_t end = eol == std::string_view::npos ? bytes.size() : eol;
-        const std::string_view line = bytes.substr(pos, end - pos);
-        ++line_no;
-        pos = eol == std::string_view::npos ? bytes.size() : eol + 1;
-        split_tokens(line, tok);
-        if (tok.empty() || tok[0].front() == '#') continue;
-        const std::string_view key = tok[0];
-        auto fail = [&](const std::string& what) { parse_error_at_line(name, line_no, what); };
-        auto parse_uints = [&](std::vector<std::uint64_t>& out, const char* what) {
-            out.clear();
-            for (std::size_t i = 1; i < tok.size(); ++i) {
-                std::uint64_t v = 0;
-                if (!parse_integer(tok[i], v))
-                    fail(std::string(what) + ": expected a non-negative integer, got " + quote(tok[i]));
-                out.push_back(v);
-            }
-        };
-        auto parse_one = [&](const char* what) {
-            std::vector<std::uint64_t> v;
-            parse_uints(v, what);
-            if (v.size() != 1) fail(std::string(what) + ": expected one non-negative integer, got " + std::to_string(v.size()) + " values");
-            return v[0];
-        };
-        if (key == "VERSION") {
-            continue;
-        } else if (key == "FIELDS" || key == "COLUMNS") {
-            h.fields.clear();
-            for (std::size_t i = 1; i < tok.size(); ++i) h.fields.push_back({std::string(tok[i]), Scalar::F32, 1, 0});
-            if (h.fields.empty()) fail("FIELDS: expected at least one field name");
-            have_fields = true;
-        } else if (key == "SIZE") {
-            parse_uints(sizes, "SIZE");
-            have_size = true;
-        } else if (key == "TYPE") {
-            types.clear();
-            for (std::size_t i = 1; i < tok.size(); ++i) {
-                if (tok[i].size() != 1) fail("TYPE: expected I, U or F, got " + quote(tok[i]));
-                types.push_back(tok[i][0]);
-            }
-            have_type = true;
-        } else if (key == "COUNT") {
-            parse_uints(counts, "COUNT");
-            have_count = true;
-        } else if (key == "WIDTH") {
-            h.width = parse_one("WIDTH");
-            have_width = true;
-        } else if (key == "HEIGHT") {
-            h.height = parse_one("HEIGHT");
-        } else if (key == "POINTS") {
-            h.points = parse_one("POINTS");
-            have_points = true;
-        } else if (key == "VIEWPOINT") {
-            if (tok.size() != 8) fail("VIEWPOINT: expected 7 numbers (tx ty tz qw qx qy qz), got " + std::to_string(tok.size() - 1));
-            for (std::size_t i = 0; i < 7; ++i) {
-                double v = 0;
-                if (!parse_double(tok[i + 1], v) || !std::isfinite(v)) fail("VIEWPOINT: expected a finite number, got " + quote(tok[i + 1]));
-                h.viewpoint[i] = convert<float>(v);
-            }
-        } else if (key == "DATA") {
-            if (tok.size() != 2) fail("DATA: expected ascii, binary or binary_compressed");
-            if (tok[1] == "ascii") h.encoding = PcdEncoding::Ascii;
-            else if (tok[1] == "binary") h.encoding = PcdEncoding::Binary;
-            else if (tok[1] == "binary_compressed") h.encoding = PcdEncoding::BinaryCompressed;
-            else fail("DATA: expected ascii, binary or binary_compressed, got " + quote(tok[1]));
-            have_data = true;
-            h.data_offset = pos;
-            h.data_line = line_no;
-        } else {
-            fail("expected a PCD header keyword (VERSION FIELDS SIZE TYPE COUNT WIDTH HEIGHT VIEWPOINT POINTS DATA), got " +
-                 quote(key) + (line_no == 1 ? " (is this a PCD file?)" : ""));
+    bool have_fields = false, have_width = false, have_points = false, have_size = false, have_type = false, have_data = false,
+         have_count = false;
+};
+
+/// One header line (tokens `tok`, line `line_no`, the next line at `pos`)
+/// into `h` and `raw`; throws on an unknown keyword or a malformed value.
+inline void parse_pcd_header_line(const std::vector<std::string_view>& tok, std::size_t pos, std::uint64_t line_no, const std::string& name,
+                                  PcdHeader& h, PcdHeaderLines& raw) {
+    const std::string_view key = tok[0];
+    auto fail = [&](const std::string& what) { parse_error_at_line(name, line_no, what); };
+    auto parse_uints = [&](std::vector<std::uint64_t>& out, const char* what) {
+        out.clear();
+        for (std::size_t i = 1; i < tok.size(); ++i) {
+            std::uint64_t v = 0;
+            if (!parse_integer(tok[i], v))
+                fail(std::string(what) + ": expected a non-negative integer, got " + quote(tok[i]));
+            out.push_back(v);
         }
+    };
+    auto parse_one = [&](const char* what) {
+        std::vector<std::uint64_t> v;
+        parse_uints(v, what);
+        if (v.size() != 1) fail(std::string(what) + ": expected one non-negative integer, got " + std::to_string(v.size()) + " values");
+        return v[0];
+    };
+    if (key == "VERSION") {
+        return;
+    } else if (key == "FIELDS" || key == "COLUMNS") {
+        h.fields.clear();
+        for (std::size_t i = 1; i < tok.size(); ++i) h.fields.push_back({std::string(tok[i]), Scalar::F32, 1, 0});
+        if (h.fields.empty()) fail("FIELDS: expected at least one field name");
+        raw.have_fields = true;
+    } else if (key == "SIZE") {
+        parse_uints(raw.sizes, "SIZE");
+        raw.have_size = true;
+    } else if (key == "TYPE") {
+        raw.types.clear();
+        for (std::size_t i = 1; i < tok.size(); ++i) {
+            if (tok[i].size() != 1) fail("TYPE: expected I, U or F, got " + quote(tok[i]));
+            raw.types.push_back(tok[i][0]);
+        }
+        raw.have_type = true;
+    } else if (key == "COUNT") {
+        parse_uints(raw.counts, "COUNT");
+        raw.have_count = true;
+    } else if (key == "WIDTH") {
+        h.width = parse_one("WIDTH");
+        raw.have_width = true;
+    } else if (key == "HEIGHT") {
+        h.height = parse_one("HEIGHT");
+    } else if (key == "POINTS") {
+        h.points = parse_one("POINTS");
+        raw.have_points = true;
+    } else if (key == "VIEWPOINT") {
+        if (tok.size() != 8) fail("VIEWPOINT: expected 7 numbers (tx ty tz qw qx qy qz), got " + std::to_string(tok.size() - 1));
+        for (std::size_t i = 0; i < 7; ++i) {
+            double v = 0;
+            if (!parse_double(tok[i + 1], v) || !std::isfinite(v)) fail("VIEWPOINT: expected a finite number, got " + quote(tok[i + 1]));
+            h.viewpoint[i] = convert<float>(v);
+        }
+    } else if (key == "DATA") {
+        if (tok.size() != 2) fail("DATA: expected ascii, binary or binary_compressed");
+        if (tok[1] == "ascii") h.encoding = PcdEncoding::Ascii;
+        else if (tok[1] == "binary") h.encoding = PcdEncoding::Binary;
+        else if (tok[1] == "binary_compressed") h.encoding = PcdEncoding::BinaryCompressed;
+        else fail("DATA: expected ascii, binary or binary_compressed, got " + quote(tok[1]));
+        raw.have_data = true;
+        h.data_offset = pos;
+        h.data_line = line_no;
+    } else {
+        fail("expected a PCD header keyword (VERSION FIELDS SIZE TYPE COUNT WIDTH HEIGHT VIEWPOINT POINTS DATA), got " +
+             quote(key) + (line_no == 1 ? " (is this a PCD file?)" : ""));
     }
-    const std::uint64_t at = line_no;
-    if (!have_data) parse_error_at_line(name, at, "end of file before the DATA line (truncated header, or not a PCD file)");
-    if (!have_fields) parse_error_at_line(name, at, "no FIELDS line before DATA");
-    if (!have_size || !have_type) parse_error_at_line(name, at, "no SIZE or TYPE line before DATA");
-    if (!have_width) parse_error_at_line(name, at, "no WIDTH line before DATA");
+}
+
+/// The fields' types, counts and byte offsets in a record, and the record size.
+inline void pcd_record_layout(const PcdHeaderLines& raw, const std::string& name, std::uint64_t at, PcdHeader& h) {
     const std::size_t nf = h.fields.size();
-    if (sizes.size() != nf || types.size() != nf || (have_count && counts.size() != nf))
-        parse_error_at_line(name, at, "FIELDS lists " + std::to_string(nf) + " fields but SIZE has " + std::to_string(sizes.size()) +
-                                          ", TYPE " + std::to_string(types.size()) +
-                                          (have_count ? ", COUNT " + std::to_string(counts.size()) : std::string()));
+    if (raw.sizes.size() != nf || raw.types.size() != nf || (raw.have_count && raw.counts.size() != nf))
+        parse_error_at_line(name, at, "FIELDS lists " + std::to_string(nf) + " fields but SIZE has " + std::to_string(raw.sizes.size()) +
+                                          ", TYPE " + std::to_string(raw.types.size()) +
+                                          (raw.have_count ? ", COUNT " + std::to_string(raw.counts.size()) : std::string()));
     std::uint64_t offset = 0;
     for (std::size_t i = 0; i < nf; ++i) {
         auto& f = h.fields[i];
-        const auto type = pcd_scalar(types[i], sizes[i]);
+        const auto type = pcd_scalar(raw.types[i], raw.sizes[i]);
         if (!type)
-            parse_error_at_line(name, at, "field " + quote(f.name) + ": unknown TYPE " + std::string(1, types[i]) + " with SIZE " +
-                                              std::to_string(sizes[i]) + " (expected I/U with 1, 2, 4, 8 or F with 4, 8)");
+            parse_error_at_line(name, at, "field " + quote(f.name) + ": unknown TYPE " + std::string(1, raw.types[i]) + " with SIZE " +
+                                              std::to_string(raw.sizes[i]) + " (expected I/U with 1, 2, 4, 8 or F with 4, 8)");
         f.type = *type;
-        const std::uint64_t count = have_count ? counts[i] : 1;
+        const std::uint64_t count = raw.have_count ? raw.counts[i] : 1;
         if (count == 0 || count > (1u << 20)) parse_error_at_line(name, at, "field " + quote(f.name) + ": COUNT must be in 1..2^20 (got " + std::to_string(count) + ")");
         f.count = std::size_t(count);
         f.offset = std::size_t(offset);
-        offset += sizes[i] * count;
+        offset += raw.sizes[i] * count;
     }
     if (offset > (std::uint64_t(1) << 31)) parse_error_at_line(name, at, "a point record of " + std::to_string(offset) + " bytes is too large");
     h.point_size = std::size_t(offset);
+}
+
+/// WIDTH, HEIGHT and POINTS within range and consistent (POINTS defaults to
+/// WIDTH x HEIGHT).
+inline void check_pcd_dimensions(bool have_points, const std::string& name, std::uint64_t at, PcdHeader& h) {
     constexpr std::uint64_t max_dim = std::uint64_t(std::numeric_limits<std::int32_t>::max());
     if (h.width > max_dim || h.height > max_dim || h.height == 0)
         parse_error_at_line(name, at, "WIDTH and HEIGHT must be in 0..2^31-1 and HEIGHT >= 1 (got " + std::to_string(h.width) + " x " + std::to_string(h.height) + ")");
@@ -179,6 +177,31 @@ inline PcdHeader parse_pcd_header(std::string_view bytes, const std::string& nam
         parse_error_at_line(name, at, "POINTS " + std::to_string(h.points) + " disagrees with WIDTH x HEIGHT = " + std::to_string(h.width) + " x " +
                                           std::to_string(h.height) + " = " + std::to_string(grid));
     if (h.points > max_dim) parse_error_at_line(name, at, "POINTS " + std::to_string(h.points) + " exceeds 2^31-1");
+}
+
+inline PcdHeader parse_pcd_header(std::string_view bytes, const std::string& name) {
+    PcdHeader h;
+    PcdHeaderLines raw;
+    std::vector<std::string_view> tok;
+    std::size_t pos = 0;
+    std::uint64_t line_no = 0;
+    while (pos < bytes.size() && !raw.have_data) {
+        const std::size_t eol = bytes.find('\n', pos);
+        const std::size_t end = eol == std::string_view::npos ? bytes.size() : eol;
+        const std::string_view line = bytes.substr(pos, end - pos);
+        ++line_no;
+        pos = eol == std::string_view::npos ? bytes.size() : eol + 1;
+        split_tokens(line, tok);
+        if (tok.empty() || tok[0].front() == '#') continue;
+        parse_pcd_header_line(tok, pos, line_no, name, h, raw);
+    }
+    const std::uint64_t at = line_no;
+    if (!raw.have_data) parse_error_at_line(name, at, "end of file before the DATA line (truncated header, or not a PCD file)");
+    if (!raw.have_fields) parse_error_at_line(name, at, "no FIELDS line before DATA");
+    if (!raw.have_size || !raw.have_type) parse_error_at_line(name, at, "no SIZE or TYPE line before DATA");
+    if (!raw.have_width) parse_error_at_line(name, at, "no WIDTH line before DATA");
+    pcd_record_layout(raw, name, at, h);
+    check_pcd_dimensions(raw.have_points, name, at, h);
     return h;
 }
 
@@ -371,37 +394,51 @@ struct PcdOutField {
     Scalar type;
 };
 
-inline std::string encode_pcd(const PointCloud& cloud, const PointFields& fields, PcdEncoding encoding, const Eigen::Vector3f& origin,
-                              const Eigen::Quaternionf& orientation) {
-    check_fields(fields, cloud, "write_pcd");
-    const std::vector<std::int64_t> rows = rows_for_writing(cloud);
-    const std::size_t n = rows.size();
-    const bool normals = cloud.has_normals();
+/// The fields written: x y z, the normals when the cloud has them, then each
+/// per-point field that is set.
+inline std::vector<PcdOutField> pcd_out_fields(const PointCloud& cloud, const PointFields& fields) {
     std::vector<PcdOutField> out{{"x", Scalar::F32}, {"y", Scalar::F32}, {"z", Scalar::F32}};
-    if (normals) out.insert(out.end(), {{"normal_x", Scalar::F32}, {"normal_y", Scalar::F32}, {"normal_z", Scalar::F32}});
+    if (cloud.has_normals()) out.insert(out.end(), {{"normal_x", Scalar::F32}, {"normal_y", Scalar::F32}, {"normal_z", Scalar::F32}});
     if (!fields.rgba.empty()) out.push_back({"rgba", Scalar::U32});
     if (!fields.label.empty()) out.push_back({"label", Scalar::U32});
     if (!fields.intensity.empty()) out.push_back({"intensity", Scalar::F32});
     if (!fields.curvature.empty()) out.push_back({"curvature", Scalar::F32});
+    return out;
+}
 
-    const float nan = std::numeric_limits<float>::quiet_NaN();
-    // Value of output field k at output row r; pixels without a point are NaN
-    // (floats) or 0 (integers), as PCL writes them.
-    auto f32 = [&](std::size_t k, std::size_t r) -> float {
+/// Value of output field k at output row r; pixels without a point are NaN
+/// (floats) or 0 (integers), as PCL writes them.
+struct PcdValues {
+    const PointCloud& cloud;
+    const PointFields& fields;
+    const std::vector<std::int64_t>& rows;
+    const std::vector<PcdOutField>& out;
+    bool normals;
+
+    float f32(std::size_t k, std::size_t r) const {
         const std::int64_t i = rows[r];
         const std::string_view nm = out[k].name;
-        if (i < 0) return nan;
+        if (i < 0) return std::numeric_limits<float>::quiet_NaN();
         if (k < 3) return cloud.points()(i, Eigen::Index(k));
         if (normals && k < 6) return cloud.normals()(i, Eigen::Index(k - 3));
         if (nm == "intensity") return fields.intensity[std::size_t(i)];
         return fields.curvature[std::size_t(i)];
-    };
-    auto u32 = [&](std::size_t k, std::size_t r) -> std::uint32_t {
+    }
+    std::uint32_t u32(std::size_t k, std::size_t r) const {
         const std::int64_t i = rows[r];
         if (i < 0) return 0;
         return std::string_view(out[k].name) == "rgba" ? fields.rgba[std::size_t(i)] : fields.label[std::size_t(i)];
-    };
+    }
+    /// Field k of row r, native-endian (or swapped) at d.
+    void store_at(unsigned char* d, std::size_t k, std::size_t r, bool swap) const {
+        if (out[k].type == Scalar::U32) store(d, u32(k, r), swap);
+        else store(d, f32(k, r), swap);
+    }
+};
 
+/// The header, up to and including "DATA ".
+inline std::string pcd_header_text(const std::vector<PcdOutField>& out, std::size_t width, std::size_t height, std::size_t n,
+                                   const Eigen::Vector3f& origin, const Eigen::Quaternionf& orientation) {
     std::string s = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS";
     for (const auto& f : out) s += std::string(" ") + f.name;
     s += "\nSIZE";
@@ -410,14 +447,50 @@ inline std::string encode_pcd(const PointCloud& cloud, const PointFields& fields
     for (const auto& f : out) s += std::string(" ") + pcd_type_letter(f.type);
     s += "\nCOUNT";
     for (std::size_t k = 0; k < out.size(); ++k) s += " 1";
-    const std::size_t width = cloud.is_organized() ? std::size_t(cloud.width()) : n;
-    const std::size_t height = cloud.is_organized() ? std::size_t(cloud.height()) : 1;
     s += "\nWIDTH " + std::to_string(width) + "\nHEIGHT " + std::to_string(height) + "\nVIEWPOINT";
     for (float v : {origin.x(), origin.y(), origin.z(), orientation.w(), orientation.x(), orientation.y(), orientation.z()}) {
         s += ' ';
         append_number(s, v);
     }
     s += "\nPOINTS " + std::to_string(n) + "\nDATA ";
+    return s;
+}
+
+/// DATA binary_compressed: the fields one after another, LZF-compressed,
+/// after their compressed and raw sizes.
+inline void append_pcd_compressed(std::string& s, const PcdValues& values, std::size_t n, bool swap) {
+    const std::size_t fields = values.out.size(), point_size = 4 * fields;
+    const std::size_t raw_size = n * point_size;
+    if (raw_size > std::numeric_limits<std::uint32_t>::max() / 2)
+        shapesac::detail::throw_invalid("write_pcd: binary_compressed holds at most 2 GiB of point data (got " + std::to_string(raw_size) + " bytes)");
+    std::string raw(raw_size, '\0');
+    auto* dst = reinterpret_cast<unsigned char*>(raw.data());
+    for (std::size_t k = 0; k < fields; ++k)  // one field after another
+        for (std::size_t r = 0; r < n; ++r) values.store_at(dst + k * 4 * n + 4 * r, k, r, swap);
+    // LZF's worst case grows incompressible data by 1 byte per 32.
+    std::string packed(raw_size + raw_size / 32 + 64, '\0');
+    unsigned compressed = 0;
+    if (raw_size > 0) {
+        compressed = lzf_compress(raw.data(), unsigned(raw_size), packed.data(), unsigned(packed.size()));
+        if (compressed == 0) throw std::runtime_error("shapesac: write_pcd: lzf_compress failed");
+    }
+    const std::size_t start = s.size();
+    s.resize(start + 8);
+    store(reinterpret_cast<unsigned char*>(s.data()) + start, std::uint32_t(compressed), swap);
+    store(reinterpret_cast<unsigned char*>(s.data()) + start + 4, std::uint32_t(raw_size), swap);
+    s.append(packed.data(), compressed);
+}
+
+inline std::string encode_pcd(const PointCloud& cloud, const PointFields& fields, PcdEncoding encoding, const Eigen::Vector3f& origin,
+                              const Eigen::Quaternionf& orientation) {
+    check_fields(fields, cloud, "write_pcd");
+    const std::vector<std::int64_t> rows = rows_for_writing(cloud);
+    const std::size_t n = rows.size();
+    const std::vector<PcdOutField> out = pcd_out_fields(cloud, fields);
+    const PcdValues values{cloud, fields, rows, out, cloud.has_normals()};
+    const std::size_t width = cloud.is_organized() ? std::size_t(cloud.width()) : n;
+    const std::size_t height = cloud.is_organized() ? std::size_t(cloud.height()) : 1;
+    std::string s = pcd_header_text(out, width, height, n, origin, orientation);
     const std::size_t point_size = 4 * out.size();
     const bool swap = !host_is_little_endian;
     switch (encoding) {
@@ -427,8 +500,8 @@ inline std::string encode_pcd(const PointCloud& cloud, const PointFields& fields
             for (std::size_t r = 0; r < n; ++r) {
                 for (std::size_t k = 0; k < out.size(); ++k) {
                     if (k) s += ' ';
-                    if (out[k].type == Scalar::U32) append_number(s, u32(k, r));
-                    else append_number(s, f32(k, r));
+                    if (out[k].type == Scalar::U32) append_number(s, values.u32(k, r));
+                    else append_number(s, values.f32(k, r));
                 }
                 s += '\n';
             }
@@ -440,38 +513,12 @@ inline std::string encode_pcd(const PointCloud& cloud, const PointFields& fields
             s.resize(start + n * point_size);
             auto* dst = reinterpret_cast<unsigned char*>(s.data()) + start;
             for (std::size_t r = 0; r < n; ++r)
-                for (std::size_t k = 0; k < out.size(); ++k) {
-                    unsigned char* d = dst + r * point_size + 4 * k;
-                    if (out[k].type == Scalar::U32) store(d, u32(k, r), swap);
-                    else store(d, f32(k, r), swap);
-                }
+                for (std::size_t k = 0; k < out.size(); ++k) values.store_at(dst + r * point_size + 4 * k, k, r, swap);
             return s;
         }
         case PcdEncoding::BinaryCompressed: {
             s += "binary_compressed\n";
-            const std::size_t raw_size = n * point_size;
-            if (raw_size > std::numeric_limits<std::uint32_t>::max() / 2)
-                shapesac::detail::throw_invalid("write_pcd: binary_compressed holds at most 2 GiB of point data (got " + std::to_string(raw_size) + " bytes)");
-            std::string raw(raw_size, '\0');
-            auto* dst = reinterpret_cast<unsigned char*>(raw.data());
-            for (std::size_t k = 0; k < out.size(); ++k)  // one field after another
-                for (std::size_t r = 0; r < n; ++r) {
-                    unsigned char* d = dst + k * 4 * n + 4 * r;
-                    if (out[k].type == Scalar::U32) store(d, u32(k, r), swap);
-                    else store(d, f32(k, r), swap);
-                }
-            // LZF's worst case grows incompressible data by 1 byte per 32.
-            std::string packed(raw_size + raw_size / 32 + 64, '\0');
-            unsigned compressed = 0;
-            if (raw_size > 0) {
-                compressed = lzf_compress(raw.data(), unsigned(raw_size), packed.data(), unsigned(packed.size()));
-                if (compressed == 0) throw std::runtime_error("shapesac: write_pcd: lzf_compress failed");
-            }
-            const std::size_t start = s.size();
-            s.resize(start + 8);
-            store(reinterpret_cast<unsigned char*>(s.data()) + start, std::uint32_t(compressed), swap);
-            store(reinterpret_cast<unsigned char*>(s.data()) + start + 4, std::uint32_t(raw_size), swap);
-            s.append(packed.data(), compressed);
+            append_pcd_compressed(s, values, n, swap);
             return s;
         }
     }
