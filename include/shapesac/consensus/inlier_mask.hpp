@@ -4,92 +4,17 @@
 // is written. The engine therefore marks a block's inliers as bits (one pass
 // over the points, any thread) and counts them, takes the prefix sum of the
 // counts, and expands the bits into ascending indices at those offsets
-// (reading 1 bit per point instead of 12 bytes). Both steps use the SIMD
-// compare-to-mask and compress instructions where the target has them;
-// the scalar fallbacks give the same bits and indices.
+// (reading 1 bit per point instead of 12 bytes). Both steps are kernels
+// (kernels/bit_mask.hpp) with SIMD compare-to-mask and compress where the
+// target has them; their scalar references give the same bits and indices.
 #pragma once
 
-#include <shapesac/core/types.hpp>
-
-#include <algorithm>
-#include <cstdint>
-
-#if defined(__SSE2__)
-#include <immintrin.h>
-#endif
+#include <shapesac/kernels/bit_mask.hpp>
 
 namespace shapesac::detail {
 
-inline int popcount64(std::uint64_t w) noexcept {
-#if defined(__GNUC__) || defined(__clang__)
-    return __builtin_popcountll(w);
-#else
-    int c = 0;
-    for (; w; w &= w - 1) ++c;
-    return c;
-#endif
-}
-
-/// Bit i of words[i / 64] = (r[i] < t) for i in [0, count) (NaN is not below);
-/// returns how many bits are set. Writes ceil(count / 64) words.
-inline Index mark_below(const float* r, Index count, float t, std::uint64_t* words) noexcept {
-    Index total = 0;
-    for (Index w0 = 0; w0 < count; w0 += 64) {
-        const Index c = std::min<Index>(64, count - w0);
-        const float* x = r + w0;
-        std::uint64_t word = 0;
-        Index i = 0;
-#if defined(__AVX512F__)
-        const __m512 tv = _mm512_set1_ps(t);
-        for (; i + 16 <= c; i += 16)
-            word |= std::uint64_t(_mm512_cmp_ps_mask(_mm512_loadu_ps(x + i), tv, _CMP_LT_OQ)) << i;
-#elif defined(__SSE2__)
-        const __m128 tv = _mm_set1_ps(t);
-        for (; i + 4 <= c; i += 4) word |= std::uint64_t(unsigned(_mm_movemask_ps(_mm_cmplt_ps(_mm_loadu_ps(x + i), tv)))) << i;
-#endif
-        for (; i < c; ++i) word |= std::uint64_t(x[i] < t ? 1u : 0u) << i;
-        words[w0 / 64] = word;
-        total += Index(popcount64(word));
-    }
-    return total;
-}
-
-/// Writes base + i for every set bit i of the mask (count bits), ascending;
-/// returns how many were written.
-inline Index expand_mask(const std::uint64_t* words, Index count, Index base, Index* dst) noexcept {
-    Index k = 0;
-    for (Index w0 = 0; w0 < count; w0 += 64) {
-        std::uint64_t word = words[w0 / 64];
-        if (word == 0) continue;
-        const Index c = std::min<Index>(64, count - w0);
-        if (c < 64) word &= (std::uint64_t(1) << c) - 1;
-#if defined(__AVX512F__)
-        const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-        for (int q = 0; q < 4; ++q) {
-            const __mmask16 m = __mmask16((word >> (16 * q)) & 0xffffu);
-            if (!m) continue;
-            const __m512i idx = _mm512_add_epi32(lane, _mm512_set1_epi32(int(base + w0 + Index(16 * q))));
-            // Compress in a register, then a masked store of the packed
-            // lanes: the compress-to-memory form is microcoded on AMD Zen 4
-            // (one every ~100 cycles; it made this loop 4x slower there).
-            const int packed = popcount64(m);
-            _mm512_mask_storeu_epi32(dst + k, __mmask16((1u << packed) - 1u), _mm512_maskz_compress_epi32(m, idx));
-            k += Index(packed);
-        }
-#else
-        const Index start = base + w0;
-        for (; word; word &= word - 1) {
-#if defined(__GNUC__) || defined(__clang__)
-            dst[k++] = start + Index(__builtin_ctzll(word));
-#else
-            Index b = 0;
-            while (!((word >> b) & 1u)) ++b;
-            dst[k++] = start + b;
-#endif
-        }
-#endif
-    }
-    return k;
-}
+using kernels::expand_mask;
+using kernels::mark_below;
+using kernels::popcount64;
 
 }  // namespace shapesac::detail

@@ -10,6 +10,7 @@
 #include <shapesac/core/cloud_view.hpp>
 #include <shapesac/core/error.hpp>
 #include <shapesac/core/types.hpp>
+#include <shapesac/kernels/plane_distance.hpp>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -152,6 +153,11 @@ public:
     void residuals(const View& view, Index begin, Index count, float* out) const {
         const auto& pts = view.points();
         const float nx = float(normal_.x()), ny = float(normal_.y()), nz = float(normal_.z()), d = float(offset_);
+        if constexpr (View::MapType::InnerStrideAtCompileTime == 1) {
+            const float* x = pts.data() + begin;
+            kernels::plane_residuals(x, x + pts.outerStride(), x + 2 * pts.outerStride(), count, nx, ny, nz, d, out);
+            return;
+        }
         Eigen::Map<Eigen::ArrayXf> o(out, Eigen::Index(count));
         o = (pts.col(0).segment(begin, count).array() * nx + pts.col(1).segment(begin, count).array() * ny +
              pts.col(2).segment(begin, count).array() * nz + d)
@@ -160,21 +166,15 @@ public:
 
     /// Fused kernel for RANSAC's score: how many of points [begin, begin +
     /// count) lie strictly within `threshold`, in one pass without a buffer.
-    /// Plain pointer loops over the contiguous columns, which g++ and clang
-    /// vectorise at -O3 (with FMA under -march=native); strided views fall back
-    /// to the Eigen expression.
+    /// Contiguous columns go to the dispatched kernel (kernels/plane_distance.hpp);
+    /// strided views fall back to the Eigen expression.
     template <class View>
     std::size_t count_within(const View& view, Index begin, Index count, float threshold) const {
         const auto& pts = view.points();
         const float nx = float(normal_.x()), ny = float(normal_.y()), nz = float(normal_.z()), d = float(offset_);
         if constexpr (View::MapType::InnerStrideAtCompileTime == 1) {
-            const Eigen::Index stride = pts.outerStride();
             const float* x = pts.data() + begin;
-            const float* y = x + stride;
-            const float* z = y + stride;
-            std::uint32_t inside = 0;
-            for (Index i = 0; i < count; ++i) inside += std::abs(x[i] * nx + y[i] * ny + z[i] * nz + d) < threshold ? 1u : 0u;
-            return inside;
+            return kernels::count_near_plane(x, x + pts.outerStride(), x + 2 * pts.outerStride(), count, nx, ny, nz, d, threshold);
         } else {
             return std::size_t((((pts.col(0).segment(begin, count).array() * nx + pts.col(1).segment(begin, count).array() * ny +
                                   pts.col(2).segment(begin, count).array() * nz + d)

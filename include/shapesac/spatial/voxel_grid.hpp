@@ -32,8 +32,10 @@
 #include <shapesac/core/cloud_view.hpp>
 #include <shapesac/core/error.hpp>
 #include <shapesac/core/point_cloud.hpp>
+#include <shapesac/core/radix_sort.hpp>
 #include <shapesac/core/scratch_buffer.hpp>
 #include <shapesac/core/types.hpp>
+#include <shapesac/kernels/voxel_keys.hpp>
 
 #include <algorithm>
 #include <array>
@@ -45,10 +47,6 @@
 #include <string>
 #include <utility>
 #include <vector>
-
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
 
 namespace shapesac::spatial {
 
@@ -77,162 +75,14 @@ inline std::int64_t floor_to_int(double v) noexcept {
     return i - std::int64_t(v < double(i));
 }
 
-/// The same for v in [-2^31, 2^31): truncation to int32 has a packed SSE2
-/// instruction (cvttpd2dq), int64 has none before AVX-512.
-inline std::int32_t floor_to_int32(double v) noexcept {
-    const auto i = static_cast<std::int32_t>(v);
-    return i - std::int32_t(v < double(i));
-}
-
-constexpr int kMaxDigit = 13;  // 8192 counters (32 KiB) still fit L1
-
-inline int bit_width(std::uint64_t v) noexcept {
-    int b = 0;
-    while (v) {
-        ++b;
-        v >>= 1;
-    }
-    return b;
-}
-
 using shapesac::detail::ScratchBuffer;  // core/scratch_buffer.hpp
-
-/// Digits of an LSD radix sort over `bits` key bits: as few passes of at
-/// most kMaxDigit bits as possible (2 passes for a 1 cm VGA frame).
-struct RadixPlan {
-    int passes = 0, digit = 0;
-    std::uint64_t mask = 0;
-    explicit RadixPlan(int bits) {
-        if (bits <= 0) return;
-        passes = (bits + kMaxDigit - 1) / kMaxDigit;
-        digit = (bits + passes - 1) / passes;
-        mask = (std::uint64_t(1) << digit) - 1;
-    }
-    /// Adds key `x` (already shifted down to bit 0) to all pass histograms.
-    void count(std::uint32_t* hist, std::uint64_t x) const noexcept {
-        for (int p = 0; p < passes; ++p) ++hist[(std::size_t(p) << digit) + ((x >> (p * digit)) & mask)];
-    }
-    /// The same for a plan of exactly P passes (unrolled: the generic loop
-    /// above is a variable shift and a branch per pass and point).
-    template <int P>
-    void count_fixed(std::uint32_t* hist, std::uint64_t x) const noexcept {
-        for (int p = 0; p < P; ++p) ++hist[(std::size_t(p) << digit) + ((x >> (p * digit)) & mask)];
-    }
-};
-
-/// Stable LSD radix sort of the n words at `v` on bits [lo, lo + bits);
-/// `count` holds the histograms of all passes (RadixPlan::count over every
-/// key, made by the caller while it computes the keys: one sweep fewer).
-/// `tmp` is scratch of n words. Returns the buffer holding the sorted words
-/// (`v` or `tmp`). A digit that is the same in every key is skipped.
-/// Wide digits mean few passes: each pass reads and writes every key once,
-/// and a 13-bit histogram (32 KiB) still fits L1.
-inline std::uint64_t* radix_sort_bits(std::uint64_t* v, std::uint64_t* tmp, std::size_t n, int lo, const RadixPlan& plan,
-                                      std::uint32_t* count) {
-    if (plan.passes == 0 || n < 2) return v;
-    const int passes = plan.passes, digit = plan.digit;
-    const std::uint64_t mask = plan.mask;
-    for (int p = 0; p < passes; ++p) {
-        std::uint32_t* c = count + (std::size_t(p) << digit);
-        const int shift = lo + p * digit;
-        if (c[(v[0] >> shift) & mask] == n) continue;  // constant digit: nothing moves
-        std::uint32_t sum = 0;
-        for (std::size_t b = 0; b <= mask; ++b) {
-            const std::uint32_t t = c[b];
-            c[b] = sum;
-            sum += t;
-        }
-        for (std::size_t i = 0; i < n; ++i) tmp[c[(v[i] >> shift) & mask]++] = v[i];
-        std::swap(v, tmp);
-    }
-    return v;
-}
-
-/// Number of runs of equal (word >> lo) in sorted words (SSE2: two words a
-/// step; 64-bit lanes compare equal when both 32-bit halves do).
-inline std::size_t count_runs(const std::uint64_t* v, std::size_t n, int lo) noexcept {
-    std::size_t runs = 1, r = 1;
-#if defined(__SSE2__)
-    const __m128i high = _mm_set1_epi64x(static_cast<long long>(~((std::uint64_t(1) << lo) - 1)));
-    const __m128i zero = _mm_setzero_si128();
-    for (; r + 2 <= n; r += 2) {
-        const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(v + r));
-        const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(v + r - 1));
-        const __m128i eq = _mm_cmpeq_epi32(_mm_and_si128(_mm_xor_si128(a, b), high), zero);
-        const __m128i eq64 = _mm_and_si128(eq, _mm_shuffle_epi32(eq, _MM_SHUFFLE(2, 3, 0, 1)));
-        const int same = _mm_movemask_pd(_mm_castsi128_pd(eq64));
-        runs += std::size_t(2 - (same & 1) - (same >> 1));
-    }
-#endif
-    for (; r < n; ++r) runs += std::size_t((v[r] >> lo) != (v[r - 1] >> lo));
-    return runs;
-}
-
-/// The same on (key, index) pairs, for keys too wide to share a word with
-/// the index (1 mm over 1 km: 60 key bits).
-inline void radix_sort_pairs(std::vector<std::uint64_t>& keys, std::vector<Index>& idx, std::vector<std::uint64_t>& tmp,
-                             std::vector<Index>& tmp_idx, int bits) {
-    const std::size_t n = keys.size();
-    if (bits <= 0 || n < 2) return;
-    const int passes = (bits + kMaxDigit - 1) / kMaxDigit;
-    const int digit = (bits + passes - 1) / passes;
-    const std::uint64_t mask = (std::uint64_t(1) << digit) - 1;
-    std::vector<std::uint32_t> count(std::size_t(passes) << digit, 0);
-    for (std::size_t i = 0; i < n; ++i)
-        for (int p = 0; p < passes; ++p) ++count[(std::size_t(p) << digit) + ((keys[i] >> (p * digit)) & mask)];
-    tmp.resize(n);
-    tmp_idx.resize(n);
-    for (int p = 0; p < passes; ++p) {
-        std::uint32_t* c = count.data() + (std::size_t(p) << digit);
-        const int shift = p * digit;
-        if (c[(keys[0] >> shift) & mask] == n) continue;
-        std::uint32_t sum = 0;
-        for (std::size_t b = 0; b <= mask; ++b) {
-            const std::uint32_t t = c[b];
-            c[b] = sum;
-            sum += t;
-        }
-        for (std::size_t i = 0; i < n; ++i) {
-            const std::uint32_t pos = c[(keys[i] >> shift) & mask]++;
-            tmp[pos] = keys[i];
-            tmp_idx[pos] = idx[i];
-        }
-        keys.swap(tmp);
-        idx.swap(tmp_idx);
-    }
-}
-
-/// Smallest and largest of n > 0 finite values in one sweep (Eigen's
-/// minCoeff and maxCoeff read the column twice).
-inline void min_max(const float* x, std::size_t n, float& lo, float& hi) noexcept {
-    std::size_t i = 0;
-    float l = x[0], h = x[0];
-#if defined(__SSE2__)
-    if (n >= 8) {
-        __m128 l0 = _mm_loadu_ps(x), h0 = l0, l1 = _mm_loadu_ps(x + 4), h1 = l1;
-        for (i = 8; i + 8 <= n; i += 8) {
-            const __m128 a = _mm_loadu_ps(x + i), b = _mm_loadu_ps(x + i + 4);
-            l0 = _mm_min_ps(l0, a);
-            h0 = _mm_max_ps(h0, a);
-            l1 = _mm_min_ps(l1, b);
-            h1 = _mm_max_ps(h1, b);
-        }
-        alignas(16) float lv[4], hv[4];
-        _mm_store_ps(lv, _mm_min_ps(l0, l1));
-        _mm_store_ps(hv, _mm_max_ps(h0, h1));
-        for (int k = 0; k < 4; ++k) {
-            l = std::min(l, lv[k]);
-            h = std::max(h, hv[k]);
-        }
-    }
-#endif
-    for (; i < n; ++i) {
-        l = std::min(l, x[i]);
-        h = std::max(h, x[i]);
-    }
-    lo = l;
-    hi = h;
-}
+using shapesac::detail::bit_width;        // core/radix_sort.hpp
+using shapesac::detail::radix_sort_bits;
+using shapesac::detail::radix_sort_pairs;
+using shapesac::detail::RadixPlan;
+using kernels::count_runs;  // kernels/voxel_keys.hpp
+using kernels::floor_to_int32;
+using kernels::min_max;
 
 /// 1 / c for small counts, the same double that 1.0 / double(c) gives (a
 /// division per point would cost more than the rest of the fused sweep).
@@ -402,23 +252,10 @@ private:
         return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
     }
 
-    /// Voxel indices minus i0 of m coordinates (m even or not), when every
-    /// index fits int32. SSE2: floor as truncation (cvttpd2dq) minus one
-    /// where the truncation rounded up, two coordinates a step.
+    /// Voxel indices minus i0 of m coordinates, when every index fits int32
+    /// (kernels/voxel_keys.hpp).
     static void offsets_int32(const float* x, std::size_t m, double inv, std::uint32_t origin, std::uint32_t* out) noexcept {
-        std::size_t t = 0;
-#if defined(__SSE2__)
-        const __m128d s = _mm_set1_pd(inv);
-        const __m128i o = _mm_set1_epi32(static_cast<int>(origin));
-        for (; t + 2 <= m; t += 2) {
-            const __m128 f = _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(x + t)));
-            const __m128d v = _mm_mul_pd(_mm_cvtps_pd(f), s);
-            const __m128i i = _mm_cvttpd_epi32(v);
-            const __m128i up = _mm_shuffle_epi32(_mm_castpd_si128(_mm_cmplt_pd(v, _mm_cvtepi32_pd(i))), _MM_SHUFFLE(3, 3, 2, 0));
-            _mm_storel_epi64(reinterpret_cast<__m128i*>(out + t), _mm_sub_epi32(_mm_add_epi32(i, up), o));
-        }
-#endif
-        for (; t < m; ++t) out[t] = std::uint32_t(detail::floor_to_int32(double(x[t]) * inv)) - origin;
+        kernels::voxel_offsets_int32(x, m, inv, origin, out);
     }
 
     /// A point as the bucketed path moves it: coordinates travel with it, so

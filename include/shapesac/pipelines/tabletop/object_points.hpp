@@ -8,15 +8,12 @@
 #pragma once
 
 #include <shapesac/core/point_cloud.hpp>
+#include <shapesac/kernels/height_band.hpp>
 #include <shapesac/pipelines/tabletop/options.hpp>
 #include <shapesac/spatial/euclidean_clustering.hpp>
 #include <shapesac/spatial/plane_hull.hpp>
 
 #include <Eigen/Geometry>
-
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
 
 #include <algorithm>
 #include <array>
@@ -259,37 +256,13 @@ inline PickedPoints pick_object_points(const PointCloud& cloud, const Eigen::Mat
     tabletop::PickedPoints picked;
     const std::size_t n = std::size_t(cloud.size());
     std::size_t k = 0;
-    // The scalar and SSE2 tests do the same operations in the same order.
-#if defined(__SSE2__)
-    {
-        const __m128 hz_x = _mm_set1_ps(hz.x()), hz_y = _mm_set1_ps(hz.y()), hz_z = _mm_set1_ps(hz.z()), t_z = _mm_set1_ps(t.z());
-        const __m128 hx_x = _mm_set1_ps(hx.x()), hx_y = _mm_set1_ps(hx.y()), hx_z = _mm_set1_ps(hx.z()), t_x = _mm_set1_ps(t.x());
-        const __m128 hy_x = _mm_set1_ps(hy.x()), hy_y = _mm_set1_ps(hy.y()), hy_z = _mm_set1_ps(hy.z()), t_y = _mm_set1_ps(t.y());
-        const __m128 v_ceiling = _mm_set1_ps(ceiling), v_floor = _mm_set1_ps(band_floor), v_gain = _mm_set1_ps(band_gain);
-        const ConvexRegion::Box box = on_table.box();
-        const __m128 lo_x = _mm_set1_ps(box.lo_x), hi_x = _mm_set1_ps(box.hi_x), lo_y = _mm_set1_ps(box.lo_y), hi_y = _mm_set1_ps(box.hi_y);
-        alignas(16) float txs[4], tys[4];
-        for (; k + 4 <= n; k += 4) {
-            const __m128 x = _mm_loadu_ps(X + k), y = _mm_loadu_ps(Y + k), z = _mm_loadu_ps(Z + k);
-            const __m128 height = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(hz_x, x), _mm_mul_ps(hz_y, y)), _mm_mul_ps(hz_z, z)), t_z);
-            const __m128 in = _mm_and_ps(_mm_and_ps(_mm_cmplt_ps(height, v_ceiling), _mm_cmpgt_ps(height, v_floor)),
-                                         _mm_cmpgt_ps(height, _mm_mul_ps(_mm_mul_ps(v_gain, z), z)));
-            int bits = _mm_movemask_ps(in);
-            if (bits == 0) continue;
-            const __m128 tx = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(hx_x, x), _mm_mul_ps(hx_y, y)), _mm_mul_ps(hx_z, z)), t_x);
-            const __m128 ty = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(hy_x, x), _mm_mul_ps(hy_y, y)), _mm_mul_ps(hy_z, z)), t_y);
-            bits &= _mm_movemask_ps(_mm_and_ps(_mm_and_ps(_mm_cmpge_ps(tx, lo_x), _mm_cmple_ps(tx, hi_x)),
-                                               _mm_and_ps(_mm_cmpge_ps(ty, lo_y), _mm_cmple_ps(ty, hi_y))));
-            if (bits == 0) continue;
-            _mm_store_ps(txs, tx);
-            _mm_store_ps(tys, ty);
-            for (; bits != 0; bits &= bits - 1) {
-                const std::size_t lane = spatial::detail::lowest_bit(std::uint32_t(bits)), i = k + lane;
-                if (on_table.contains_within_box(txs[lane], tys[lane])) picked.push(Index(i), X[i], Y[i], Z[i]);
-            }
-        }
-    }
-#endif
+    // The kernel and the scalar tail do the same operations in the same order.
+    const ConvexRegion::Box box = on_table.box();
+    const kernels::HeightBand band{hx.x(), hx.y(), hx.z(), t.x(), hy.x(), hy.y(), hy.z(), t.y(), hz.x(), hz.y(), hz.z(), t.z(),
+                                   ceiling, band_floor, band_gain, box.lo_x, box.hi_x, box.lo_y, box.hi_y};
+    k = kernels::for_each_in_band4(X, Y, Z, n, band, [&](std::size_t i, float tx, float ty) {
+        if (on_table.contains_within_box(tx, ty)) picked.push(Index(i), X[i], Y[i], Z[i]);
+    });
     for (; k < n; ++k) {
         const float x = X[k], y = Y[k], z = Z[k];
         const float height = hz.x() * x + hz.y() * y + hz.z() * z + t.z();

@@ -1,0 +1,157 @@
+// The SIMD kernels (include/shapesac/kernels/) per target, beside the plain
+// loop they replace, compiled as this build compiles it and as an AVX-512 +
+// FMA build (-march=native on this machine) compiles it, and the compiler's
+// own multi-versioning (target_clones) of that loop. Items are point
+// evaluations, in blocks of 2048 as the consensus engine scores them, over
+// 16 384 points (in L2, as when a block is scored against a batch of
+// hypotheses) and 1 M points (from memory).
+#include <benchmark/benchmark.h>
+
+#include <shapesac/kernels/plane_distance.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+namespace {
+
+using shapesac::Index;
+namespace k = shapesac::kernels;
+
+struct Columns {
+    std::vector<float> x, y, z;
+};
+
+const Columns& columns() {
+    static Columns c = [] {
+        const std::size_t n = 1000000;
+        std::mt19937 rng(1);
+        std::uniform_real_distribution<float> u(-2.f, 2.f), noise(-0.05f, 0.05f);
+        Columns out;
+        for (std::size_t i = 0; i < n; ++i) {
+            const float x = u(rng), y = u(rng);
+            out.x.push_back(x);
+            out.y.push_back(y);
+            out.z.push_back(i % 2 ? 0.1f * x + 1.f + noise(rng) : u(rng));
+        }
+        return out;
+    }();
+    return c;
+}
+
+constexpr Index kBlock = 2048;
+constexpr float kNx = 0.0995037f, kNy = 0.f, kNz = -0.995037f, kD = 0.995037f, kT = 0.02f;
+
+/// The loop the count kernel replaced, as the including build compiles it.
+std::size_t plain_count(const float* x, const float* y, const float* z, Index count, float nx, float ny, float nz, float d, float t) {
+    std::uint32_t inside = 0;
+    for (Index i = 0; i < count; ++i) inside += std::abs(x[i] * nx + y[i] * ny + z[i] * nz + d) < t ? 1u : 0u;
+    return inside;
+}
+
+#if SHAPESAC_KERNELS_X86
+/// The same loop for AVX-512 with FMA contraction (what -march=native gives here).
+__attribute__((target("avx512f,avx512bw,avx512vl,avx512dq,fma"), noinline)) std::size_t native_count(
+    const float* x, const float* y, const float* z, Index count, float nx, float ny, float nz, float d, float t) {
+    std::uint32_t inside = 0;
+    for (Index i = 0; i < count; ++i) inside += std::abs(x[i] * nx + y[i] * ny + z[i] * nz + d) < t ? 1u : 0u;
+    return inside;
+}
+
+/// The same loop multi-versioned by the compiler (ifunc resolution).
+__attribute__((target_clones("avx512f", "avx2", "default"))) std::size_t cloned_count(
+    const float* x, const float* y, const float* z, Index count, float nx, float ny, float nz, float d, float t) {
+    std::uint32_t inside = 0;
+    for (Index i = 0; i < count; ++i) inside += std::abs(x[i] * nx + y[i] * ny + z[i] * nz + d) < t ? 1u : 0u;
+    return inside;
+}
+#endif
+
+template <class Count>
+void run_count(benchmark::State& state, Count count) {
+    const Columns& c = columns();
+    const Index n = Index(state.range(0));
+    for (auto _ : state) {
+        std::size_t total = 0;
+        for (Index b = 0; b < n; b += kBlock) {
+            const Index m = std::min(kBlock, n - b);
+            total += count(c.x.data() + b, c.y.data() + b, c.z.data() + b, m, kNx, kNy, kNz, kD, kT);
+        }
+        benchmark::DoNotOptimize(total);
+    }
+    state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(n));
+}
+
+template <class Count>
+void run_count_on(benchmark::State& state, Count count) {
+    const Columns& c = columns();
+    const Index n = Index(state.range(1));
+    for (auto _ : state) {
+        std::size_t total = 0;
+        for (Index b = 0; b < n; b += kBlock) {
+            const Index m = std::min(kBlock, n - b);
+            total += count(c.x.data() + b, c.y.data() + b, c.z.data() + b, m, kNx, kNy, kNz, kD, kT);
+        }
+        benchmark::DoNotOptimize(total);
+    }
+    state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(n));
+}
+
+/// Args: target (0 scalar, 1 sse2, 2 avx2, 3 avx512), points.
+void target_args(benchmark::internal::Benchmark* b) {
+    for (const int n : {16384, 1000000})
+        for (int t = 0; t <= 3; ++t) b->Args({t, n});
+}
+
+void BM_KernelPlaneCount(benchmark::State& state) {
+    const k::Target saved = k::active_target();
+    if (!k::force_target(k::Target(state.range(0)))) {
+        state.SkipWithError("target not supported by this CPU");
+        return;
+    }
+    state.SetLabel(k::name(k::active_target()));
+    run_count_on(state, [](auto... a) { return k::count_near_plane(a...); });
+    k::force_target(saved);
+}
+BENCHMARK(BM_KernelPlaneCount)->Apply(target_args);
+
+void BM_KernelPlaneCountPlainLoop(benchmark::State& state) { run_count(state, plain_count); }
+BENCHMARK(BM_KernelPlaneCountPlainLoop)->Arg(16384)->Arg(1000000);
+
+#if SHAPESAC_KERNELS_X86
+void BM_KernelPlaneCountNativeLoop(benchmark::State& state) {
+    if (!k::supported(k::Target::avx512) || !__builtin_cpu_supports("fma")) {
+        state.SkipWithError("no AVX-512 + FMA");
+        return;
+    }
+    run_count(state, native_count);
+}
+BENCHMARK(BM_KernelPlaneCountNativeLoop)->Arg(16384)->Arg(1000000);
+
+void BM_KernelPlaneCountTargetClones(benchmark::State& state) { run_count(state, cloned_count); }
+BENCHMARK(BM_KernelPlaneCountTargetClones)->Arg(16384)->Arg(1000000);
+#endif
+
+void BM_KernelPlaneResiduals(benchmark::State& state) {
+    const k::Target saved = k::active_target();
+    if (!k::force_target(k::Target(state.range(0)))) {
+        state.SkipWithError("target not supported by this CPU");
+        return;
+    }
+    state.SetLabel(k::name(k::active_target()));
+    const Columns& c = columns();
+    const Index n = Index(state.range(1));
+    std::vector<float> out(kBlock);
+    for (auto _ : state) {
+        for (Index b = 0; b < n; b += kBlock)
+            k::plane_residuals(c.x.data() + b, c.y.data() + b, c.z.data() + b, std::min(kBlock, n - b), kNx, kNy, kNz, kD, out.data());
+        benchmark::DoNotOptimize(out.data());
+        benchmark::ClobberMemory();
+    }
+    state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(n));
+    k::force_target(saved);
+}
+BENCHMARK(BM_KernelPlaneResiduals)->Apply(target_args);
+
+}  // namespace

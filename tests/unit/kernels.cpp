@@ -1,0 +1,259 @@
+// The SIMD kernels (include/shapesac/kernels/) against their scalar
+// references, on every target this CPU runs: the same counts, bits, indices
+// and residuals to the bit. The inputs put many points within an ulp or two
+// of the threshold, where a reordered or fused (FMA) evaluation would flip.
+#include <doctest/doctest.h>
+
+#include <shapesac/kernels/bit_mask.hpp>
+#include <shapesac/kernels/height_band.hpp>
+#include <shapesac/kernels/plane_band.hpp>
+#include <shapesac/kernels/plane_distance.hpp>
+#include <shapesac/kernels/surface_facing.hpp>
+#include <shapesac/kernels/voxel_keys.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <vector>
+
+namespace k = shapesac::kernels;
+using shapesac::Index;
+
+namespace {
+
+/// Columns of n points near the plane z = 0.3 x - 0.2 y + 0.1 (distance
+/// about +-t, so the count decides on the last bits), a few NaN and +inf.
+// The plane z = 0.3 x - 0.2 y + 0.1 as |n . p + d| with |n| = 1.
+const float kNorm = std::sqrt(0.3f * 0.3f + 0.2f * 0.2f + 1.f);
+const float kNx = 0.3f / kNorm, kNy = -0.2f / kNorm, kNz = -1.f / kNorm, kD = 0.1f / kNorm;
+
+struct Columns {
+    std::vector<float> x, y, z;
+};
+
+Columns near_threshold_columns(std::size_t n, float t, std::uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> u(-3.f, 3.f), side(-1.f, 1.f);
+    Columns c;
+    for (std::size_t i = 0; i < n; ++i) {
+        const float x = u(rng), y = u(rng);
+        const float off = (side(rng) < 0 ? -t : t) * kNorm;
+        c.x.push_back(x);
+        c.y.push_back(y);
+        c.z.push_back(0.3f * x - 0.2f * y + 0.1f + off * (1.f + 1e-6f * side(rng)));
+    }
+    if (n > 10) {
+        c.x[3] = std::numeric_limits<float>::quiet_NaN();
+        c.z[7] = std::numeric_limits<float>::infinity();
+    }
+    return c;
+}
+
+/// Every target this CPU runs, the scalar reference first.
+std::vector<k::Target> targets() {
+    std::vector<k::Target> out;
+    for (const k::Target t : {k::Target::scalar, k::Target::sse2, k::Target::avx2, k::Target::avx512})
+        if (k::supported(t)) out.push_back(t);
+    return out;
+}
+
+/// Restores the target the process started on when a case ends.
+struct TargetGuard {
+    k::Target saved = k::active_target();
+    ~TargetGuard() { k::force_target(saved); }
+};
+
+bool same_bits(const std::vector<float>& a, const std::vector<float>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+}
+
+}  // namespace
+
+TEST_CASE("kernels: force_target refuses a target the CPU does not run and keeps the active one") {
+    const TargetGuard guard;
+    CHECK(k::supported(k::Target::scalar));
+    CHECK(k::force_target(k::Target::scalar));
+    CHECK(k::active_target() == k::Target::scalar);
+    for (const k::Target t : {k::Target::sse2, k::Target::avx2, k::Target::avx512})
+        if (!k::supported(t)) {
+            CHECK_FALSE(k::force_target(t));
+            CHECK(k::active_target() == k::Target::scalar);
+        }
+    CHECK(k::best_target() == targets().back());
+}
+
+TEST_CASE("kernels: plane count and residuals are identical on every target") {
+    const TargetGuard guard;
+    const float t = 0.02f;
+    for (const std::size_t n : {std::size_t(0), std::size_t(1), std::size_t(7), std::size_t(33), std::size_t(2053)}) {
+        const Columns c = near_threshold_columns(n, t, std::uint32_t(n) + 1u);
+        std::vector<float> reference(n);
+        k::scalar::plane_residuals(c.x.data(), c.y.data(), c.z.data(), Index(n), kNx, kNy, kNz, kD, reference.data());
+        std::size_t below = 0;
+        for (const float r : reference) below += r < t ? 1u : 0u;
+        REQUIRE(k::scalar::count_near_plane(c.x.data(), c.y.data(), c.z.data(), Index(n), kNx, kNy, kNz, kD, t) == below);
+        if (n == 2053) {
+            CHECK(below > n / 4);  // the inputs straddle the threshold
+            CHECK(below < 3 * n / 4);
+        }
+        for (const k::Target target : targets()) {
+            CAPTURE(k::name(target));
+            CAPTURE(n);
+            REQUIRE(k::force_target(target));
+            std::vector<float> r(n);
+            k::plane_residuals(c.x.data(), c.y.data(), c.z.data(), Index(n), kNx, kNy, kNz, kD, r.data());
+            CHECK(same_bits(r, reference));
+            CHECK(k::count_near_plane(c.x.data(), c.y.data(), c.z.data(), Index(n), kNx, kNy, kNz, kD, t) == below);
+        }
+    }
+}
+
+TEST_CASE("kernels: bit mask and its indices match the scalar references") {
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> u(0.f, 1.f);
+    for (const Index n : {Index(1), Index(63), Index(64), Index(200), Index(1000)}) {
+        std::vector<float> r(n);
+        for (float& v : r) v = u(rng);
+        r[0] = std::numeric_limits<float>::quiet_NaN();
+        const std::size_t words = (n + 63) / 64;
+        std::vector<std::uint64_t> a(words), b(words);
+        const Index ca = k::mark_below(r.data(), n, 0.4f, a.data()), cb = k::scalar::mark_below(r.data(), n, 0.4f, b.data());
+        CAPTURE(n);
+        CHECK(ca == cb);
+        CHECK(a == b);
+        std::vector<Index> ia(n + 16), ib(n + 16);
+        CHECK(k::expand_mask(a.data(), n, 100, ia.data()) == ca);
+        CHECK(k::scalar::expand_mask(a.data(), n, 100, ib.data()) == ca);
+        ia.resize(ca);
+        ib.resize(ca);
+        CHECK(ia == ib);
+        for (const Index i : ia) CHECK(r[i - 100] < 0.4f);
+    }
+}
+
+TEST_CASE("kernels: the four-point plane band matches the scalar reference") {
+    const Columns c = near_threshold_columns(400, 0.02f, 9);
+    const k::PlaneBandTest band{kNx, kNy, kNz, kD, 0.02f};
+    std::size_t passed = 0;
+    for (Index j0 = 0; j0 + 4 <= 400; j0 += 4) {
+        Index a[4], b[4];
+        const std::size_t na = k::append_near4(c.x.data(), c.y.data(), c.z.data(), j0, band, a);
+        const std::size_t nb = k::scalar::append_near4(c.x.data(), c.y.data(), c.z.data(), j0, band, b);
+        REQUIRE(na == nb);
+        for (std::size_t q = 0; q < na; ++q) CHECK(a[q] == b[q]);
+        passed += na;
+    }
+    CHECK(passed > 50);
+    CHECK(passed < 350);
+    const std::int32_t runs[][4] = {{4, 5, 6, 7}, {4, 5, 7, 8}, {-1, 0, 1, 2}, {0, 1, 2, 3}, {9, 10, 11, -1}};
+    for (const auto& m : runs) CHECK(k::consecutive4(m) == k::scalar::consecutive4(m));
+    CHECK(k::consecutive4(runs[0]));
+    CHECK_FALSE(k::consecutive4(runs[1]));
+}
+
+TEST_CASE("kernels: the height band and box pick the scalar reference's points") {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(-1.f, 1.f), depth(0.5f, 3.f);
+    const std::size_t n = 1003;
+    std::vector<float> X(n), Y(n), Z(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        X[i] = u(rng);
+        Y[i] = u(rng);
+        Z[i] = depth(rng);
+    }
+    const k::HeightBand band{0.9f, 0.1f, 0.2f, 0.05f, -0.1f, 0.95f, 0.3f, -0.02f, 0.2f, -0.3f, 0.4f, -0.6f,
+                             0.4f,  0.01f, 0.002f, -0.5f, 0.6f, -0.4f, 0.7f};
+    std::vector<std::size_t> a, b;
+    std::vector<float> pa, pb;
+    const std::size_t ka = k::for_each_in_band4(X.data(), Y.data(), Z.data(), n, band, [&](std::size_t i, float tx, float ty) {
+        a.push_back(i);
+        pa.push_back(tx);
+        pa.push_back(ty);
+    });
+    const std::size_t kb = k::scalar::for_each_in_band4(X.data(), Y.data(), Z.data(), n, band, [&](std::size_t i, float tx, float ty) {
+        b.push_back(i);
+        pb.push_back(tx);
+        pb.push_back(ty);
+    });
+    CHECK(ka == n - n % 4);
+    CHECK(kb == ka);
+    CHECK(a == b);
+    CHECK(same_bits(pa, pb));
+    CHECK(a.size() > 10);
+    CHECK(a.size() < n / 2);
+}
+
+TEST_CASE("kernels: the surface-facing test on four pixels matches the scalar one per pixel") {
+    std::mt19937 rng(13);
+    std::uniform_real_distribution<float> u(-0.05f, 0.05f), hole(0.f, 1.f);
+    const std::size_t w = 40, h = 12, n = w * h;
+    std::vector<float> x(n), y(n), z(n);
+    for (std::size_t r = 0; r < h; ++r)
+        for (std::size_t c = 0; c < w; ++c) {
+            const std::size_t i = r * w + c;
+            const bool gap = hole(rng) < 0.15f;
+            const float nan = std::numeric_limits<float>::quiet_NaN();
+            x[i] = gap ? nan : 0.01f * float(c) + u(rng) * 0.1f;
+            y[i] = gap ? nan : 0.01f * float(r);
+            z[i] = gap ? nan : 1.f + u(rng) + (c > 25 ? 0.5f : 0.f);  // a depth edge
+        }
+    const k::facing::Images im{x.data(), y.data(), z.data(), 0.f, 0.f, 1.f, 0.8f * 0.8f};
+    int passing = 0, failing = 0;
+    for (std::size_t r = 2; r + 2 < h; ++r)
+        for (std::size_t c = 2; c + 4 + 2 <= w; c += 4) {
+            const std::size_t i = r * w + c;
+            for (const std::size_t span : {std::size_t(1), std::size_t(2)}) {
+                const int bits = k::facing::faces_at4(im, i, span, span * w);
+                for (std::size_t lane = 0; lane < 4; ++lane) {
+                    const bool one = k::facing::faces_at(im, i + lane, span, span * w);
+                    CHECK(((bits >> lane) & 1) == int(one));
+                    (one ? passing : failing) += 1;
+                }
+            }
+        }
+    CHECK(passing > 0);
+    CHECK(failing > 0);
+}
+
+TEST_CASE("kernels: voxel indices, runs and ranges match the scalar references on every target") {
+    const TargetGuard guard;
+    std::mt19937 rng(17);
+    std::uniform_real_distribution<float> u(-4.f, 4.f);
+    const std::size_t n = 1001;
+    std::vector<float> x(n);
+    for (float& v : x) v = u(rng);
+    x[5] = 0.f;
+    x[6] = -0.01f;   // exactly on a voxel edge, and just below one
+    x[7] = 0.025f;
+    const double inv = 1.0 / 0.01;
+    std::vector<std::uint32_t> reference(n);
+    k::scalar::voxel_offsets_int32(x.data(), n, inv, 77u, reference.data());
+    CHECK(reference[5] == 0u - 77u);
+    CHECK(reference[6] == std::uint32_t(-1) - 77u);
+    CHECK(reference[7] == 2u - 77u);
+    for (const k::Target target : targets()) {
+        CAPTURE(k::name(target));
+        REQUIRE(k::force_target(target));
+        for (const std::size_t m : {std::size_t(0), std::size_t(3), n}) {
+            std::vector<std::uint32_t> out(m);
+            k::voxel_offsets_int32(x.data(), m, inv, 77u, out.data());
+            CHECK(std::equal(out.begin(), out.end(), reference.begin()));
+        }
+    }
+    std::vector<std::uint64_t> keys(n);
+    for (std::size_t i = 0; i < n; ++i) keys[i] = (std::uint64_t(reference[i] + 77u + 1000u) << 10) | (i & 1023u);
+    std::sort(keys.begin(), keys.end());
+    for (const std::size_t m : {std::size_t(1), std::size_t(2), std::size_t(9), n}) {
+        CAPTURE(m);
+        CHECK(k::count_runs(keys.data(), m, 10) == k::scalar::count_runs(keys.data(), m, 10));
+        float lo = 0, hi = 0, rlo = 0, rhi = 0;
+        k::min_max(x.data(), m, lo, hi);
+        k::scalar::min_max(x.data(), m, rlo, rhi);
+        CHECK(lo == rlo);
+        CHECK(hi == rhi);
+    }
+    CHECK(k::scalar::count_runs(keys.data(), n, 10) > 100);
+}
