@@ -16,6 +16,12 @@ if(SHAPESAC_SANITIZE MATCHES "thread")
   set(SHAPESAC_UNIT_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/unit/threads.cpp ${CMAKE_CURRENT_SOURCE_DIR}/unit/consensus_estimators.cpp
       ${CMAKE_CURRENT_SOURCE_DIR}/unit/deadlines.cpp)
 endif()
+# A reduced suite, where the whole one costs too much (the arm64 cross build under
+# qemu-user, scripts/test-arm64.sh): only the tests/unit/ files named here.
+set(SHAPESAC_UNIT_TEST_FILES "" CACHE STRING "Build only these tests/unit/*.cpp into shapesac_tests (names; empty: all)")
+if(SHAPESAC_UNIT_TEST_FILES)
+  list(TRANSFORM SHAPESAC_UNIT_TEST_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/unit/ OUTPUT_VARIABLE SHAPESAC_UNIT_TESTS)
+endif()
 # One CTest test per doctest case, named "unit/<case>", "io/<case>" (`ctest -R "^io/"`,
 # `ctest -L unit`; support/doctest_discovery.cmake lists the cases after each build). A
 # case that calls SHAPESAC_SKIP (its real data file is absent, say: support/skip.hpp)
@@ -57,8 +63,9 @@ if(SHAPESAC_HAVE_IO AND NOT SHAPESAC_SANITIZE MATCHES "thread")
   endif()
 endif()
 
-# find_package(shapesac CONFIG) from an install prefix, in a separate project.
-if(NOT SHAPESAC_SANITIZE)
+# find_package(shapesac CONFIG) from an install prefix, in a separate project
+# (a host build only: the consumer's program could not run in a cross build).
+if(NOT SHAPESAC_SANITIZE AND NOT CMAKE_CROSSCOMPILING)
 add_test(NAME consumer_find_package
   COMMAND ${CMAKE_COMMAND}
     -DSHAPESAC_SOURCE_DIR=${PROJECT_SOURCE_DIR}

@@ -1,14 +1,15 @@
 # Run after each build by shapesac_discover_doctest_cases (doctest_discovery.cmake):
 # lists the cases of EXECUTABLE and writes OUTPUT, one add_test() and one
 # set_tests_properties() per case. Inputs (-D): EXECUTABLE, PREFIX,
-# WORKING_DIRECTORY, PROPERTIES (bracket-quoted CMake arguments), OUTPUT.
+# WORKING_DIRECTORY, PROPERTIES (bracket-quoted CMake arguments), OUTPUT,
+# EMULATOR (a cross build's CMAKE_CROSSCOMPILING_EMULATOR, a CMake list; may be empty).
 #
 # The listing is walked line by line as a string, never as a CMake list, so a
 # case name may hold ';', '[' or ']'; each name is written as a bracket
 # argument. In the --test-case filter a ',' separates filters, so it is
 # escaped (doctest reads "\," as a comma).
 execute_process(
-  COMMAND "${EXECUTABLE}" --list-test-cases
+  COMMAND ${EMULATOR} "${EXECUTABLE}" --list-test-cases
   OUTPUT_VARIABLE listing
   ERROR_VARIABLE errors
   RESULT_VARIABLE status
@@ -19,6 +20,10 @@ endif()
 
 set(script "")
 set(count 0)
+set(emulator "")
+foreach(arg IN LISTS EMULATOR)
+  string(APPEND emulator "[==[${arg}]==] ")
+endforeach()
 string(REPLACE "\r" "" listing "${listing}")
 while(NOT listing STREQUAL "")
   string(FIND "${listing}" "\n" newline)
@@ -45,7 +50,7 @@ while(NOT listing STREQUAL "")
   string(REPLACE "\\" "\\\\" filter "${line}")
   string(REPLACE "," "\\," filter "${filter}")
   string(APPEND script
-    "add_test([==[${PREFIX}/${line}]==] [==[${EXECUTABLE}]==] [==[--test-case=${filter}]==])\n"
+    "add_test([==[${PREFIX}/${line}]==] ${emulator}[==[${EXECUTABLE}]==] [==[--test-case=${filter}]==])\n"
     "set_tests_properties([==[${PREFIX}/${line}]==] PROPERTIES WORKING_DIRECTORY [==[${WORKING_DIRECTORY}]==] ${PROPERTIES})\n")
   math(EXPR count "${count} + 1")
 endwhile()

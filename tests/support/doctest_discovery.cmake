@@ -6,7 +6,8 @@
 # writes the add_test() lines, so a new TEST_CASE needs no re-configure. Every
 # discovered test gets LABELS <p>, SKIP_REGULAR_EXPRESSION "SHAPESAC-SKIP:"
 # (a case that called SHAPESAC_SKIP, support/skip.hpp, reports Skipped) and
-# the PROPERTIES given here.
+# the PROPERTIES given here. In a cross build each case runs under
+# CMAKE_CROSSCOMPILING_EMULATOR (qemu-user: cmake/toolchains/).
 #
 # The same idea as doctest_discover_tests of doctest's own doctest.cmake, which
 # splits the listing into a CMake list: our case names hold ';' and '[', which
@@ -39,6 +40,7 @@ function(shapesac_discover_doctest_cases target)
     BYPRODUCTS "${cases_file}"
     COMMAND "${CMAKE_COMMAND}"
             -D "EXECUTABLE=$<TARGET_FILE:${target}>"
+            -D "EMULATOR=${CMAKE_CROSSCOMPILING_EMULATOR}"
             -D "PREFIX=${arg_PREFIX}"
             -D "WORKING_DIRECTORY=${arg_WORKING_DIRECTORY}"
             -D "PROPERTIES=${props}"
