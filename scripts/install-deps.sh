@@ -21,5 +21,13 @@ if [ "$(id -u)" -ne 0 ]; then
   SUDO="sudo"
 fi
 export DEBIAN_FRONTEND=noninteractive
+# The arm64 check's libraries are Debian multiarch packages (name:arm64): dpkg
+# must know the foreign architecture before apt-get update lists them.
+for pkg in "${missing[@]}"; do
+  arch="${pkg#*:}"
+  if [ "$arch" != "$pkg" ] && ! { dpkg --print-architecture; dpkg --print-foreign-architectures; } | grep -qx "$arch"; then
+    $SUDO dpkg --add-architecture "$arch"
+  fi
+done
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
