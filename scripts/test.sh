@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The README's test command: installs missing Debian packages, builds
 # everything (Release, warnings as errors), runs the whole test suite with
-# CTest, then runs it again under ASan+UBSan and the threaded tests under TSan.
+# CTest, then a reduced suite cross-built for aarch64 under qemu-user
+# (scripts/test-arm64.sh), then the suite again under ASan+UBSan and the
+# threaded tests under TSan.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -13,6 +15,11 @@ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSHAPESAC_WARNINGS_A
 source "$root/scripts/run-ctest.sh"
 cmake --build "$build" -j "$jobs"
 run_ctest "$build"
+# The reduced suite cross-built for aarch64, under qemu-user, and the tool's
+# results compared with this build's (set SHAPESAC_ARM64=0 to skip).
+if [ "${SHAPESAC_ARM64:-1}" != "0" ]; then
+  SHAPESAC_BUILD_DIR="$build" SHAPESAC_JOBS="$jobs" bash scripts/test-arm64.sh
+fi
 # The same suite under sanitizers (set SHAPESAC_SANITIZERS=0 to skip).
 if [ "${SHAPESAC_SANITIZERS:-1}" != "0" ]; then
   bash scripts/sanitize.sh

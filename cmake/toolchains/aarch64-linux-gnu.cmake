@@ -32,7 +32,9 @@ set(CMAKE_LIBRARY_ARCHITECTURE aarch64-linux-gnu)
 set(_shapesac_triple aarch64-linux-gnu)
 find_program(CMAKE_C_COMPILER ${_shapesac_triple}-gcc REQUIRED)
 find_program(CMAKE_CXX_COMPILER ${_shapesac_triple}-g++ REQUIRED)
-set(CMAKE_CXX_FLAGS_INIT "-ffp-contract=off")
+# -Wno-psabi: GCC notes on aarch64 that GCC 10.1 changed how std::pair is
+# passed; every object here comes from the same compiler, so it cannot bite.
+set(CMAKE_CXX_FLAGS_INIT "-ffp-contract=off -Wno-psabi")
 
 find_program(SHAPESAC_QEMU_AARCH64 NAMES qemu-aarch64 qemu-aarch64-static
              DOC "qemu-user, to run the arm64 tests on the host (Debian qemu-user)")
