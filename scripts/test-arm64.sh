@@ -43,12 +43,12 @@ done
 host_cli="$host_build/examples/shapesac_cli/shapesac"
 [ -x "$host_cli" ] || { echo "test-arm64: $host_cli is missing (cmake --build $host_build --target shapesac_cli)" >&2; exit 2; }
 
-# The reduced set: the test files of the code with an x86-only SIMD path (SSE2
-# on x86-64, the scalar path on aarch64: the inlier mask, the table-plane band,
-# the tabletop object points, the voxel grid) and of the models and engines
-# the tool's results go through. Every file costs cross-compile time (CI has 2
-# cores); the run under qemu is short.
-unit_files="consensus_estimators.cpp;plane_model.cpp;pipeline_table_plane.cpp;pipeline_tabletop_objects.cpp;spatial_test.cpp"
+# The reduced set: the plane model, and the pipelines whose x86-64 SIMD path
+# (SSE2) has a scalar twin that runs on aarch64 (the table-plane band, the
+# tabletop object points). The inlier mask and the voxel grid's scalar paths
+# are checked by step 3, whose every run goes through them. Each file costs
+# about a minute of cross-compiling on CI's cores; the run under qemu is short.
+unit_files="plane_model.cpp;pipeline_table_plane.cpp;pipeline_tabletop_objects.cpp"
 
 # 1. Cross build (no Python module, benchmarks or ROS node: the library, the tests, the tool).
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
