@@ -5,13 +5,20 @@
 // digit that is the same in every key is skipped. radix_sort_bits() sorts
 // words on a bit field (key and payload packed in one word) from histograms
 // the caller made while it computed the keys; radix_sort_pairs() sorts keys
-// with a separate index array.
+// with a separate index array; sort_finite() sorts floats or doubles by their
+// bits; stable_order_by_key() lists indices in the order of 32-bit keys.
 #pragma once
 
+#include <shapesac/core/scratch_buffer.hpp>
 #include <shapesac/core/types.hpp>
 
+#include <algorithm>
+#include <array>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
+#include <numeric>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -111,6 +118,100 @@ inline void radix_sort_pairs(std::vector<std::uint64_t>& keys, std::vector<Index
         keys.swap(tmp);
         idx.swap(tmp_idx);
     }
+}
+
+/// IEEE 754 order as unsigned order, for the bits of a float (32) or a double
+/// (64): negative values have every bit flipped, non-negative ones the sign
+/// bit set.
+template <class Key>
+constexpr Key float_order_key(Key bits) noexcept {
+    constexpr Key kSign = Key(1) << (8 * sizeof(Key) - 1);
+    return (bits & kSign) ? Key(~bits) : Key(bits | kSign);
+}
+
+/// Sorts finite floats or doubles ascending: an LSD radix sort on
+/// order-preserving unsigned keys of the same width (digits of 11 bits for
+/// float, 3 passes; of 8 bits for double, 8 passes, so every histogram stays
+/// in L1; a digit every key shares is skipped), O(N). The extents of every
+/// cylinder refit sort the inliers' positions along the axis, where an
+/// O(N log N) comparison sort is a large share of the refit. Below 256
+/// values std::sort is faster and is used.
+template <class F>
+inline void sort_finite(std::vector<F>& t) {
+    static_assert(std::is_same_v<F, float> || std::is_same_v<F, double>, "sort_finite sorts float or double");
+    using Key = std::conditional_t<sizeof(F) == 8, std::uint64_t, std::uint32_t>;
+    constexpr int kBits = int(8 * sizeof(F));
+    constexpr int kDigit = sizeof(F) == 8 ? 8 : 11;
+    constexpr int kPasses = (kBits + kDigit - 1) / kDigit;
+    constexpr std::size_t kBuckets = std::size_t(1) << kDigit;
+    constexpr Key kSign = Key(1) << (kBits - 1);
+    const std::size_t n = t.size();
+    if (n < 256) {
+        std::sort(t.begin(), t.end());
+        return;
+    }
+    // IEEE 754 order as unsigned order (float_order_key). The keys live in per-thread
+    // buffers that keep their memory (core/scratch_buffer.hpp: freed, they
+    // would be page-faulted again by the next refit).
+    thread_local ScratchBuffer<Key> key_buffer, tmp_buffer;
+    Key* key = key_buffer.get(n);
+    Key* tmp = tmp_buffer.get(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        Key b;
+        std::memcpy(&b, &t[i], sizeof b);
+        key[i] = float_order_key(b);
+    }
+    std::array<std::uint32_t, std::size_t(kPasses) * kBuckets> count{};
+    for (std::size_t i = 0; i < n; ++i)
+        for (int d = 0; d < kPasses; ++d) ++count[std::size_t(d) * kBuckets + ((key[i] >> (kDigit * d)) & (kBuckets - 1))];
+    for (int d = 0; d < kPasses; ++d) {
+        std::uint32_t* c = count.data() + std::size_t(d) * kBuckets;
+        const int shift = kDigit * d;
+        if (c[(key[0] >> shift) & (kBuckets - 1)] == n) continue;  // every key has this digit
+        std::uint32_t sum = 0;
+        for (std::size_t b = 0; b < kBuckets; ++b) {
+            const std::uint32_t k = c[b];
+            c[b] = sum;
+            sum += k;
+        }
+        for (std::size_t i = 0; i < n; ++i) tmp[c[(key[i] >> shift) & (kBuckets - 1)]++] = key[i];
+        std::swap(key, tmp);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+        const Key k = key[i];
+        const Key b = (k & kSign) ? Key(k & ~kSign) : Key(~k);
+        std::memcpy(&t[i], &b, sizeof b);
+    }
+    key_buffer.trim(kKeptScratchBytes);
+    tmp_buffer.trim(kKeptScratchBytes);
+}
+
+/// The indices 0..n-1 in ascending order of their 32-bit keys, ties in index
+/// order: a stable LSD radix sort in 3 passes of 11 bits, O(N).
+inline std::vector<Index> stable_order_by_key(std::vector<std::uint32_t> keys) {
+    const std::size_t n = keys.size();
+    std::vector<Index> order(n), tmp(n);
+    std::vector<std::uint32_t> tmp_keys(n);
+    std::iota(order.begin(), order.end(), Index(0));
+    Index* src = order.data();
+    Index* dst = tmp.data();
+    std::uint32_t* ksrc = keys.data();
+    std::uint32_t* kdst = tmp_keys.data();
+    for (int pass = 0; pass < 3; ++pass) {
+        const int shift = pass * 11;
+        std::vector<std::size_t> count(2049, 0);
+        for (std::size_t i = 0; i < n; ++i) ++count[((ksrc[i] >> shift) & 0x7ffu) + 1];
+        for (std::size_t b = 1; b < count.size(); ++b) count[b] += count[b - 1];
+        for (std::size_t i = 0; i < n; ++i) {
+            const std::size_t slot = count[(ksrc[i] >> shift) & 0x7ffu]++;
+            dst[slot] = src[i];
+            kdst[slot] = ksrc[i];
+        }
+        std::swap(src, dst);
+        std::swap(ksrc, kdst);
+    }
+    if (src != order.data()) std::copy(src, src + n, order.data());
+    return order;
 }
 
 }  // namespace shapesac::detail

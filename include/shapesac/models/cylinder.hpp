@@ -23,6 +23,7 @@
 #include <shapesac/core/scratch_buffer.hpp>
 #include <shapesac/core/types.hpp>
 #include <shapesac/models/detail/fused_scoring.hpp>
+#include <shapesac/models/cylinder/dense_range.hpp>
 #include <shapesac/models/cylinder/normal_equations.hpp>
 #include <shapesac/models/detail/levenberg_marquardt.hpp>
 
@@ -66,109 +67,6 @@ struct NormalAngleWithinDeg {
     static constexpr bool kEnabled = true;
     static constexpr double kMaxAngleRad = MaxAngleDeg * 3.14159265358979323846 / 180.0;
 };
-
-namespace detail {
-/// Two unit vectors completing `a` (unit) to a right-handed orthonormal basis;
-/// a deterministic function of `a`.
-inline std::pair<Eigen::Vector3d, Eigen::Vector3d> complete_basis(const Eigen::Vector3d& a) {
-    const Eigen::Vector3d helper = std::abs(a.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-    const Eigen::Vector3d u = a.cross(helper).normalized();
-    return {u, a.cross(u)};
-}
-inline double float_resolution(double magnitude) { return 4.0 * double(std::numeric_limits<float>::epsilon()) * magnitude; }
-
-/// Sorts finite floats or doubles ascending: an LSD radix sort on
-/// order-preserving unsigned keys of the same width (digits of 11 bits for
-/// float, 3 passes; of 8 bits for double, 8 passes, so every histogram stays
-/// in L1; a digit every key shares is skipped), O(N). The extents of every
-/// cylinder refit sort the inliers' positions along the axis, where an
-/// O(N log N) comparison sort is a large share of the refit. Below 256
-/// values std::sort is faster and is used.
-template <class F>
-inline void sort_finite(std::vector<F>& t) {
-    static_assert(std::is_same_v<F, float> || std::is_same_v<F, double>, "sort_finite sorts float or double");
-    using Key = std::conditional_t<sizeof(F) == 8, std::uint64_t, std::uint32_t>;
-    constexpr int kBits = int(8 * sizeof(F));
-    constexpr int kDigit = sizeof(F) == 8 ? 8 : 11;
-    constexpr int kPasses = (kBits + kDigit - 1) / kDigit;
-    constexpr std::size_t kBuckets = std::size_t(1) << kDigit;
-    constexpr Key kSign = Key(1) << (kBits - 1);
-    const std::size_t n = t.size();
-    if (n < 256) {
-        std::sort(t.begin(), t.end());
-        return;
-    }
-    // IEEE 754 order as unsigned order: negative values have every bit
-    // flipped, non-negative ones the sign bit set. The keys live in per-thread
-    // buffers that keep their memory (core/scratch_buffer.hpp: freed, they
-    // would be page-faulted again by the next refit).
-    thread_local ScratchBuffer<Key> key_buffer, tmp_buffer;
-    Key* key = key_buffer.get(n);
-    Key* tmp = tmp_buffer.get(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        Key b;
-        std::memcpy(&b, &t[i], sizeof b);
-        key[i] = (b & kSign) ? Key(~b) : Key(b | kSign);
-    }
-    std::array<std::uint32_t, std::size_t(kPasses) * kBuckets> count{};
-    for (std::size_t i = 0; i < n; ++i)
-        for (int d = 0; d < kPasses; ++d) ++count[std::size_t(d) * kBuckets + ((key[i] >> (kDigit * d)) & (kBuckets - 1))];
-    for (int d = 0; d < kPasses; ++d) {
-        std::uint32_t* c = count.data() + std::size_t(d) * kBuckets;
-        const int shift = kDigit * d;
-        if (c[(key[0] >> shift) & (kBuckets - 1)] == n) continue;  // every key has this digit
-        std::uint32_t sum = 0;
-        for (std::size_t b = 0; b < kBuckets; ++b) {
-            const std::uint32_t k = c[b];
-            c[b] = sum;
-            sum += k;
-        }
-        for (std::size_t i = 0; i < n; ++i) tmp[c[(key[i] >> shift) & (kBuckets - 1)]++] = key[i];
-        std::swap(key, tmp);
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-        const Key k = key[i];
-        const Key b = (k & kSign) ? Key(k & ~kSign) : Key(~k);
-        std::memcpy(&t[i], &b, sizeof b);
-    }
-    key_buffer.trim(kKeptScratchBytes);
-    tmp_buffer.trim(kKeptScratchBytes);
-}
-
-/// The range [lo, hi] of the densest run of `t` (sorted in place): runs are
-/// split at gaps wider than 50 times the median gap (or 5 % of the central
-/// span), and the run holding the most values wins. The extents of a cup along its axis, without the stray
-/// points that lie on the infinite surface far above or below it.
-template <class F>
-inline std::pair<F, F> dense_range(std::vector<F>& t) {
-    if (t.empty()) return {F(0), F(0)};
-    sort_finite(t);
-    if (t.size() < 3) return {t.front(), t.back()};
-    thread_local std::vector<F> gaps;  // keeps its memory (see sort_finite)
-    gaps.resize(t.size() - 1);
-    for (std::size_t i = 0; i + 1 < t.size(); ++i) gaps[i] = t[i + 1] - t[i];
-    // The median gap by the same radix sort (the same element nth_element
-    // selects, without its branchy partitions: 6 % of a mug fit).
-    sort_finite(gaps);
-    // The gap scale must not collapse when many values coincide (a box face
-    // seen edge-on piles up at one coordinate): at least 5 % of the central
-    // 90 % of the values' span.
-    const F span = t[t.size() * 95 / 100] - t[t.size() * 5 / 100];
-    const F split = std::max(F(50) * gaps[gaps.size() / 2], F(0.05) * span);
-    std::size_t best_lo = 0, best_len = 0, lo = 0;
-    for (std::size_t i = 1; i <= t.size(); ++i) {
-        if (i == t.size() || t[i] - t[i - 1] > split) {
-            if (i - lo > best_len) {
-                best_lo = lo;
-                best_len = i - lo;
-            }
-            lo = i;
-        }
-    }
-    trim_vector(gaps);
-    return {t[best_lo], t[best_lo + best_len - 1]};
-}
-}  // namespace detail
 
 template <class T, class NormalTerm = IgnoreNormals>
 class Cylinder {
@@ -628,36 +526,10 @@ public:
         return PointsMap(out, rows, 3);
     }
 
-    /// The largest | dist(p, axis) - r | of the points to c's infinite
-    /// surface (normals ignored), in double: with (u, v) the basis
-    /// completing the axis, dist^2 = ((p - p0).u)^2 + ((p - p0).v)^2. Two
-    /// plain loops (the squared distances, then the packed sqrt), without
-    /// the n x 2 temporary an Eigen product would allocate.
+    /// The largest | dist(p, axis) - r | of the points to c's infinite surface.
     static double largest_distance(const PointsRef& points, const Cylinder& c) {
-        if (points.rows() == 0) return 0.0;
-        const Eigen::Vector3d a = c.axis().template cast<double>().normalized();
-        const auto [u, v] = detail::complete_basis(a);
-        const Eigen::Vector3d p0 = c.point().template cast<double>();
-        const double r = double(c.radius());
-        const double ux = u.x(), uy = u.y(), uz = u.z(), vx = v.x(), vy = v.y(), vz = v.z();
-        const double* x = points.col(0).data();
-        const double* y = points.col(1).data();
-        const double* z = points.col(2).data();
-        constexpr std::ptrdiff_t kBlock = 256;
-        alignas(16) double d2[kBlock];
-        double largest = 0.0;
-        const std::ptrdiff_t n = std::ptrdiff_t(points.rows());
-        for (std::ptrdiff_t begin = 0; begin < n; begin += kBlock) {
-            const std::ptrdiff_t m = std::min(kBlock, n - begin);
-            for (std::ptrdiff_t k = 0; k < m; ++k) {
-                const double qx = x[begin + k] - p0.x(), qy = y[begin + k] - p0.y(), qz = z[begin + k] - p0.z();
-                const double qu = qx * ux + qy * uy + qz * uz, qv = qx * vx + qy * vy + qz * vz;
-                d2[k] = qu * qu + qv * qv;
-            }
-            Eigen::Map<Eigen::ArrayXd> d(d2, m);
-            largest = std::max(largest, (d.sqrt() - r).abs().maxCoeff());
-        }
-        return largest;
+        return detail::largest_surface_distance(points, c.point().template cast<double>(), c.axis().template cast<double>().normalized(),
+                                                double(c.radius()));
     }
 
     template <class View>

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <shapesac/core/error.hpp>
+#include <shapesac/core/radix_sort.hpp>
 #include <shapesac/core/random.hpp>
 #include <shapesac/core/types.hpp>
 #include <shapesac/consensus/samplers/uniform_sampler.hpp>
@@ -50,31 +51,9 @@ public:
             std::memcpy(&bits, &quality[i], sizeof bits);
             if (quality[i] == 0.0f) bits = 0;  // -0 and +0 tie
             // Ascending-orderable bits, then inverted so that the sort is descending.
-            const std::uint32_t ascending = (bits & 0x80000000u) ? ~bits : (bits | 0x80000000u);
-            keys[i] = ~ascending;
+            keys[i] = ~detail::float_order_key(bits);
         }
-        auto order = std::make_shared<std::vector<Index>>(n);
-        std::vector<Index> tmp(n);
-        std::vector<std::uint32_t> tmp_keys(n);
-        std::iota(order->begin(), order->end(), Index(0));
-        Index* src = order->data();
-        Index* dst = tmp.data();
-        std::uint32_t* ksrc = keys.data();
-        std::uint32_t* kdst = tmp_keys.data();
-        for (int pass = 0; pass < 3; ++pass) {
-            const int shift = pass * 11;
-            std::vector<std::size_t> count(2049, 0);
-            for (std::size_t i = 0; i < n; ++i) ++count[((ksrc[i] >> shift) & 0x7ffu) + 1];
-            for (std::size_t b = 1; b < count.size(); ++b) count[b] += count[b - 1];
-            for (std::size_t i = 0; i < n; ++i) {
-                const std::size_t slot = count[(ksrc[i] >> shift) & 0x7ffu]++;
-                dst[slot] = src[i];
-                kdst[slot] = ksrc[i];
-            }
-            std::swap(src, dst);
-            std::swap(ksrc, kdst);
-        }
-        if (src != order->data()) std::copy(src, src + n, order->data());
+        auto order = std::make_shared<std::vector<Index>>(detail::stable_order_by_key(std::move(keys)));
         order_ = std::move(order);
     }
 
