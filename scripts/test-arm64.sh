@@ -5,13 +5,15 @@
 #     g++-aarch64-linux-gnu and the :arm64 multiarch libraries);
 #  2. runs those tests with CTest under qemu-user (a case that skips reports
 #     Skipped, as on the host);
-#  3. compares results: scripts/results-checksum.sh's runs of the tool (every
-#     subcommand and engine on simulated frames with fixed seeds; with --data,
-#     the real frames too), once with the host's x86-64 build and once with
-#     the aarch64 build under qemu, timing fields removed; it prints each run
-#     as equal or DIFFERS and fails if any differs.
+#  3. with --compare: cross-builds the `shapesac` tool too and compares results:
+#     scripts/results-checksum.sh's runs of the tool (every subcommand and
+#     engine on simulated frames with fixed seeds; with --data, the real
+#     frames too), once with the host's x86-64 build and once with the
+#     aarch64 build under qemu, timing fields removed; it prints each run as
+#     equal or DIFFERS and fails if any differs. Under qemu that takes tens of
+#     minutes, so scripts/test.sh runs steps 1 and 2 only.
 #
-#   scripts/test-arm64.sh [--host-build DIR] [--data DIR]
+#   scripts/test-arm64.sh [--compare] [--host-build DIR] [--data DIR]
 #
 # --host-build: the host build with the shapesac_cli target built (default
 # $SHAPESAC_BUILD_DIR, else build/ci). --data DIR: compare the real frames
@@ -24,11 +26,13 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 host_build="${SHAPESAC_BUILD_DIR:-build/ci}"
 data="$root/build/no-real-frames"
+compare=0
 while [ $# -gt 0 ]; do
   case "$1" in
+    --compare) compare=1; shift ;;
     --host-build) host_build="${2:?--host-build needs a folder}"; shift 2 ;;
     --data) data="${2:?--data needs a folder}"; shift 2 ;;
-    -h|--help) sed -n '2,21p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,24p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "test-arm64.sh: unknown option '$1'" >&2; exit 2 ;;
   esac
 done
@@ -41,7 +45,7 @@ for tool in aarch64-linux-gnu-g++ qemu-aarch64; do
     echo "test-arm64: $tool is missing (bash scripts/install-deps.sh installs it)" >&2; exit 1; }
 done
 host_cli="$host_build/examples/shapesac_cli/shapesac"
-[ -x "$host_cli" ] || { echo "test-arm64: $host_cli is missing (cmake --build $host_build --target shapesac_cli)" >&2; exit 2; }
+[ "$compare" -eq 0 ] || [ -x "$host_cli" ] || { echo "test-arm64: $host_cli is missing (cmake --build $host_build --target shapesac_cli)" >&2; exit 2; }
 
 # The reduced set: the plane model, and the pipelines whose x86-64 SIMD path
 # (SSE2) has a scalar twin that runs on aarch64 (the table-plane band, the
@@ -56,13 +60,17 @@ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
       -DSHAPESAC_WARNINGS_AS_ERRORS=ON -DSHAPESAC_BUILD_BENCHMARKS=OFF -DSHAPESAC_BUILD_PYTHON=OFF \
       -DSHAPESAC_UNIT_TEST_FILES="$unit_files" >"$build.configure.log" \
   || { cat "$build.configure.log"; exit 1; }
-cmake --build "$build" -j "$jobs" --target shapesac_tests shapesac_cli
+targets=(shapesac_tests)
+[ "$compare" -eq 0 ] || targets+=(shapesac_cli)
+cmake --build "$build" -j "$jobs" --target "${targets[@]}"
 
 # 2. The reduced set under qemu-user (the toolchain file's CMAKE_CROSSCOMPILING_EMULATOR).
 status=0
 ctest --test-dir "$build" -L '^unit$' --output-on-failure -j "$jobs" 2>&1 | tee "$build/ctest.log" || status=$?
 echo "test-arm64: skipped: $(grep -c '(Skipped)$' "$build/ctest.log" || true) (listed above under 'The following tests did not run')"
 [ "$status" -eq 0 ] || { echo "test-arm64: unit tests failed under qemu-aarch64" >&2; exit "$status"; }
+
+[ "$compare" -eq 1 ] || { echo "test-arm64: the reduced suite passed under qemu-aarch64 (--compare also compares the tool's results)"; exit 0; }
 
 # 3. The same runs of the tool on x86-64 and on aarch64. results-checksum.sh
 # runs <build>/examples/shapesac_cli/shapesac: for aarch64 that is a wrapper

@@ -15,8 +15,9 @@ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSHAPESAC_WARNINGS_A
 source "$root/scripts/run-ctest.sh"
 cmake --build "$build" -j "$jobs"
 run_ctest "$build"
-# The reduced suite cross-built for aarch64, under qemu-user, and the tool's
-# results compared with this build's (set SHAPESAC_ARM64=0 to skip).
+# The reduced suite cross-built for aarch64, under qemu-user (set
+# SHAPESAC_ARM64=0 to skip; scripts/test-arm64.sh --compare also compares
+# the tool's results with this build's).
 if [ "${SHAPESAC_ARM64:-1}" != "0" ]; then
   SHAPESAC_BUILD_DIR="$build" SHAPESAC_JOBS="$jobs" bash scripts/test-arm64.sh
 fi
