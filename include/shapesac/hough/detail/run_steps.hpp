@@ -24,12 +24,7 @@ namespace shapesac::hough::detail {
 template <class View>
 std::optional<std::pair<StopReason, std::string>> unsearchable_cloud(const View& view) {
     const Index n = view.size();
-    if (!view.known_finite()) {
-        const auto [bad, first] = count_non_finite(view.points());
-        if (bad)
-            shapesac::detail::throw_invalid("points contain " + std::to_string(bad) + " non-finite rows (first at index " +
-                                            std::to_string(first) + "); build a PointCloud from them, which drops such rows");
-    }
+    shapesac::detail::require_finite(view);
     if (n < 3) return std::make_pair(StopReason::TooFewPoints, "the cloud has " + std::to_string(n) + " points; a plane needs 3");
     if (!(bounding_extent(view.points()) > 0.0))
         return std::make_pair(StopReason::NoValidModel, "all " + std::to_string(n) + " points coincide; no plane is defined");
