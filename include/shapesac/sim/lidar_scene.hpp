@@ -167,6 +167,17 @@ struct LidarPath {
     double du = 0.0;
 };
 
+/// A level straight run: the sphere's centre at start + u t over flat ground.
+inline LidarPath level_run(const Eigen::Vector3d& start, const Eigen::Vector3d& t, double step) {
+    LidarPath path;
+    path.at = [=](double u, Eigen::Vector3d& c, Eigen::Vector3d& n) {
+        c = start + u * t;
+        n = Eigen::Vector3d::UnitZ();
+    };
+    path.du = step;
+    return path;
+}
+
 /// A: a hallway 1.8 - 2.6 m wide, walls and ceiling; a straight run along it.
 inline LidarPath hallway_environment(Scene& sc, Random& rng, double r, double step) {
     const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
@@ -181,13 +192,7 @@ inline LidarPath hallway_environment(Scene& sc, Random& rng, double r, double st
     const double jitter = rng.uniform(-0.05, 0.05);  // before the next draw: the operands of + are unsequenced
     const double hd = jitter + (rng.uniform01() < 0.5 ? 0.0 : kPi);
     const Eigen::Vector3d t(std::cos(hd), std::sin(hd), 0.0);
-    LidarPath path;
-    path.at = [=](double u, Eigen::Vector3d& c, Eigen::Vector3d& n) {
-        c = Eigen::Vector3d(x0, y0, r) + u * t;
-        n = Z;
-    };
-    path.du = step;
-    return path;
+    return level_run(Eigen::Vector3d(x0, y0, r), t, step);
 }
 
 /// B: a hall 15 - 25 m by 10 - 20 m (the ground dominates); a run in any direction.
@@ -202,13 +207,7 @@ inline LidarPath hall_environment(Scene& sc, Random& rng, double r, double step)
     sc.add(Primitive::rectangle(wall_pose({0, 0, h}, -Z, X), lx, ly, ObjectClass::ceiling));
     const double x0 = rng.uniform(-0.2, 0.2) * lx, y0 = rng.uniform(-0.2, 0.2) * ly, hd = rng.uniform(-kPi, kPi);
     const Eigen::Vector3d t(std::cos(hd), std::sin(hd), 0.0);
-    LidarPath path;
-    path.at = [=](double u, Eigen::Vector3d& c, Eigen::Vector3d& n) {
-        c = Eigen::Vector3d(x0, y0, r) + u * t;
-        n = Z;
-    };
-    path.du = step;
-    return path;
+    return level_run(Eigen::Vector3d(x0, y0, r), t, step);
 }
 
 /// C: a wall 0.25 - 0.5 m from the centre (it fills half the view); a run along it.
@@ -218,13 +217,7 @@ inline LidarPath wall_environment(Scene& sc, Random& rng, double r, double step)
     sc.add(Primitive::plane(Z, 0.0, ObjectClass::floor));
     sc.add(Primitive::rectangle(wall_pose({0, d, 2.5}, -Y, X), 60.0, 5.0, ObjectClass::wall));
     const double x0 = rng.uniform(-3.0, 3.0);
-    LidarPath path;
-    path.at = [=](double u, Eigen::Vector3d& c, Eigen::Vector3d& n) {
-        c = Eigen::Vector3d(x0 + u, 0.0, r);
-        n = Z;
-    };
-    path.du = step;
-    return path;
+    return level_run(Eigen::Vector3d(x0, 0.0, r), Eigen::Vector3d::UnitX(), step);
 }
 
 /// D, E: a base floor, a narrow ramp of 5 - 10 degrees between dominant
@@ -289,20 +282,14 @@ inline LidarPath hill_environment(Scene& sc, Random& rng, double r, double step,
 
 /// H: a tunnel of radius 0.8 - 1.2 m (no planar ground); a run along it.
 inline LidarPath tunnel_environment(Scene& sc, Random& rng, double r, double step) {
-    const Eigen::Vector3d Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d Y = Eigen::Vector3d::UnitY();
     const double rt = rng.uniform(0.8, 1.2);
     Eigen::Isometry3d axis = Eigen::Isometry3d::Identity();
     axis.linear() = Eigen::AngleAxisd(kPi / 2, Y).toRotationMatrix();  // local z = world x
     axis.translation() = Eigen::Vector3d(0, 0, rt);
     sc.add(Primitive::cylinder(axis, rt, 40.0, ObjectClass::wall, false));
     const double x0 = rng.uniform(-3.0, 3.0);
-    LidarPath path;
-    path.at = [=](double u, Eigen::Vector3d& c, Eigen::Vector3d& n) {
-        c = Eigen::Vector3d(x0 + u, 0, r);
-        n = Z;
-    };
-    path.du = step;
-    return path;
+    return level_run(Eigen::Vector3d(x0, 0.0, r), Eigen::Vector3d::UnitX(), step);
 }
 
 /// The static geometry of `env` added to `sc`, and the sphere's path in it.
