@@ -96,23 +96,28 @@ inline double box_surface_distance(const Eigen::Vector3d& q, const Eigen::Vector
 }
 
 /// The box axes from its face directions (table frame, z up; `weights`:
-/// the faces' point counts). Two or three directions: the rotation nearest
-/// to them in least squares (orthogonal Procrustes: the SVD of
-/// sum w_k d_k e_k^T), so that no one face's noise sets the others. One
-/// direction: a top's yaw from its minimum-area rectangle, a side's from
-/// the table normal. Column 2 is the axis nearest the table normal,
-/// pointing up.
+/// the faces' point counts). Two or three directions: the largest face's
+/// direction exactly, the next largest made perpendicular to it, the third
+/// their cross product. A plane's normal is the better measured the more
+/// points and the wider the face: a least-squares compromise (orthogonal
+/// Procrustes) would let a narrow side, tilted by the mixed pixels along
+/// its lower edge, tilt a wide top out of its inlier band. One direction:
+/// a top's yaw from its minimum-area rectangle, a side's from the table
+/// normal. Column 2 is the axis nearest the table normal, pointing up.
 inline std::optional<Eigen::Matrix3d> box_axes(const std::vector<Eigen::Vector3d>& dirs, const std::vector<double>& weights,
                                                const SolidPoints& s, double cos_tol) {
     const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
     Eigen::Matrix3d r;
     if (dirs.size() >= 2) {
-        Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
-        for (std::size_t k = 0; k < dirs.size(); ++k) m += weights[k] * dirs[k] * Eigen::Vector3d::Unit(int(k)).transpose();
-        const Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
-        Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-        d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
-        r = svd.matrixU() * d * svd.matrixV().transpose();
+        std::size_t a = 0, b = 1;
+        if (weights[b] > weights[a]) std::swap(a, b);
+        for (std::size_t k = 2; k < dirs.size(); ++k) {
+            if (weights[k] > weights[a]) b = a, a = k;
+            else if (weights[k] > weights[b]) b = k;
+        }
+        const Eigen::Vector3d first = dirs[a].normalized();
+        const Eigen::Vector3d second = (dirs[b] - dirs[b].dot(first) * first).normalized();
+        r << first, second, first.cross(second);
     } else if (std::abs(dirs[0].z()) >= cos_tol) {  // the top alone: its minimum-area rectangle gives the yaw
         Eigen::Matrix<double, Eigen::Dynamic, 2> top(Eigen::Index(s.q.rows()), 2);
         Eigen::Index m = 0;
