@@ -248,6 +248,36 @@ inline void box_spread(const Points3d& local, Eigen::Vector3d& lo, Eigen::Vector
     }
 }
 
+/// The box's seen faces where their points are: along an axis that a face
+/// is seen across, the extent's end on that face's side is the median of
+/// its points' coordinate (the plane's least-absolute-deviation offset),
+/// not the trimmed extreme of all the solid's points, which lies a couple of
+/// noise deviations beyond the face (and, for a wide face a degree off the
+/// axis, further) and would leave half its points outside the inlier band.
+/// The other end stays the spread's: the hidden side.
+inline void seat_seen_faces(const SolidPoints& s, const Points3d& local, const Eigen::Matrix3d& rotation, Eigen::Vector3d& lo,
+                            Eigen::Vector3d& hi) {
+    const Eigen::Vector3d mid = 0.5 * (lo + hi);
+    std::vector<double> side[3][2];  // per axis, per end (0: lo, 1: hi): the coordinates of the points of faces seen there
+    for (Eigen::Index i = 0; i < local.rows(); ++i) {
+        const int f = s.face[std::size_t(i)];
+        if (f < 0) continue;
+        Eigen::Index k = 0;
+        (rotation.transpose() * s.faces[std::size_t(f)].normal).cwiseAbs().maxCoeff(&k);
+        side[k][local(i, k) > mid(k) ? 1 : 0].push_back(local(i, k));
+    }
+    for (int k = 0; k < 3; ++k) {
+        // A face a few points large is a crease or a label's edge, not a side.
+        for (int end = 0; end < 2; ++end) {
+            std::vector<double>& v = side[k][end];
+            if (v.size() < std::max<std::size_t>(15, std::size_t(0.03 * double(local.rows())))) continue;
+            const auto m = v.begin() + std::ptrdiff_t(v.size() / 2);
+            std::nth_element(v.begin(), m, v.end());
+            (end ? hi : lo)(k) = *m;
+        }
+    }
+}
+
 /// ProcedureInlierCuboid's count on the box as seen (centre `seen_centre`,
 /// half extents `h`, in the box's frame): the points within `threshold` of
 /// its surface; `cost` gets the sum of min(d, threshold)^2.
@@ -370,6 +400,7 @@ inline std::optional<SolidFit> fit_solid_cuboid(const SolidPoints& s, double thr
     const Points3d local = s.q * fit.rotation;
     Eigen::Vector3d lo, hi;
     detail::box_spread(local, lo, hi);
+    detail::seat_seen_faces(s, local, fit.rotation, lo, hi);
     // ProcedureInlierCuboid, below, on the box as seen.
     const Eigen::Vector3d seen_centre = 0.5 * (lo + hi), h = 0.5 * (hi - lo);
     // An axis the visible faces do not span (a side face seen alone) has no
