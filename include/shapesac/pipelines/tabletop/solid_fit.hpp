@@ -407,6 +407,13 @@ inline std::optional<SolidFit> fit_solid_cuboid(const SolidPoints& s, double thr
     // seen depth: the box reaches away from the camera by the least side a
     // box has (paper 003 assumes a (b_w, b_h, b_w) box instead).
     const Eigen::Vector3d view = fit.rotation.transpose() * (fit.rotation * seen_centre - s.camera);
+    // Every face of a box has both edges at least box_side_min long; a solid
+    // seen over less than that along two axes is a piece (an occluded corner,
+    // an edge seen past another object) whose box would be invented, not seen.
+    if (((hi - lo).array() < o.box_side_min).count() >= 2) {
+        why = "seen over less than box_side_min along two axes (a piece of an object)";
+        return std::nullopt;
+    }
     for (int k = 0; k < 3; ++k)
         if (hi(k) - lo(k) < o.box_side_min) {
             if (view(k) > 0) hi(k) = lo(k) + o.box_side_min;
