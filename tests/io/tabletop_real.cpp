@@ -6,8 +6,10 @@
 // object's points; every labelled object counts, a missed one is a miss.
 //
 // The floors below are what the detector achieves now, per OSD category,
-// less a margin of one or two objects: a change that loses objects fails
-// here. docs/tabletop_objects.md has the table and the targets still ahead.
+// less one object, and never below the targets (precision >= 95 %, recall
+// >= 90 %) where it meets them: a change that loses an object fails here.
+// Cylindric recall is short of its target (the bowls, neither cups nor
+// cylinders, are refused). docs/tabletop_objects.md has the table.
 #include <doctest/doctest.h>
 #include <support/real_data.hpp>
 
@@ -60,11 +62,11 @@ TEST_CASE("paper 003 pipeline on the 45 mOSD learn scenes: precision and recall 
         eval::OsdCategory category;
         double precision, recall;
     };
-    // Now: boxes 100 % / 97.4 %, stacked 94.4 % / 85 %, occluded 93.3 % / 87.5 %, cylindric 97.0 % / 84.2 %.
-    const Floor floors[] = {{eval::OsdCategory::boxes, 0.95, 0.92},
-                            {eval::OsdCategory::stacked, 0.88, 0.8},
-                            {eval::OsdCategory::occluded, 0.85, 0.8},
-                            {eval::OsdCategory::cylindric, 0.93, 0.78}};
+    // Now: boxes 100 % / 100 %, stacked 100 % / 100 %, occluded 100 % / 93.8 %, cylindric 97.1 % / 86.8 %.
+    const Floor floors[] = {{eval::OsdCategory::boxes, 0.95, 0.97},
+                            {eval::OsdCategory::stacked, 0.95, 0.95},
+                            {eval::OsdCategory::occluded, 0.95, 0.90},
+                            {eval::OsdCategory::cylindric, 0.95, 0.84}};
     for (const Floor& f : floors) {
         const eval::LabelledCounts& k = per[f.category];
         const std::string category = eval::to_string(f.category);

@@ -308,3 +308,40 @@ TEST_CASE("paper 003 pipeline: the sampled quantiles equal the selection's, dupl
         REQUIRE(v == before);  // the input is left as it is
     }
 }
+
+TEST_CASE("paper 003 pipeline: a solid is cut at a lower top, the top of the object it stands on") {
+    using pipelines::tabletop::SolidPoints;
+    SolidPoints s;
+    const int per_face = 200;
+    s.q.resize(3 * per_face, 3);
+    s.nq.resize(3 * per_face, 3);
+    // Face 0: the upper box's top at 0.20 m; face 1: the lower box's top at
+    // 0.06 m; face 2: a side from 0.06 to 0.20 m.
+    s.faces = {{Eigen::Vector3d::UnitZ(), 0}, {Eigen::Vector3d::UnitZ(), 0}, {Eigen::Vector3d::UnitX(), 0}};
+    for (int i = 0; i < 3 * per_face; ++i) {
+        const int f = i / per_face;
+        const double u = double(i % per_face) / per_face;
+        const double z = f == 0 ? 0.20 : f == 1 ? 0.06 : 0.06 + 0.14 * u;
+        s.q.row(i) << (f == 2 ? 0.1 : 0.2 * u), 0.05, z;
+        s.nq.row(i) = s.faces[std::size_t(f)].normal.transpose();
+        s.face.push_back(f);
+        ++s.faces[std::size_t(f)].points;
+    }
+    const pipelines::TabletopObjectsOptions o;
+    const std::vector<double> tops = pipelines::tabletop::lower_tops(s, 0.20, o);
+    REQUIRE(tops.size() == 1);
+    CHECK(tops[0] == doctest::Approx(0.06));
+    // Nothing lies below the least box height under the top: no cut.
+    CHECK(pipelines::tabletop::lower_tops(s, 0.06 + 0.5 * o.box_height_min, o).empty());
+
+    std::vector<char> keep(std::size_t(3 * per_face), 0);
+    for (int i = per_face; i < 3 * per_face; ++i) keep[std::size_t(i)] = char(i < 2 * per_face || i % 2 == 0);
+    const SolidPoints part = pipelines::tabletop::subset_of(s, keep);
+    REQUIRE(part.q.rows() == per_face + per_face / 2);
+    REQUIRE(part.faces.size() == 2);
+    CHECK(part.faces[0].points == std::size_t(per_face));
+    CHECK(part.faces[1].points == std::size_t(per_face / 2));
+    CHECK(part.face.front() == 0);
+    CHECK(part.face.back() == 1);
+    CHECK(part.q(0, 2) == doctest::Approx(0.06));
+}

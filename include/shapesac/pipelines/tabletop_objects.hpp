@@ -27,6 +27,7 @@
 #include <shapesac/pipelines/tabletop/options.hpp>
 #include <shapesac/pipelines/tabletop/paper_check.hpp>
 #include <shapesac/pipelines/tabletop/solids.hpp>
+#include <shapesac/pipelines/tabletop/stacked_split.hpp>
 #include <shapesac/spatial/euclidean_clustering.hpp>
 #include <shapesac/pipelines/tabletop/surface_graph.hpp>
 #include <shapesac/pipelines/tabletop/surface_segments.hpp>
@@ -280,6 +281,7 @@ inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, co
     const tabletop::SeeThroughFrame frame_view = tabletop::detail::see_through_frame(cloud, object_points, objects_in_table, table_from_sensor, options);
     tabletop::drop_see_through(solids, frame_view, refused);
     tabletop::join_refused(refused, solids, frame_view, options, options.seed + 15485863);
+    tabletop::split_stacked(refused, solids, frame_view, options, options.seed + 32452843);
     for (const tabletop::RefusedSolid& f : refused) out.rejected.push_back(f.why);
     tabletop::merge_parts(solids, frame_view, options, options.seed + 104729);
     tabletop::assign_support(solids, options);
