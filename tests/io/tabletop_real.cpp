@@ -62,10 +62,10 @@ TEST_CASE("paper 003 pipeline on the 45 mOSD learn scenes: precision and recall 
         eval::OsdCategory category;
         double precision, recall;
     };
-    // Now: boxes 100 % / 100 %, stacked 100 % / 100 %, occluded 100 % / 93.8 %, cylindric 97.1 % / 86.8 %.
+    // Now: boxes 100 % / 100 %, stacked 100 % / 100 %, occluded 100 % / 100 %, cylindric 97.1 % / 86.8 %.
     const Floor floors[] = {{eval::OsdCategory::boxes, 0.95, 0.97},
                             {eval::OsdCategory::stacked, 0.95, 0.95},
-                            {eval::OsdCategory::occluded, 0.95, 0.90},
+                            {eval::OsdCategory::occluded, 0.95, 0.93},
                             {eval::OsdCategory::cylindric, 0.95, 0.84}};
     for (const Floor& f : floors) {
         const eval::LabelledCounts& k = per[f.category];

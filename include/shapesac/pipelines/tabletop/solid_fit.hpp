@@ -185,6 +185,28 @@ inline bool settle_axis(const SolidPoints& s, double threshold, const TabletopOb
     return true;
 }
 
+/// The share of its minimum-area rectangle that the convex hull of the
+/// solid's face points fills, seen along `normal` (a rectangle fills 1, a
+/// disc pi / 4, a ragged patch less).
+inline double face_fill(const SolidPoints& s, const Eigen::Vector3d& normal) {
+    const auto [u, v] = shapesac::detail::complete_basis(normal);
+    PointMatrix flat(s.q.rows(), 3);
+    Eigen::Index m = 0;
+    for (Eigen::Index i = 0; i < s.q.rows(); ++i)
+        if (s.face[std::size_t(i)] >= 0) flat.row(m++) << float(s.q.row(i).dot(u.transpose())), float(s.q.row(i).dot(v.transpose())), 0.f;
+    if (m < 3) return 0.0;
+    flat.conservativeResize(m, 3);
+    const auto hull = spatial::plane_hull(PointCloud(std::move(flat)), Eigen::Vector3f::UnitZ(), 0.f);
+    if (hull.polygon_2d.size() < 3 || !(hull.area > 0)) return 0.0;
+    Eigen::Matrix<double, Eigen::Dynamic, 2> corners(Eigen::Index(hull.polygon_2d.size()), 2);
+    for (std::size_t j = 0; j < hull.polygon_2d.size(); ++j) corners.row(Eigen::Index(j)) = hull.polygon_2d[j].transpose();
+    const double th = shapesac::detail::min_area_rectangle_angle(corners);
+    const Eigen::Vector2d a(std::cos(th), std::sin(th)), b(-std::sin(th), std::cos(th));
+    const Eigen::VectorXd pa = corners * a, pb = corners * b;
+    const double rect = (pa.maxCoeff() - pa.minCoeff()) * (pb.maxCoeff() - pb.minCoeff());
+    return rect > 0 ? hull.area / rect : 0.0;
+}
+
 /// The box's face directions, the largest faces first: each face parallel
 /// to a direction so far (it joins it, weighted by its points), or
 /// perpendicular to all of them (a new one, three at most). False (and
@@ -227,12 +249,17 @@ inline bool box_face_directions(const SolidPoints& s, const TabletopObjectsOptio
         why = "no face";
         return false;
     }
-    // A box rests on a surface: a face seen alone is its top or one of its
-    // sides. A lone face tilted from both is a patch of something else (the
-    // inside of a bowl, a bag's side).
+    // A face seen alone is a box's top or one of its sides, or, tilted from
+    // both, the top of a box leaning on another object. A tilted patch that
+    // is not a rectangle (filling less of its minimum-area rectangle than a
+    // box's top must, box_min_top_fill) is something else: a flat piece of
+    // a bowl's inside, a bag's side.
     if (dirs.size() == 1 && std::abs(dirs[0].z()) < cos_tol && std::abs(dirs[0].z()) > sin_tol) {
-        why = "a lone face neither horizontal nor vertical";
-        return false;
+        const double fill = face_fill(s, dirs[0]);
+        if (fill < o.box_min_top_fill) {
+            why = "a lone tilted face that fills " + std::to_string(fill) + " of its rectangle (not a box's)";
+            return false;
+        }
     }
     return true;
 }
