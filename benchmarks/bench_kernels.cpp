@@ -121,7 +121,7 @@ BENCHMARK(BM_KernelPlaneCountPlainLoop)->Arg(16384)->Arg(1000000);
 
 #if SHAPESAC_KERNELS_X86
 void BM_KernelPlaneCountNativeLoop(benchmark::State& state) {
-    if (!k::supported(k::Target::avx512) || !__builtin_cpu_supports("fma")) {
+    if (!k::supported(k::Target::Avx512) || !__builtin_cpu_supports("fma")) {
         state.SkipWithError("no AVX-512 + FMA");
         return;
     }

@@ -107,7 +107,7 @@ void BM_ClusterOrganizedAfterTableRemoval(benchmark::State& state) {
     ClusteringOptions opt;
     opt.tolerance = 0.02f;
     opt.min_size = 50;
-    opt.search = ClusterSearch::organized;
+    opt.search = ClusterSearch::Organized;
     std::size_t n = 0;
     for (auto _ : state) {
         auto c = euclidean_clusters(cloud, opt);
@@ -124,7 +124,7 @@ void BM_ClusterKdTreeAfterTableRemoval(benchmark::State& state) {
     ClusteringOptions opt;
     opt.tolerance = 0.02f;
     opt.min_size = 50;
-    opt.search = ClusterSearch::kd_tree;
+    opt.search = ClusterSearch::KdTree;
     for (auto _ : state) {
         auto c = euclidean_clusters(cloud, opt);  // includes the tree build
         benchmark::DoNotOptimize(c);
@@ -170,7 +170,7 @@ BENCHMARK(BM_KdTreeBuild300k)->Arg(10)->Arg(24)->Arg(32)->Unit(benchmark::kMilli
 void BM_KdTreeKnn16(benchmark::State& state) {
     const PointCloud& cloud = frame().cloud;
     const KdTree tree(cloud, int(state.range(0)));
-    Neighbors nb;
+    Neighbours nb;
     Index i = 0;
     for (auto _ : state) {
         tree.knn(cloud.point(i), 16, nb);

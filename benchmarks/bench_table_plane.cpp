@@ -19,7 +19,7 @@ namespace {
 const std::vector<PointCloud>& frames() {
     static const std::vector<PointCloud> all = [] {
         std::vector<PointCloud> f;
-        for (std::uint64_t i = 0; i < 4; ++i) f.push_back(sim::make_sample(sim::DatasetKind::tabletop, 2026, i, 200).cloud);
+        for (std::uint64_t i = 0; i < 4; ++i) f.push_back(sim::make_sample(sim::DatasetKind::Tabletop, 2026, i, 200).cloud);
         return f;
     }();
     return all;

@@ -17,7 +17,7 @@ namespace {
 const std::vector<sim::DatasetSample>& frames() {
     static const std::vector<sim::DatasetSample> f = [] {
         std::vector<sim::DatasetSample> v;
-        for (std::uint64_t i = 0; i < 8; ++i) v.push_back(sim::make_sample(sim::DatasetKind::tabletop, 2026, i, 8));
+        for (std::uint64_t i = 0; i < 8; ++i) v.push_back(sim::make_sample(sim::DatasetKind::Tabletop, 2026, i, 8));
         return v;
     }();
     return f;

@@ -76,7 +76,7 @@ inline PointCloud simulated_lidar_frame(std::size_t n, std::uint64_t seed = 11) 
     sim::LidarSequenceParams prm;
     prm.frames = 1;
     prm.hands = false;
-    const sim::LidarSequence seq = sim::make_lidar_sequence(sim::LidarEnvironment::hall, rng, prm);
+    const sim::LidarSequence seq = sim::make_lidar_sequence(sim::LidarEnvironment::Hall, rng, prm);
     sim::LidarModel lidar = sim::LidarModel::hesai_xt32();
     lidar.shell = false;
     const int channels = n > 5000000 ? 128 : 64;

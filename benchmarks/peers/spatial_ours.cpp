@@ -71,7 +71,7 @@ void register_spatial_ours() {
                                                      spatial::ClusteringOptions opt;
                                                      opt.tolerance = kClusterTolerance;
                                                      opt.min_size = kClusterMinSize;
-                                                     opt.search = spatial::ClusterSearch::kd_tree;
+                                                     opt.search = spatial::ClusterSearch::KdTree;
                                                      const auto c = spatial::euclidean_clusters(cloud, opt);
                                                      v[0] = double(c.size());
                                                      v[1] = c.empty() ? 0.0 : double(c.front().size());

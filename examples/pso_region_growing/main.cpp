@@ -97,16 +97,16 @@ std::vector<Face> truth_faces(const sim::GroundTruth& truth, const PointCloud& c
     std::map<std::int32_t, std::size_t> face_of_plane;
     std::vector<Face> faces;
     for (const auto& p : truth.planes) {
-        if (p.object_class != sim::ObjectClass::floor && p.object_class != sim::ObjectClass::wall && !(truth.table_plane && p.id == truth.table_plane->id))
+        if (p.object_class != sim::ObjectClass::Floor && p.object_class != sim::ObjectClass::Wall && !(truth.table_plane && p.id == truth.table_plane->id))
             continue;
         face_of_plane[p.id] = faces.size();
-        faces.push_back(Face{p.object_class == sim::ObjectClass::floor ? "floor" : p.object_class == sim::ObjectClass::wall ? "wall" : "table",
+        faces.push_back(Face{p.object_class == sim::ObjectClass::Floor ? "floor" : p.object_class == sim::ObjectClass::Wall ? "wall" : "table",
                              p.normal, {}});
     }
     std::map<std::int32_t, std::size_t> first_box_face;
     std::map<std::int32_t, const sim::ObjectTruth*> box_of;
     for (const auto& o : truth.objects)
-        if (o.shape == sim::Shape::box) {
+        if (o.shape == sim::Shape::Box) {
             first_box_face[o.id] = faces.size();
             box_of[o.id] = &o;
             for (int k = 0; k < 6; ++k) faces.push_back(Face{"box", (k & 1 ? -1.0 : 1.0) * o.rotation.col(k / 2), {}});

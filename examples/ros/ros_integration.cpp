@@ -74,7 +74,7 @@ sensor_msgs::PointCloud2 cloud_msg(const PointCloud& cloud, const char* frame, c
 
 /// The tabletop frames of the test: the default dataset's scenes (seed, i of count).
 sim::DatasetSample tabletop_frame(std::uint64_t seed, std::uint64_t i, std::uint64_t count) {
-    return sim::make_sample(sim::DatasetKind::tabletop, seed, i, count);
+    return sim::make_sample(sim::DatasetKind::Tabletop, seed, i, count);
 }
 
 int publish(const Args& a) {
@@ -359,14 +359,14 @@ int check(const Args& a) {
             std::vector<sim::ObjectTruth> t;
             for (const auto& o : f["objects"]) {
                 sim::ObjectTruth ot;
-                ot.object_class = o["class"] == "box" ? sim::ObjectClass::box : o["class"] == "cup" ? sim::ObjectClass::cup : sim::ObjectClass::other;
+                ot.object_class = o["class"] == "box" ? sim::ObjectClass::Box : o["class"] == "cup" ? sim::ObjectClass::Cup : sim::ObjectClass::Other;
                 ot.centre = vec(o["centre"]);
                 ot.visible_points = o["visible"].get<std::size_t>();
                 t.push_back(ot);
             }
             std::vector<eval::DetectedObject> d;
             for (const auto& o : r["objects"])
-                d.push_back({o["label"] == "box" ? sim::ObjectClass::box : o["label"] == "cup" ? sim::ObjectClass::cup : sim::ObjectClass::other, vec(o["center"])});
+                d.push_back({o["label"] == "box" ? sim::ObjectClass::Box : o["label"] == "cup" ? sim::ObjectClass::Cup : sim::ObjectClass::Other, vec(o["center"])});
             eval::MatchRule rule;  // centres within 5 cm on the table plane (docs/tabletop_objects.md)
             rule.table_normal = vec(f["table_normal"]);
             rule.min_visible_points = 150;

@@ -65,8 +65,8 @@ visualization_msgs::MarkerArray marker_array(const NodeOutput& out) {
         r.header = header_of(out);
         r.ns = m.ns;
         r.id = m.id;
-        r.type = m.type == NodeMarker::Type::line_strip ? visualization_msgs::Marker::LINE_STRIP
-                 : m.type == NodeMarker::Type::cylinder ? visualization_msgs::Marker::CYLINDER
+        r.type = m.type == NodeMarker::Type::LineStrip ? visualization_msgs::Marker::LINE_STRIP
+                 : m.type == NodeMarker::Type::Cylinder ? visualization_msgs::Marker::CYLINDER
                                                         : visualization_msgs::Marker::CUBE;
         r.action = visualization_msgs::Marker::ADD;
         r.pose.position.x = m.position.x();
@@ -98,8 +98,8 @@ visualization_msgs::MarkerArray marker_array(const NodeOutput& out) {
 diagnostic_msgs::DiagnosticArray diagnostics(const NodeOutput& out, const std::string& name) {
     const NodeDiagnostics& d = out.diagnostics;
     diagnostic_msgs::DiagnosticStatus s;
-    s.level = d.level == NodeLevel::ok ? diagnostic_msgs::DiagnosticStatus::OK
-              : d.level == NodeLevel::warn ? diagnostic_msgs::DiagnosticStatus::WARN
+    s.level = d.level == NodeLevel::Ok ? diagnostic_msgs::DiagnosticStatus::OK
+              : d.level == NodeLevel::Warn ? diagnostic_msgs::DiagnosticStatus::WARN
                                            : diagnostic_msgs::DiagnosticStatus::ERROR;
     s.name = name;
     s.hardware_id = out.frame_id;
@@ -168,7 +168,7 @@ int main(int argc, char** argv) {
                 for (int k = 0; k < 4; ++k) p.coef[std::size_t(k)] = (*out.plane)(k);
                 plane_pub.publish(p);
             }
-            if (config.pipeline == NodePipeline::table || config.pipeline == NodePipeline::objects) marker_pub.publish(marker_array(out));
+            if (config.pipeline == NodePipeline::Table || config.pipeline == NodePipeline::Objects) marker_pub.publish(marker_array(out));
             if (inlier_pub.getNumSubscribers() > 0) {
                 sensor_msgs::PointCloud2 c;
                 to_point_cloud2(out.inliers, out.inlier_fields, c);

@@ -107,7 +107,7 @@ std::vector<EvalFrame> simulated_frames(const std::vector<fs::path>& scenes, std
         f.table_centre = truth.table_centre;
         f.table_points = truth.table_plane->visible_points;
         f.near_wall = truth.environment == "near_wall";
-        for (const auto& l : truth.labels) f.chairs = f.chairs || l.object_class == sim::ObjectClass::chair;
+        for (const auto& l : truth.labels) f.chairs = f.chairs || l.object_class == sim::ObjectClass::Chair;
         f.gravity = truth.gravity;
         frames.push_back(std::move(f));
     }
@@ -122,7 +122,7 @@ std::vector<EvalFrame> drawn_frames(std::size_t count, std::uint64_t seed, const
     std::vector<EvalFrame> frames;
     for (std::size_t i = 0; i < count; ++i) {
         eval::print_progress(i, count, " drawing");
-        const sim::DatasetSample s = sim::make_sample(sim::DatasetKind::tabletop, seed, i, count, options);
+        const sim::DatasetSample s = sim::make_sample(sim::DatasetKind::Tabletop, seed, i, count, options);
         if (!s.truth.table_plane) {
             ++no_table;
             continue;
@@ -135,7 +135,7 @@ std::vector<EvalFrame> drawn_frames(std::size_t count, std::uint64_t seed, const
         f.table_centre = s.truth.table_centre;
         f.table_points = s.truth.table_plane->visible_points;
         f.near_wall = s.truth.environment == "near_wall";
-        for (const auto& l : s.truth.labels) f.chairs = f.chairs || l.object_class == sim::ObjectClass::chair;
+        for (const auto& l : s.truth.labels) f.chairs = f.chairs || l.object_class == sim::ObjectClass::Chair;
         f.gravity = s.truth.gravity;
         frames.push_back(std::move(f));
     }

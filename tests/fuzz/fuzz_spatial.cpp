@@ -78,7 +78,7 @@ void run_voxel(fuzz::Input& in, const PointCloud& cloud) {
 
 void run_kdtree(fuzz::Input& in, const PointCloud& cloud) {
     const spatial::KdTree tree(cloud, int(in.u8() % 40));  // leaf size 0 is refused
-    spatial::Neighbors nb;
+    spatial::Neighbours nb;
     for (int q = 0; q < 4; ++q) {
         const Eigen::Vector3f p = query_point(in, cloud);
         if (in.flag()) {

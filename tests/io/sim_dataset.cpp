@@ -39,9 +39,9 @@ void write_file(const fs::path& p, const std::string& text) {
 
 TEST_CASE("sim dataset: the same seed writes byte-identical files, another seed does not") {
     const fs::path a = fresh_dir("a"), b = fresh_dir("b"), c = fresh_dir("c");
-    write_dataset(a, 4, 42, DatasetKind::tabletop);
+    write_dataset(a, 4, 42, DatasetKind::Tabletop);
     write_dataset(b, 4, 42, "tabletop");
-    write_dataset(c, 4, 43, DatasetKind::tabletop);
+    write_dataset(c, 4, 43, DatasetKind::Tabletop);
     std::size_t files = 0;
     for (const auto& entry : fs::directory_iterator(a)) {
         const fs::path name = entry.path().filename();
@@ -57,8 +57,8 @@ TEST_CASE("sim dataset: the same seed writes byte-identical files, another seed 
 
 TEST_CASE("sim dataset: files read back to the rendered sample") {
     const fs::path d = fresh_dir("readback");
-    write_dataset(d, 3, 7, DatasetKind::tabletop);
-    const DatasetSample s = make_sample(DatasetKind::tabletop, 7, 1, 3);
+    write_dataset(d, 3, 7, DatasetKind::Tabletop);
+    const DatasetSample s = make_sample(DatasetKind::Tabletop, 7, 1, 3);
     const io::DepthImage png = io::read_png16(d / "scene_000001.png");
     CHECK(png.width == 640);
     CHECK(png.height == 480);
@@ -85,7 +85,7 @@ TEST_CASE("sim dataset: files read back to the rendered sample") {
 
 TEST_CASE("sim dataset: LiDAR and time-of-flight kinds") {
     const fs::path d = fresh_dir("lidar");
-    write_dataset(d, 8, 1, DatasetKind::lidar);
+    write_dataset(d, 8, 1, DatasetKind::Lidar);
     for (int i = 0; i < 8; ++i) {
         const std::string stem = scene_stem(std::uint64_t(i));
         CHECK(fs::exists(d / (stem + ".pcd")));
@@ -101,30 +101,30 @@ TEST_CASE("sim dataset: LiDAR and time-of-flight kinds") {
     CHECK(pcd.cloud.height() == 32);
     // The writer builds each run once; the stateless make_sample gives the same frame.
     const io::CloudData pcd3 = io::read_pcd(d / "scene_000003.pcd");
-    const DatasetSample s3 = make_sample(DatasetKind::lidar, 1, 3, 8);
+    const DatasetSample s3 = make_sample(DatasetKind::Lidar, 1, 3, 8);
     CHECK(pcd3.cloud.points() == s3.cloud.points());
     CHECK(ground_truth_json_string(s3.truth) == slurp(d / "scene_000003.json"));
     const fs::path d16 = fresh_dir("lidar16");
     DatasetWriteOptions json_only;
     json_only.write_pcd = false;
-    write_dataset(d16, 16, 1, DatasetKind::lidar, json_only);
-    const DatasetSample s5 = make_sample(DatasetKind::lidar, 1, 5, 16);  // run C, its second frame
+    write_dataset(d16, 16, 1, DatasetKind::Lidar, json_only);
+    const DatasetSample s5 = make_sample(DatasetKind::Lidar, 1, 5, 16);  // run C, its second frame
     CHECK(s5.truth.frame == 1u);
     CHECK(ground_truth_json_string(s5.truth) == slurp(d16 / "scene_000005.json"));
     CHECK_FALSE(fs::exists(d16 / "scene_000005.pcd"));
     fs::remove_all(d16);
     fs::remove_all(d);
     const fs::path t = fresh_dir("tof");
-    write_dataset(t, 1, 1, DatasetKind::tabletop_tof);
+    write_dataset(t, 1, 1, DatasetKind::TabletopTof);
     CHECK(io::read_png16(t / "scene_000000.png").width == 176);
     fs::remove_all(t);
-    CHECK_THROWS_AS(write_dataset(t, 0, 1, DatasetKind::lidar), InvalidArgument);
+    CHECK_THROWS_AS(write_dataset(t, 0, 1, DatasetKind::Lidar), InvalidArgument);
 }
 
 TEST_CASE("sim dataset: malformed ground-truth files name the file and the defect") {
     const fs::path d = fresh_dir("bad");
     fs::create_directories(d);
-    const DatasetSample s = make_sample(DatasetKind::tabletop, 3, 0, 1);
+    const DatasetSample s = make_sample(DatasetKind::Tabletop, 3, 0, 1);
     const std::string good = ground_truth_json_string(s.truth);
     auto expect = [&](const std::string& text, const std::string& message) {
         const fs::path p = d / "bad.json";

@@ -71,7 +71,7 @@ nlohmann::json without(nlohmann::json j, std::initializer_list<const char*> keys
 
 TEST_CASE("ros node: parameters have the tool's names and defaults; a bad value names its parameter") {
     const NodeConfig d = node_config_from(params({}));
-    CHECK(d.pipeline == NodePipeline::objects);
+    CHECK(d.pipeline == NodePipeline::Objects);
     CHECK(d.objects.table.threshold == 0.02);
     CHECK(d.objects.table.estimator == Estimator::Msac);
     CHECK(d.objects.object_height_max == 0.30);
@@ -108,7 +108,7 @@ TEST_CASE("ros node: parameters have the tool's names and defaults; a bad value 
 }
 
 TEST_CASE("ros node: a simulated Kinect frame gives the tool's objects document, markers and labelled inliers") {
-    const sim::DatasetSample s = sim::make_sample(sim::DatasetKind::tabletop, 1, 0, 1);
+    const sim::DatasetSample s = sim::make_sample(sim::DatasetKind::Tabletop, 1, 0, 1);
     const NodeConfig cfg = node_config_from(params({{"pipeline", "objects"}}));
     const NodeCore core(cfg, nullptr);
     const NodeOutput out = core.process(input_of(s.cloud, 42));
@@ -133,7 +133,7 @@ TEST_CASE("ros node: a simulated Kinect frame gives the tool's objects document,
         CHECK(nearest < 0.05);
     }
     REQUIRE(out.markers.size() == 1 + direct.objects.size());
-    CHECK(out.markers[0].type == NodeMarker::Type::line_strip);
+    CHECK(out.markers[0].type == NodeMarker::Type::LineStrip);
     CHECK(out.markers[0].points.size() >= 4);
     CHECK(out.markers[0].points.front() == out.markers[0].points.back());
     // Inliers: the table's (label 1), then each object's (2, 3, ...).
@@ -143,7 +143,7 @@ TEST_CASE("ros node: a simulated Kinect frame gives the tool's objects document,
     REQUIRE(out.inlier_fields.label.size() == expected);
     CHECK(out.inlier_fields.label.front() == 1);
     CHECK(out.inlier_fields.label.back() == std::uint32_t(1 + direct.objects.size()));
-    CHECK(out.diagnostics.level == NodeLevel::ok);
+    CHECK(out.diagnostics.level == NodeLevel::Ok);
     CHECK(out.diagnostics.stop_reason == "found");
 }
 
@@ -186,7 +186,7 @@ TEST_CASE("ros node: bad messages are rejected with a diagnostic naming the defe
     REQUIRE(outs.size() == bad.size() + 1);
     for (std::size_t k = 0; k < bad.size(); ++k) {
         CHECK(!outs[k].processed);
-        CHECK(outs[k].diagnostics.level == NodeLevel::error);
+        CHECK(outs[k].diagnostics.level == NodeLevel::Error);
         CHECK(outs[k].diagnostics.stop_reason == "rejected");
         CHECK_MESSAGE(outs[k].diagnostics.message.find(bad[k].second) != std::string::npos, outs[k].diagnostics.message);
         CHECK(outs[k].json.empty());

@@ -93,21 +93,21 @@ TEST_CASE("eval: paper 002 Eq. 6 inclination, MAE, MedAE, fail rate") {
 TEST_CASE("eval: per-class detections, paper 003 Eq. 8 precision and recall") {
     using sim::ObjectClass;
     std::vector<sim::ObjectTruth> truth(4);
-    truth[0].object_class = ObjectClass::cup, truth[0].centre = {0, 0, 1}, truth[0].visible_points = 500;
-    truth[1].object_class = ObjectClass::cup, truth[1].centre = {0.2, 0, 1}, truth[1].visible_points = 500;
-    truth[2].object_class = ObjectClass::box, truth[2].centre = {0.5, 0, 1}, truth[2].visible_points = 500;
-    truth[3].object_class = ObjectClass::cup, truth[3].centre = {0.8, 0, 1}, truth[3].visible_points = 3;  // hidden
+    truth[0].object_class = ObjectClass::Cup, truth[0].centre = {0, 0, 1}, truth[0].visible_points = 500;
+    truth[1].object_class = ObjectClass::Cup, truth[1].centre = {0.2, 0, 1}, truth[1].visible_points = 500;
+    truth[2].object_class = ObjectClass::Box, truth[2].centre = {0.5, 0, 1}, truth[2].visible_points = 500;
+    truth[3].object_class = ObjectClass::Cup, truth[3].centre = {0.8, 0, 1}, truth[3].visible_points = 3;  // hidden
     std::vector<DetectedObject> det = {
-        {ObjectClass::cup, {0.01, 0, 1}},   // TP for truth 0
-        {ObjectClass::cup, {0.02, 0, 1}},   // second detection of truth 0: FP (one-to-one)
-        {ObjectClass::box, {0.2, 0, 1}},    // wrong class at truth 1: FP (and truth 1 is FN)
-        {ObjectClass::box, {0.53, 0, 1}},   // TP for truth 2
-        {ObjectClass::cup, {0.8, 0.01, 1}}, // matches the hidden cup: ignored with min_visible_points
+        {ObjectClass::Cup, {0.01, 0, 1}},   // TP for truth 0
+        {ObjectClass::Cup, {0.02, 0, 1}},   // second detection of truth 0: FP (one-to-one)
+        {ObjectClass::Box, {0.2, 0, 1}},    // wrong class at truth 1: FP (and truth 1 is FN)
+        {ObjectClass::Box, {0.53, 0, 1}},   // TP for truth 2
+        {ObjectClass::Cup, {0.8, 0.01, 1}}, // matches the hidden cup: ignored with min_visible_points
     };
     MatchRule rule;
     rule.min_visible_points = 10;
     const DetectionEvaluation ev = evaluate_detections(truth, det, rule);
-    const ClassCounts cup = ev.per_class.at(ObjectClass::cup), box = ev.per_class.at(ObjectClass::box);
+    const ClassCounts cup = ev.per_class.at(ObjectClass::Cup), box = ev.per_class.at(ObjectClass::Box);
     CHECK(cup.true_positives == 1u);
     CHECK(cup.false_positives == 1u);
     CHECK(cup.false_negatives == 1u);
@@ -126,17 +126,17 @@ TEST_CASE("eval: per-class detections, paper 003 Eq. 8 precision and recall") {
     CHECK(all.recall() == doctest::Approx(2.0 / 3.0));
     // Without the visibility rule the hidden cup counts: its detection is a TP.
     const DetectionEvaluation ev2 = evaluate_detections(truth, det);
-    CHECK(ev2.per_class.at(ObjectClass::cup).true_positives == 2u);
+    CHECK(ev2.per_class.at(ObjectClass::Cup).true_positives == 2u);
     // Measured in the table plane (normal z) a height offset does not matter.
     MatchRule planar;
     planar.table_normal = Vector3d(0, 0, 1);
-    const DetectionEvaluation ev3 = evaluate_detections({truth[0]}, {{ObjectClass::cup, {0.0, 0.0, 1.2}}}, planar);
-    CHECK(ev3.per_class.at(ObjectClass::cup).true_positives == 1u);
-    CHECK(evaluate_detections({truth[0]}, {{ObjectClass::cup, {0.0, 0.0, 1.2}}}).per_class.at(ObjectClass::cup).false_negatives == 1u);
+    const DetectionEvaluation ev3 = evaluate_detections({truth[0]}, {{ObjectClass::Cup, {0.0, 0.0, 1.2}}}, planar);
+    CHECK(ev3.per_class.at(ObjectClass::Cup).true_positives == 1u);
+    CHECK(evaluate_detections({truth[0]}, {{ObjectClass::Cup, {0.0, 0.0, 1.2}}}).per_class.at(ObjectClass::Cup).false_negatives == 1u);
     // Accumulating frames, empty inputs, bad rules.
     DetectionEvaluation sum = ev;
     sum += ev;
-    CHECK(sum.per_class.at(ObjectClass::cup).false_positives == 2u);
+    CHECK(sum.per_class.at(ObjectClass::Cup).false_positives == 2u);
     CHECK(evaluate_detections({}, {}).per_class.empty());
     CHECK(std::isnan(ClassCounts{}.precision()));
     MatchRule bad;
@@ -179,16 +179,16 @@ TEST_CASE("eval: metrics against a simulated scene's ground truth") {
     // The floor is found as the floor, the table as the table.
     const auto floor = nearest_truth_plane(gt.planes[0].normal, gt.planes[0].offset, gt);
     REQUIRE(floor);
-    CHECK(gt.planes[*floor].object_class == sim::ObjectClass::floor);
+    CHECK(gt.planes[*floor].object_class == sim::ObjectClass::Floor);
     const auto top = nearest_truth_plane(table.normal, table.offset + 0.01, gt);
     REQUIRE(top);
-    CHECK(gt.planes[*top].object_class == sim::ObjectClass::table);
+    CHECK(gt.planes[*top].object_class == sim::ObjectClass::Table);
     CHECK_FALSE(nearest_truth_plane(table.normal, table.offset + 0.3, gt).has_value());
     CHECK_THROWS_AS(ground_inclination_error(table.normal, gt), InvalidArgument);
 
     sim::LidarSequenceParams prm;
     prm.frames = 5;
-    const sim::LidarSequence seq = sim::make_lidar_sequence(sim::LidarEnvironment::hill_up, rng, prm);
+    const sim::LidarSequence seq = sim::make_lidar_sequence(sim::LidarEnvironment::HillUp, rng, prm);
     const sim::GroundTruth lg = seq.ground_truth(2);
     CHECK(ground_inclination_error(*lg.ground_normal, lg) == doctest::Approx(0.0).scale(1.0).epsilon(1e-12));
     // An estimate that says "level ground" errs by the hill's inclination at the contact.

@@ -55,7 +55,7 @@ Columns near_threshold_columns(std::size_t n, float t, std::uint32_t seed) {
 /// Every target this CPU runs, the scalar reference first.
 std::vector<k::Target> targets() {
     std::vector<k::Target> out;
-    for (const k::Target t : {k::Target::scalar, k::Target::sse2, k::Target::avx2, k::Target::avx512})
+    for (const k::Target t : {k::Target::Scalar, k::Target::Sse2, k::Target::Avx2, k::Target::Avx512})
         if (k::supported(t)) out.push_back(t);
     return out;
 }
@@ -75,13 +75,13 @@ bool same_bits(const std::vector<float>& a, const std::vector<float>& b) {
 
 TEST_CASE("kernels: force_target refuses a target the CPU does not run and keeps the active one") {
     const TargetGuard guard;
-    CHECK(k::supported(k::Target::scalar));
-    CHECK(k::force_target(k::Target::scalar));
-    CHECK(k::active_target() == k::Target::scalar);
-    for (const k::Target t : {k::Target::sse2, k::Target::avx2, k::Target::avx512})
+    CHECK(k::supported(k::Target::Scalar));
+    CHECK(k::force_target(k::Target::Scalar));
+    CHECK(k::active_target() == k::Target::Scalar);
+    for (const k::Target t : {k::Target::Sse2, k::Target::Avx2, k::Target::Avx512})
         if (!k::supported(t)) {
             CHECK_FALSE(k::force_target(t));
-            CHECK(k::active_target() == k::Target::scalar);
+            CHECK(k::active_target() == k::Target::Scalar);
         }
     CHECK(k::best_target() == targets().back());
 }

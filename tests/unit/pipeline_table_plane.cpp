@@ -408,7 +408,7 @@ TEST_CASE("paper 000 pipeline: a table outside the height window gives no plane 
     wide.camera_pan_max_deg = 25;
     std::size_t outside = 0;
     for (const std::uint64_t i : {4, 17, 35, 40, 56, 64}) {
-        const auto s = sim::make_sample(sim::DatasetKind::tabletop, 7, i, 200, wide);
+        const auto s = sim::make_sample(sim::DatasetKind::Tabletop, 7, i, 200, wide);
         REQUIRE(s.truth.table_plane);
         const double above = std::abs(s.truth.table_plane->signed_distance(Eigen::Vector3d::Zero()));
         CAPTURE(i);
@@ -425,5 +425,5 @@ TEST_CASE("paper 000 pipeline: a table outside the height window gives no plane 
     }
     CHECK(outside == 6);
     wide.camera_pan_max_deg = -1;
-    CHECK_THROWS_AS(sim::make_sample(sim::DatasetKind::tabletop, 7, 0, 1, wide), InvalidArgument);
+    CHECK_THROWS_AS(sim::make_sample(sim::DatasetKind::Tabletop, 7, 0, 1, wide), InvalidArgument);
 }

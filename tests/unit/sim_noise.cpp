@@ -17,7 +17,7 @@ namespace {
 
 Scene fronto_parallel(double z) {
     Scene s;
-    s.add(Primitive::plane(Eigen::Vector3d(0, 0, -1), z, ObjectClass::wall));  // -z + z0 = 0
+    s.add(Primitive::plane(Eigen::Vector3d(0, 0, -1), z, ObjectClass::Wall));  // -z + z0 = 0
     return s;
 }
 
@@ -73,7 +73,7 @@ TEST_CASE("sim: disparity quantisation gives depth steps of q z^2") {
     // A slanted plane sweeps depths 2.0 .. 2.3 m; the distinct values are k-multiples in 1/z.
     const Eigen::Vector3d n = Eigen::Vector3d(0, -0.3, 1).normalized();
     Scene s;
-    s.add(Primitive::plane(n, -n.dot(Eigen::Vector3d(0, 0, 2.15)), ObjectClass::wall));
+    s.add(Primitive::plane(n, -n.dot(Eigen::Vector3d(0, 0, 2.15)), ObjectClass::Wall));
     Random rng(5);
     const CameraFrame f = render(cam, s, Eigen::Isometry3d::Identity(), rng);
     std::set<float> depths;
@@ -108,7 +108,7 @@ TEST_CASE("sim: dropouts, grazing incidence and range limits remove pixels") {
     // A floor seen at grazing angles: pixels beyond 85 deg incidence vanish.
     cam.max_incidence_deg = 85.0;
     Scene floor;
-    floor.add(Primitive::plane(Eigen::Vector3d(0, -1, 0), 1.0, ObjectClass::floor));  // y = 1 (1 m below, y down)
+    floor.add(Primitive::plane(Eigen::Vector3d(0, -1, 0), 1.0, ObjectClass::Floor));  // y = 1 (1 m below, y down)
     f = render(cam, floor, Eigen::Isometry3d::Identity(), rng);
     REQUIRE(f.cloud.size() > 0);
     for (Index k = 0; k < f.cloud.size(); ++k) {
@@ -121,7 +121,7 @@ TEST_CASE("sim: LiDAR range noise has the XT32's 0.5 cm sigma") {
     LidarModel lidar = LidarModel::hesai_xt32();
     lidar.shell = false;
     Scene s;
-    s.add(Primitive::cylinder(Eigen::Isometry3d::Identity(), 5.0, 100.0, ObjectClass::wall, false));  // 5 m around the sensor
+    s.add(Primitive::cylinder(Eigen::Isometry3d::Identity(), 5.0, 100.0, ObjectClass::Wall, false));  // 5 m around the sensor
     Random rng(4);
     const LidarFrame f = render(lidar, s, Eigen::Isometry3d::Identity(), rng);
     REQUIRE(f.cloud.size() == 32000u);
@@ -135,21 +135,21 @@ TEST_CASE("sim: LiDAR range noise has the XT32's 0.5 cm sigma") {
 }
 
 TEST_CASE("sim: the same seed renders identical frames, another seed does not") {
-    const DatasetSample a = make_sample(DatasetKind::tabletop, 77, 3, 10);
-    const DatasetSample b = make_sample(DatasetKind::tabletop, 77, 3, 10);
-    const DatasetSample c = make_sample(DatasetKind::tabletop, 78, 3, 10);
+    const DatasetSample a = make_sample(DatasetKind::Tabletop, 77, 3, 10);
+    const DatasetSample b = make_sample(DatasetKind::Tabletop, 77, 3, 10);
+    const DatasetSample c = make_sample(DatasetKind::Tabletop, 78, 3, 10);
     REQUIRE(a.cloud.size() == b.cloud.size());
     CHECK(a.cloud.points() == b.cloud.points());
     CHECK(a.point_labels == b.point_labels);
     CHECK(a.depth_mm == b.depth_mm);
     CHECK(a.depth_mm != c.depth_mm);
     // Scene i does not depend on the dataset size (camera kinds).
-    const DatasetSample d = make_sample(DatasetKind::tabletop, 77, 3, 500);
+    const DatasetSample d = make_sample(DatasetKind::Tabletop, 77, 3, 500);
     CHECK(a.depth_mm == d.depth_mm);
-    const DatasetSample l1 = make_sample(DatasetKind::lidar, 5, 9, 16);
-    const DatasetSample l2 = make_sample(DatasetKind::lidar, 5, 9, 16);
+    const DatasetSample l1 = make_sample(DatasetKind::Lidar, 5, 9, 16);
+    const DatasetSample l2 = make_sample(DatasetKind::Lidar, 5, 9, 16);
     CHECK(l1.cloud.points() == l2.cloud.points());
     CHECK(l1.truth.environment == "E_ramp_fast");
-    CHECK_THROWS_AS(make_sample(DatasetKind::lidar, 5, 16, 16), InvalidArgument);
+    CHECK_THROWS_AS(make_sample(DatasetKind::Lidar, 5, 16, 16), InvalidArgument);
     CHECK_THROWS_AS(dataset_kind_from_string("sonar"), InvalidArgument);
 }

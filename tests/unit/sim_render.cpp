@@ -28,7 +28,7 @@ const Eigen::Isometry3d kIdentity = Eigen::Isometry3d::Identity();
 TEST_CASE("sim: primitive intersections hit the surface at the closed-form distance") {
     const Eigen::Vector3d o(0, 0, 0);
     SUBCASE("unbounded plane z = 2 along a slanted ray") {
-        const Primitive p = Primitive::plane(Eigen::Vector3d(0, 0, -1), 2.0, ObjectClass::wall);
+        const Primitive p = Primitive::plane(Eigen::Vector3d(0, 0, -1), 2.0, ObjectClass::Wall);
         Scene s;
         s.add(p);
         double t;
@@ -39,7 +39,7 @@ TEST_CASE("sim: primitive intersections hit the surface at the closed-form dista
     }
     SUBCASE("box seen along its axis, from inside, and missed") {
         Scene s;
-        s.add(Primitive::box(translation(0, 0, 3), {1.0, 2.0, 0.5}, ObjectClass::box));
+        s.add(Primitive::box(translation(0, 0, 3), {1.0, 2.0, 0.5}, ObjectClass::Box));
         double t;
         CHECK(s.cast(o, {0, 0, 1}, t) == 0);
         CHECK(t == doctest::Approx(2.75));
@@ -49,21 +49,21 @@ TEST_CASE("sim: primitive intersections hit the surface at the closed-form dista
     }
     SUBCASE("capped cylinder: side, cap, and an uncapped tube seen from inside") {
         Scene s;
-        s.add(Primitive::cylinder(translation(2, 0, 0), 0.5, 1.0, ObjectClass::cup));
+        s.add(Primitive::cylinder(translation(2, 0, 0), 0.5, 1.0, ObjectClass::Cup));
         double t;
         CHECK(s.cast(o, {1, 0, 0}, t) == 0);
         CHECK(t == doctest::Approx(1.5));
         CHECK(s.cast({2, 0, 3}, {0, 0, -1}, t) == 0);  // from above onto the cap
         CHECK(t == doctest::Approx(2.5));
         Scene tube;
-        tube.add(Primitive::cylinder(kIdentity, 1.0, 10.0, ObjectClass::wall, false));
+        tube.add(Primitive::cylinder(kIdentity, 1.0, 10.0, ObjectClass::Wall, false));
         CHECK(tube.cast(o, {0, 1, 0}, t) == 0);
         CHECK(t == doctest::Approx(1.0));
         CHECK(tube.cast(o, {0, 0, 1}, t) == kNoLabel);  // along the open axis
     }
     SUBCASE("bounded rectangle only inside its extents") {
         Scene s;
-        s.add(Primitive::rectangle(translation(0, 0, 1), 1.0, 0.5, ObjectClass::table));
+        s.add(Primitive::rectangle(translation(0, 0, 1), 1.0, 0.5, ObjectClass::Table));
         double t;
         CHECK(s.cast(o, {0.49, 0.24, 1}, t) == 0);
         CHECK(s.cast(o, {0.51, 0.0, 1}, t) == kNoLabel);
@@ -72,11 +72,11 @@ TEST_CASE("sim: primitive intersections hit the surface at the closed-form dista
 }
 
 TEST_CASE("sim: bad primitives and sensors are rejected with a named parameter") {
-    CHECK_THROWS_AS(Primitive::plane(Eigen::Vector3d::Zero(), 1.0, ObjectClass::floor), InvalidArgument);
-    CHECK_THROWS_AS(Primitive::plane(Eigen::Vector3d(0, 0, std::nan("")), 1.0, ObjectClass::floor), InvalidArgument);
-    CHECK_THROWS_AS(Primitive::box(kIdentity, {0.1, 0.0, 0.1}, ObjectClass::box), InvalidArgument);
-    CHECK_THROWS_AS(Primitive::cylinder(kIdentity, -1.0, 0.1, ObjectClass::cup), InvalidArgument);
-    CHECK_THROWS_WITH_AS(Primitive::rectangle(kIdentity, 1.0, std::nan(""), ObjectClass::wall), doctest::Contains("rectangle depth"),
+    CHECK_THROWS_AS(Primitive::plane(Eigen::Vector3d::Zero(), 1.0, ObjectClass::Floor), InvalidArgument);
+    CHECK_THROWS_AS(Primitive::plane(Eigen::Vector3d(0, 0, std::nan("")), 1.0, ObjectClass::Floor), InvalidArgument);
+    CHECK_THROWS_AS(Primitive::box(kIdentity, {0.1, 0.0, 0.1}, ObjectClass::Box), InvalidArgument);
+    CHECK_THROWS_AS(Primitive::cylinder(kIdentity, -1.0, 0.1, ObjectClass::Cup), InvalidArgument);
+    CHECK_THROWS_WITH_AS(Primitive::rectangle(kIdentity, 1.0, std::nan(""), ObjectClass::Wall), doctest::Contains("rectangle depth"),
                          InvalidArgument);
     DepthCameraModel cam;
     cam.width = 0;
@@ -93,7 +93,7 @@ TEST_CASE("sim: bad primitives and sensors are rejected with a named parameter")
     lidar.elevations_deg.clear();
     CHECK_THROWS_WITH_AS(render(lidar, s, kIdentity, rng), doctest::Contains("channel count"), InvalidArgument);
     CHECK_THROWS_AS(object_class_from_string("teapot"), InvalidArgument);
-    CHECK(object_class_from_string("cup") == ObjectClass::cup);
+    CHECK(object_class_from_string("cup") == ObjectClass::Cup);
 }
 
 TEST_CASE("sim: an empty scene renders an all-invalid frame") {
@@ -110,7 +110,7 @@ TEST_CASE("sim: the depth of a known plane at a pixel is exact (ideal Kinect)") 
     const double a = 0.4;
     const Eigen::Vector3d n(0, -std::sin(a), std::cos(a));
     Scene s;
-    s.add(Primitive::plane(n, -n.dot(Eigen::Vector3d(0, 0, 1.5)), ObjectClass::wall));
+    s.add(Primitive::plane(n, -n.dot(Eigen::Vector3d(0, 0, 1.5)), ObjectClass::Wall));
     const DepthCameraModel cam = DepthCameraModel::kinect_v1().ideal();
     Random rng(1);
     const CameraFrame f = render(cam, s, kIdentity, rng);
@@ -210,7 +210,7 @@ TEST_CASE("sim: ideal LiDAR returns lie on their primitives at the sensor's rang
 
 TEST_CASE("sim: LiDAR spurious returns (shell, hands) stay inside paper 002's r_fil = 0.35 m") {
     Random rng(7);
-    const LidarSequence seq = make_lidar_sequence(LidarEnvironment::hall, rng);
+    const LidarSequence seq = make_lidar_sequence(LidarEnvironment::Hall, rng);
     LidarModel lidar = LidarModel::hesai_xt32();
     lidar.shell_return_probability = 0.05;
     std::size_t shell = 0, hands = 0;
@@ -223,7 +223,7 @@ TEST_CASE("sim: LiDAR spurious returns (shell, hands) stay inside paper 002's r_
             if (l == kShellLabel) {
                 ++shell;
                 CHECK(r == doctest::Approx(0.145).epsilon(0.15));
-            } else if (scene.at(l).object_class == ObjectClass::hand) {
+            } else if (scene.at(l).object_class == ObjectClass::Hand) {
                 ++hands;
                 CHECK(r < 0.35);
                 CHECK(r > 0.145);

@@ -19,7 +19,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-double min_surface_distance(const Scene& s, const Eigen::Vector3d& p, ObjectClass skip = ObjectClass::hand) {
+double min_surface_distance(const Scene& s, const Eigen::Vector3d& p, ObjectClass skip = ObjectClass::Hand) {
     double best = std::numeric_limits<double>::infinity();
     for (const Primitive& q : s.primitives())
         if (q.object_class != skip) best = std::min(best, q.surface_distance(p));
@@ -67,15 +67,15 @@ TEST_CASE("sim: tabletop scenes follow papers 000 / 003 and their truth matches 
             }
             CHECK(count == p.visible_points);
             CHECK(outside_slab == 0);
-            if (p.object_class == ObjectClass::table) CHECK(on_plane > 0.6 * count);
+            if (p.object_class == ObjectClass::Table) CHECK(on_plane > 0.6 * count);
             else CHECK(on_plane == count);
         }
         // Objects stand on the table, inside its top, apart from each other.
         for (std::size_t i = 0; i < gt.objects.size(); ++i) {
             const ObjectTruth& o = gt.objects[i];
-            CHECK((o.object_class == ObjectClass::cup || o.object_class == ObjectClass::box));
+            CHECK((o.object_class == ObjectClass::Cup || o.object_class == ObjectClass::Box));
             CHECK(table.signed_distance(o.centre) == doctest::Approx(o.height / 2).epsilon(1e-9));
-            if (o.object_class == ObjectClass::cup) {
+            if (o.object_class == ObjectClass::Cup) {
                 CHECK(o.radius >= 0.03);
                 CHECK(o.radius <= 0.05);
                 CHECK(o.height >= 0.05);
@@ -83,11 +83,11 @@ TEST_CASE("sim: tabletop scenes follow papers 000 / 003 and their truth matches 
                 CHECK(std::abs(o.rotation.col(2).dot(table.normal)) == doctest::Approx(1.0));
             }
             const Eigen::Vector3d in_table = ts.world_from_camera * o.centre - ts.table_centre_world;
-            const double foot = o.object_class == ObjectClass::cup ? o.radius : 0.5 * std::hypot(o.size.x(), o.size.y());
+            const double foot = o.object_class == ObjectClass::Cup ? o.radius : 0.5 * std::hypot(o.size.x(), o.size.y());
             CHECK(std::hypot(in_table.x(), in_table.y()) <= 0.5 * ts.table_size.norm());
             for (std::size_t j = 0; j < i; ++j) {
                 const ObjectTruth& p = gt.objects[j];
-                const double foot_p = p.object_class == ObjectClass::cup ? p.radius : 0.5 * std::hypot(p.size.x(), p.size.y());
+                const double foot_p = p.object_class == ObjectClass::Cup ? p.radius : 0.5 * std::hypot(p.size.x(), p.size.y());
                 CHECK((o.centre - p.centre).norm() >= foot + foot_p + 0.05 - 1e-9 - std::abs(o.height - p.height) / 2);
             }
         }
@@ -110,12 +110,12 @@ TEST_CASE("sim: cluttered tabletop scenes: lying cylinders, a box on a box, ball
         std::vector<const Primitive*> boxes;
         for (const std::int32_t id : s.object_ids) {
             const Primitive& p = s.scene.at(id);
-            if (p.shape == Shape::cylinder && std::abs(p.axis().z()) < 1e-9) ++lying;  // the axis lies in the table plane
-            if (p.shape == Shape::sphere) {
+            if (p.shape == Shape::Cylinder && std::abs(p.axis().z()) < 1e-9) ++lying;  // the axis lies in the table plane
+            if (p.shape == Shape::Sphere) {
                 ++spheres;
-                CHECK(p.object_class == ObjectClass::other);
+                CHECK(p.object_class == ObjectClass::Other);
             }
-            if (p.shape == Shape::box) boxes.push_back(&p);
+            if (p.shape == Shape::Box) boxes.push_back(&p);
         }
         // The second box stands on the first: its bottom at the first's top.
         REQUIRE(boxes.size() == 2);
@@ -125,7 +125,7 @@ TEST_CASE("sim: cluttered tabletop scenes: lying cylinders, a box on a box, ball
         const Eigen::Isometry3d world_from_camera = s.world_from_camera;
         for (Index i = 0; i < frame.cloud.size(); ++i) {
             const std::int32_t l = frame.point_labels[std::size_t(i)];
-            if (l < 0 || s.scene.at(l).shape != Shape::sphere) continue;
+            if (l < 0 || s.scene.at(l).shape != Shape::Sphere) continue;
             ++labelled;
             on_surface += s.scene.at(l).surface_distance(world_from_camera * frame.cloud.point(i).cast<double>()) < 2e-3;
         }
@@ -162,7 +162,7 @@ TEST_CASE("sim: the sphere rolls without slipping on the ground of every paper 0
         REQUIRE(seq.frames.size() == 60u);
         const double r = seq.sphere_radius;
         const double expected_step = seq.angular_speed * r / prm.rate_hz;
-        CHECK(seq.angular_speed == doctest::Approx(env == LidarEnvironment::ramp_fast ? 5.0 : 2.0));
+        CHECK(seq.angular_speed == doctest::Approx(env == LidarEnvironment::RampFast ? 5.0 : 2.0));
         for (std::size_t k = 0; k < seq.frames.size(); ++k) {
             const LidarFrameState& f = seq.frames[k];
             const Eigen::Vector3d c = f.world_from_sensor.translation();
@@ -181,7 +181,7 @@ TEST_CASE("sim: the sphere rolls without slipping on the ground of every paper 0
                 const Eigen::AngleAxisd turn(g.world_from_sensor.linear() * f.world_from_sensor.linear().transpose());
                 CHECK(turn.angle() == doctest::Approx(travel / r).epsilon(1e-9));   // no slip
                 CHECK(std::abs(turn.axis().dot(f.ground_normal_world)) < 1e-9);     // rolls, never spins
-                if (env != LidarEnvironment::ramp_slow && env != LidarEnvironment::ramp_fast)
+                if (env != LidarEnvironment::RampSlow && env != LidarEnvironment::RampFast)
                     CHECK(travel == doctest::Approx(expected_step).epsilon(1e-3));
             }
         }
@@ -189,7 +189,7 @@ TEST_CASE("sim: the sphere rolls without slipping on the ground of every paper 0
 }
 
 TEST_CASE("sim: ideal LiDAR ground points satisfy the ground plane of the frame") {
-    for (LidarEnvironment env : {LidarEnvironment::hallway, LidarEnvironment::hall, LidarEnvironment::wall}) {
+    for (LidarEnvironment env : {LidarEnvironment::Hallway, LidarEnvironment::Hall, LidarEnvironment::Wall}) {
         Random rng(3);
         const LidarSequence seq = make_lidar_sequence(env, rng);
         for (std::size_t k : {0u, 33u, 77u}) {
@@ -206,16 +206,16 @@ TEST_CASE("sim: ideal LiDAR ground points satisfy the ground plane of the frame"
             CHECK(n > 1000);
         }
     }
-    CHECK(lidar_environment_from_string("C") == LidarEnvironment::wall);
-    CHECK(lidar_environment_from_string("tunnel") == LidarEnvironment::tunnel);
-    CHECK(lidar_environment_from_string("F_hill_up") == LidarEnvironment::hill_up);
+    CHECK(lidar_environment_from_string("C") == LidarEnvironment::Wall);
+    CHECK(lidar_environment_from_string("tunnel") == LidarEnvironment::Tunnel);
+    CHECK(lidar_environment_from_string("F_hill_up") == LidarEnvironment::HillUp);
     CHECK_THROWS_AS(lidar_environment_from_string("Z"), InvalidArgument);
 }
 
 TEST_CASE("sim: hill sequences change the inclination continuously, up and down") {
     Random rng(8);
-    const LidarSequence up = make_lidar_sequence(LidarEnvironment::hill_up, rng);
-    const LidarSequence down = make_lidar_sequence(LidarEnvironment::hill_down, rng);
+    const LidarSequence up = make_lidar_sequence(LidarEnvironment::HillUp, rng);
+    const LidarSequence down = make_lidar_sequence(LidarEnvironment::HillDown, rng);
     auto incl = [](const LidarFrameState& f) { return std::acos(f.ground_normal_world.z()); };
     CHECK(incl(up.frames.front()) > incl(up.frames.back()));      // climbing a convex hill flattens
     CHECK(incl(down.frames.front()) < incl(down.frames.back()));  // descending steepens

@@ -80,7 +80,7 @@ TEST_CASE("kd-tree: k nearest and radius equal brute force, ties by index") {
             std::vector<std::pair<float, Index>> all;
             for (int i = 0; i < n; ++i) all.emplace_back(brute_d2(q, pts, i), Index(i));
             std::sort(all.begin(), all.end());
-            const Neighbors nb = tree.knn(q, k);
+            const Neighbours nb = tree.knn(q, k);
             const std::size_t m = std::min<std::size_t>(k, std::size_t(n));
             RC_ASSERT(nb.size() == m);
             for (std::size_t j = 0; j < m; ++j) {
@@ -88,7 +88,7 @@ TEST_CASE("kd-tree: k nearest and radius equal brute force, ties by index") {
                 RC_ASSERT(nb.squared_distances[j] == all[j].first);
             }
             const float r = lattice ? 0.125f * float(1 + rng.uniform_index(6)) : float(rng.uniform(0.01, 1.5));
-            const Neighbors rn = tree.radius(q, r);
+            const Neighbours rn = tree.radius(q, r);
             std::size_t expect = 0;
             while (expect < all.size() && all[expect].first <= r * r) ++expect;
             RC_ASSERT(rn.size() == expect);
@@ -490,9 +490,9 @@ TEST_CASE("clustering: organized and kd-tree paths agree on a depth frame after 
     ClusteringOptions opt;
     opt.tolerance = 0.02f;
     opt.min_size = 50;
-    opt.search = ClusterSearch::organized;
+    opt.search = ClusterSearch::Organized;
     const Clusters organized = euclidean_clusters(cloud, opt);
-    opt.search = ClusterSearch::kd_tree;
+    opt.search = ClusterSearch::KdTree;
     const Clusters kd = euclidean_clusters(cloud, opt);
     REQUIRE(organized.size() == 4);
     CHECK(organized == kd);
@@ -504,7 +504,7 @@ TEST_CASE("clustering: organized and kd-tree paths agree on a depth frame after 
         seen.insert(lab);
     }
     CHECK(seen.size() == 4);
-    opt.search = ClusterSearch::automatic;
+    opt.search = ClusterSearch::Automatic;
     CHECK(euclidean_clusters(cloud, opt) == organized);
 }
 
@@ -537,7 +537,7 @@ TEST_CASE("clustering (organized): union-find equals a breadth-first search over
         opt.tolerance = 0.04f;
         opt.pixel_window = window;
         opt.min_size = Index(*rc::gen::inRange(1, 4));
-        opt.search = ClusterSearch::organized;
+        opt.search = ClusterSearch::Organized;
         const Clusters got = euclidean_clusters(cloud, opt);
         // Reference: breadth-first search over the window's pixels.
         std::vector<std::int32_t> at(std::size_t(w) * std::size_t(h), -1);
@@ -848,8 +848,8 @@ TEST_CASE("crops: pass-through, radius removal (both variants), height-limited s
     std::vector<Index> expect;
     for (Index i = 0; i < cloud.size(); ++i)
         if (P(i, 1) >= -0.5f && P(i, 1) <= 0.25f) expect.push_back(i);
-    CHECK(pass_through(cloud, Axis::y, -0.5f, 0.25f) == expect);
-    const auto outside = pass_through(cloud, Axis::y, -0.5f, 0.25f, true);
+    CHECK(pass_through(cloud, Axis::Y, -0.5f, 0.25f) == expect);
+    const auto outside = pass_through(cloud, Axis::Y, -0.5f, 0.25f, true);
     CHECK(outside.size() + expect.size() == cloud.size());
 
     // Paper 002 §IV-B1: the two filter variants and brute force agree.
@@ -894,9 +894,9 @@ TEST_CASE("crops: pass-through, radius removal (both variants), height-limited s
 TEST_CASE("crops: hostile input") {
     const PointCloud cloud(PointMatrix::Random(10, 3));
     const KdTree tree(cloud);
-    CHECK_THROWS_WITH_AS(pass_through(cloud, Axis::x, 1.f, 0.f), doctest::Contains("min <= max"), InvalidArgument);
-    CHECK_THROWS_AS(pass_through(cloud, Axis::x, kNaN, 0.f), InvalidArgument);
-    CHECK_THROWS_WITH_AS(pass_through(PointCloud(), Axis::x, 0.f, 1.f), doctest::Contains("empty"), InvalidArgument);
+    CHECK_THROWS_WITH_AS(pass_through(cloud, Axis::X, 1.f, 0.f), doctest::Contains("min <= max"), InvalidArgument);
+    CHECK_THROWS_AS(pass_through(cloud, Axis::X, kNaN, 0.f), InvalidArgument);
+    CHECK_THROWS_WITH_AS(pass_through(PointCloud(), Axis::X, 0.f, 1.f), doctest::Contains("empty"), InvalidArgument);
     CHECK_THROWS_WITH_AS(remove_within_radius(cloud, Eigen::Vector3f::Zero(), 0.f), doctest::Contains("r_fil"), InvalidArgument);
     CHECK_THROWS_AS(remove_within_radius(cloud, tree, Eigen::Vector3f::Zero(), -1.f), InvalidArgument);
     CHECK_THROWS_AS(remove_within_radius(cloud, Eigen::Vector3f(kNaN, 0, 0), 1.f), InvalidArgument);

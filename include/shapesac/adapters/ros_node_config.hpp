@@ -25,22 +25,32 @@
 namespace shapesac::adapters {
 
 /// The node's `pipeline` parameter.
-enum class NodePipeline { plane, table, objects, ground };
+enum class NodePipeline {
+    Plane,
+    Table,
+    Objects,
+    Ground,
+    // The earlier spellings, kept for existing code (the strings of to_string are unchanged).
+    plane [[deprecated("use NodePipeline::Plane")]] = Plane,
+    table [[deprecated("use NodePipeline::Table")]] = Table,
+    objects [[deprecated("use NodePipeline::Objects")]] = Objects,
+    ground [[deprecated("use NodePipeline::Ground")]] = Ground
+};
 
 inline const char* to_string(NodePipeline p) noexcept {
     switch (p) {
-        case NodePipeline::plane: return "plane";
-        case NodePipeline::table: return "table";
-        case NodePipeline::objects: return "objects";
+        case NodePipeline::Plane: return "plane";
+        case NodePipeline::Table: return "table";
+        case NodePipeline::Objects: return "objects";
         default: return "ground";
     }
 }
 
 inline NodePipeline node_pipeline_from_string(const std::string& s) {
-    if (s == "plane") return NodePipeline::plane;
-    if (s == "table") return NodePipeline::table;
-    if (s == "objects") return NodePipeline::objects;
-    if (s == "ground") return NodePipeline::ground;
+    if (s == "plane") return NodePipeline::Plane;
+    if (s == "table") return NodePipeline::Table;
+    if (s == "objects") return NodePipeline::Objects;
+    if (s == "ground") return NodePipeline::Ground;
     shapesac::detail::throw_invalid("parameter pipeline: unknown pipeline '" + s + "' (choose plane, table, objects or ground)");
 }
 
@@ -63,7 +73,7 @@ struct PlaneFitSettings {
 /// The node's settings: the pipeline and its options, named as the tool's
 /// flags with '-' written '_' (ROS names allow no '-'), with the tool's defaults.
 struct NodeConfig {
-    NodePipeline pipeline = NodePipeline::objects;
+    NodePipeline pipeline = NodePipeline::Objects;
     /// Per-frame budget, milliseconds. The plane pipeline stops its search
     /// within it (StopReason::Deadline); the other pipelines have no deadline
     /// of their own, so a frame over budget is reported (diagnostic level
@@ -83,15 +93,15 @@ inline std::vector<std::string> node_parameter_names(NodePipeline p) {
     std::vector<std::string> n{"pipeline", "time_budget_ms", "seed"};
     const std::vector<std::string> table{"engine", "threshold", "gravity", "pitch_min_deg", "pitch_max_deg", "height_min", "height_max"};
     switch (p) {
-        case NodePipeline::plane:
+        case NodePipeline::Plane:
             n.insert(n.end(), {"engine", "refiner", "threshold", "confidence", "max_iterations", "axis", "max_angle_deg"});
             break;
-        case NodePipeline::table: n.insert(n.end(), table.begin(), table.end()); break;
-        case NodePipeline::objects:
+        case NodePipeline::Table: n.insert(n.end(), table.begin(), table.end()); break;
+        case NodePipeline::Objects:
             n.insert(n.end(), table.begin(), table.end());
             n.insert(n.end(), {"object_height_max", "min_inlier_share"});
             break;
-        case NodePipeline::ground:
+        case NodePipeline::Ground:
             n.insert(n.end(), {"method", "filter", "sub_cloud", "sphere_radius", "subcloud_radius", "subcloud_height", "prev_normal", "gravity",
                                "max_inclination_deg", "threshold"});
             break;
@@ -258,10 +268,10 @@ inline NodeConfig node_config_from(const NodeParameterSource& get) {
     }
     r.count("seed", c.seed);
     switch (c.pipeline) {
-        case NodePipeline::plane: detail::read_plane_settings(r, c.plane); break;
-        case NodePipeline::table:
-        case NodePipeline::objects: detail::read_objects_settings(r, c.seed, c.objects); break;
-        case NodePipeline::ground: detail::read_ground_settings(r, c); break;
+        case NodePipeline::Plane: detail::read_plane_settings(r, c.plane); break;
+        case NodePipeline::Table:
+        case NodePipeline::Objects: detail::read_objects_settings(r, c.seed, c.objects); break;
+        case NodePipeline::Ground: detail::read_ground_settings(r, c); break;
     }
     return c;
 }

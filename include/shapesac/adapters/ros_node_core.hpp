@@ -83,24 +83,40 @@ NodeInput point_cloud2_input(MsgPtr msg, std::string frame_id, NodeStamp stamp) 
 
 /// A marker of the result, in the input's frame (visualization_msgs/Marker's terms).
 struct NodeMarker {
-    enum class Type { line_strip, cylinder, cube };
-    Type type = Type::cube;
+    enum class Type {
+        LineStrip,
+        Cylinder,
+        Cube,
+        // The earlier spellings, kept for existing code.
+        line_strip [[deprecated("use NodeMarker::Type::LineStrip")]] = LineStrip,
+        cylinder [[deprecated("use NodeMarker::Type::Cylinder")]] = Cylinder,
+        cube [[deprecated("use NodeMarker::Type::Cube")]] = Cube
+    };
+    Type type = Type::Cube;
     std::string ns;  ///< "table", "cups", "boxes", "cylinders"
     int id = 0;
     Eigen::Vector3d position = Eigen::Vector3d::Zero();
     Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  ///< a cylinder's axis is its local z
     Eigen::Vector3d scale = Eigen::Vector3d::Ones();                   ///< metres: diameter x, diameter y, length / box size; line width in x
     std::array<float, 4> rgba{1, 1, 1, 1};
-    std::vector<Eigen::Vector3d> points;  ///< line_strip: the closed table outline
+    std::vector<Eigen::Vector3d> points;  ///< LineStrip: the closed table outline
 };
 
-enum class NodeLevel { ok, warn, error };
+enum class NodeLevel {
+    Ok,
+    Warn,
+    Error,
+    // The earlier spellings, kept for existing code (the strings of to_string are unchanged).
+    ok [[deprecated("use NodeLevel::Ok")]] = Ok,
+    warn [[deprecated("use NodeLevel::Warn")]] = Warn,
+    error [[deprecated("use NodeLevel::Error")]] = Error
+};
 
-inline const char* to_string(NodeLevel l) noexcept { return l == NodeLevel::ok ? "ok" : l == NodeLevel::warn ? "warn" : "error"; }
+inline const char* to_string(NodeLevel l) noexcept { return l == NodeLevel::Ok ? "ok" : l == NodeLevel::Warn ? "warn" : "error"; }
 
 /// What the node says about one frame, and its counters since it started.
 struct NodeDiagnostics {
-    NodeLevel level = NodeLevel::ok;
+    NodeLevel level = NodeLevel::Ok;
     std::string message;       ///< what was wrong (error: the input; warn: over budget, nothing found)
     std::string stop_reason;   ///< plane: the engine's; table/objects: found / not_found; ground: found / failed; rejected
     double processing_ms = 0;  ///< decode + pipeline + outputs, in the worker
@@ -161,7 +177,7 @@ inline std::optional<NodeMarker> table_outline(const PointCloud& cloud, const pi
     const spatial::PlaneHull hull = spatial::plane_hull(cloud, pts, t.plane->normal(), t.plane->offset());
     if (hull.polygon_3d.size() < 3) return std::nullopt;
     NodeMarker m;
-    m.type = NodeMarker::Type::line_strip;
+    m.type = NodeMarker::Type::LineStrip;
     m.ns = "table";
     m.scale = Eigen::Vector3d(0.01, 0, 0);  // a 1 cm line: visible at a table's distance, below a cup's size
     m.rgba = {0.9f, 0.1f, 0.1f, 1.0f};      // red, as the papers' figures and the tool's drawing
@@ -175,13 +191,13 @@ inline NodeMarker object_marker(const pipelines::DetectedObject& o, int id) {
     m.id = id;
     m.position = o.center.cast<double>();
     if (o.shape == pipelines::SolidShape::cylinder) {
-        m.type = NodeMarker::Type::cylinder;
+        m.type = NodeMarker::Type::Cylinder;
         m.ns = o.label == pipelines::ObjectLabel::Cup ? "cups" : "cylinders";
         m.orientation = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), o.axis.cast<double>().normalized());
         m.scale = Eigen::Vector3d(2.0 * o.radius, 2.0 * o.radius, double(o.size.z()));
         m.rgba = {0.1f, 0.8f, 0.2f, 0.8f};  // green, as the tool's drawing
     } else {
-        m.type = NodeMarker::Type::cube;
+        m.type = NodeMarker::Type::Cube;
         m.ns = "boxes";
         Eigen::Matrix3d r = o.rotation.cast<double>();
         if (r.determinant() < 0) r.col(2) = -r.col(2);  // a quaternion needs a proper rotation
@@ -273,10 +289,10 @@ public:
         if (cloud.size() == 0) return rejected(std::move(out), "the cloud has no finite x/y/z point (empty, or NaN everywhere)", t0);
         nlohmann::json doc;
         switch (config_.pipeline) {
-            case NodePipeline::plane: doc = run_plane(cloud, out); break;
-            case NodePipeline::table: doc = run_table(cloud, out, imu_gravity); break;
-            case NodePipeline::objects: doc = run_objects(cloud, out, imu_gravity); break;
-            case NodePipeline::ground: doc = run_ground(cloud, out, imu_gravity); break;
+            case NodePipeline::Plane: doc = run_plane(cloud, out); break;
+            case NodePipeline::Table: doc = run_table(cloud, out, imu_gravity); break;
+            case NodePipeline::Objects: doc = run_objects(cloud, out, imu_gravity); break;
+            case NodePipeline::Ground: doc = run_ground(cloud, out, imu_gravity); break;
         }
         doc["frame_id"] = out.frame_id;
         doc["stamp"] = nlohmann::json::array({out.stamp.sec, out.stamp.nsec});
@@ -285,7 +301,7 @@ public:
         out.processed = true;
         out.diagnostics.processing_ms = detail::ms_since(t0);
         if (config_.time_budget_ms && out.diagnostics.processing_ms > *config_.time_budget_ms) {
-            out.diagnostics.level = NodeLevel::warn;
+            out.diagnostics.level = NodeLevel::Warn;
             out.diagnostics.message = "over budget: " + std::to_string(out.diagnostics.processing_ms) + " ms > time_budget_ms " +
                                       std::to_string(*config_.time_budget_ms) + (out.diagnostics.message.empty() ? "" : "; " + out.diagnostics.message);
         }
@@ -295,7 +311,7 @@ public:
 private:
     NodeOutput rejected(NodeOutput out, const std::string& why, std::chrono::steady_clock::time_point t0) const {
         out.processed = false;
-        out.diagnostics.level = NodeLevel::error;
+        out.diagnostics.level = NodeLevel::Error;
         out.diagnostics.message = "frame rejected: " + why;
         out.diagnostics.stop_reason = "rejected";
         out.diagnostics.processing_ms = detail::ms_since(t0);
@@ -336,7 +352,7 @@ private:
             detail::append_labelled(cloud, r.inliers, 1, pts, labels);
             detail::set_inliers(out, pts, std::move(labels));
         } else {
-            out.diagnostics.level = NodeLevel::warn;
+            out.diagnostics.level = NodeLevel::Warn;
             out.diagnostics.message = "no plane: " + r.message;
         }
         return doc;
@@ -364,7 +380,7 @@ private:
         detail::set_inliers(out, pts, std::move(labels));
         out.diagnostics.stop_reason = r.found() ? "found" : "not_found";
         if (!r.found()) {
-            out.diagnostics.level = NodeLevel::warn;
+            out.diagnostics.level = NodeLevel::Warn;
             out.diagnostics.message = "no table: " + r.message;
         }
         return io::table_result_json(r);
@@ -386,7 +402,7 @@ private:
         detail::set_inliers(out, pts, std::move(labels));
         out.diagnostics.stop_reason = !r.table.found() ? "not_found" : r.objects.empty() ? "no_objects" : "found";
         if (!r.table.found()) {
-            out.diagnostics.level = NodeLevel::warn;
+            out.diagnostics.level = NodeLevel::Warn;
             out.diagnostics.message = "no table: " + r.table.message;
         }
         return io::objects_result_json(r);
@@ -407,7 +423,7 @@ private:
         const auto r = pipelines::estimate_ground_normal(cloud, o);
         out.diagnostics.stop_reason = r.failed ? "failed" : "found";
         if (r.failed) {
-            out.diagnostics.level = NodeLevel::warn;
+            out.diagnostics.level = NodeLevel::Warn;
             out.diagnostics.message = "no ground: " + r.message;
         } else {
             out.plane = Eigen::Vector4d(r.normal.x(), r.normal.y(), r.normal.z(), r.offset);

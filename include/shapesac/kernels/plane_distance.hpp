@@ -119,8 +119,8 @@ inline std::size_t count_near_plane(const float* x, const float* y, const float*
                                     float t) noexcept {
 #if SHAPESAC_KERNELS_X86
     switch (active_target()) {
-        case Target::avx512: return avx512::count_near_plane(x, y, z, count, nx, ny, nz, d, t);
-        case Target::avx2: return avx2::count_near_plane(x, y, z, count, nx, ny, nz, d, t);
+        case Target::Avx512: return avx512::count_near_plane(x, y, z, count, nx, ny, nz, d, t);
+        case Target::Avx2: return avx2::count_near_plane(x, y, z, count, nx, ny, nz, d, t);
         default: break;
     }
 #endif
@@ -132,8 +132,8 @@ inline void plane_residuals(const float* x, const float* y, const float* z, Inde
                             float* out) noexcept {
 #if SHAPESAC_KERNELS_X86
     switch (active_target()) {
-        case Target::avx512: return avx512::plane_residuals(x, y, z, count, nx, ny, nz, d, out);
-        case Target::avx2: return avx2::plane_residuals(x, y, z, count, nx, ny, nz, d, out);
+        case Target::Avx512: return avx512::plane_residuals(x, y, z, count, nx, ny, nz, d, out);
+        case Target::Avx2: return avx2::plane_residuals(x, y, z, count, nx, ny, nz, d, out);
         default: break;
     }
 #endif

@@ -62,14 +62,24 @@ namespace shapesac::kernels {
 
 /// Instruction sets a kernel may run on, in increasing order. `sse2` is what
 /// a baseline x86-64 build compiles to; `scalar` is the plain reference loop.
-enum class Target : int { scalar = 0, sse2 = 1, avx2 = 2, avx512 = 3 };
+enum class Target : int {
+    Scalar = 0,
+    Sse2 = 1,
+    Avx2 = 2,
+    Avx512 = 3,
+    // The earlier spellings, kept for existing code (the strings of name() are unchanged).
+    scalar [[deprecated("use Target::Scalar")]] = Scalar,
+    sse2 [[deprecated("use Target::Sse2")]] = Sse2,
+    avx2 [[deprecated("use Target::Avx2")]] = Avx2,
+    avx512 [[deprecated("use Target::Avx512")]] = Avx512
+};
 
 inline const char* name(Target t) noexcept {
     switch (t) {
-        case Target::scalar: return "scalar";
-        case Target::sse2: return "sse2";
-        case Target::avx2: return "avx2";
-        case Target::avx512: return "avx512";
+        case Target::Scalar: return "scalar";
+        case Target::Sse2: return "sse2";
+        case Target::Avx2: return "avx2";
+        case Target::Avx512: return "avx512";
     }
     return "?";
 }
@@ -77,11 +87,11 @@ inline const char* name(Target t) noexcept {
 /// Does this CPU (and this build) run `t`?
 inline bool supported(Target t) noexcept {
     switch (t) {
-        case Target::scalar: return true;
+        case Target::Scalar: return true;
 #if SHAPESAC_KERNELS_X86
-        case Target::sse2: return true;
-        case Target::avx2: return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt");
-        case Target::avx512:
+        case Target::Sse2: return true;
+        case Target::Avx2: return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt");
+        case Target::Avx512:
             return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl") &&
                    __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("popcnt");
 #else
@@ -93,9 +103,9 @@ inline bool supported(Target t) noexcept {
 
 /// The best target this CPU runs.
 inline Target best_target() noexcept {
-    for (const Target t : {Target::avx512, Target::avx2, Target::sse2})
+    for (const Target t : {Target::Avx512, Target::Avx2, Target::Sse2})
         if (supported(t)) return t;
-    return Target::scalar;
+    return Target::Scalar;
 }
 
 namespace detail {
@@ -103,7 +113,7 @@ namespace detail {
 /// SHAPESAC_KERNEL_TARGET's target if set, supported and known; else the best.
 inline Target initial_target() noexcept {
     if (const char* env = std::getenv("SHAPESAC_KERNEL_TARGET")) {
-        for (const Target t : {Target::scalar, Target::sse2, Target::avx2, Target::avx512})
+        for (const Target t : {Target::Scalar, Target::Sse2, Target::Avx2, Target::Avx512})
             if (std::strcmp(env, name(t)) == 0 && supported(t)) return t;
     }
     return best_target();

@@ -95,8 +95,8 @@ SHAPESAC_KERNEL_AVX2 inline void voxel_offsets_int32(const float* x, std::size_t
 /// scalar::voxel_offsets_int32() on the active target.
 inline void voxel_offsets_int32(const float* x, std::size_t m, double inv, std::uint32_t origin, std::uint32_t* out) noexcept {
 #if SHAPESAC_KERNELS_X86
-    if (active_target() >= Target::avx2) return avx2::voxel_offsets_int32(x, m, inv, origin, out);
-    if (active_target() == Target::scalar) return scalar::voxel_offsets_int32(x, m, inv, origin, out);
+    if (active_target() >= Target::Avx2) return avx2::voxel_offsets_int32(x, m, inv, origin, out);
+    if (active_target() == Target::Scalar) return scalar::voxel_offsets_int32(x, m, inv, origin, out);
 #endif
     voxel_offsets_int32_sse2(x, m, inv, origin, out);
 }

@@ -252,7 +252,7 @@ inline TableRegions find_table_regions(const PointCloud& cloud, const TablePlane
     co.tolerance = options.cluster_tolerance;
     co.min_size = 3;
     if (s.sample.organized) {
-        co.search = spatial::ClusterSearch::organized;
+        co.search = spatial::ClusterSearch::Organized;
         // Only regions that may hold the table are examined: smaller ones are
         // not collected at all.
         co.min_size = Index(std::ceil(s.min_points));

@@ -89,7 +89,7 @@ private:
     const spatial::KdTree* tree_;
     float radius_;
     Index k_;
-    mutable spatial::Neighbors buffer_;  // one query at a time: not shared between threads
+    mutable spatial::Neighbours buffer_;  // one query at a time: not shared between threads
 };
 
 }  // namespace shapesac::region

@@ -463,7 +463,7 @@ inline SpdField spd_field(const PointCloud& cloud, const spatial::KdTree& tree, 
     SpdField field;
     field.resize(cloud.size());
     const auto& pts = cloud.points();
-    spatial::Neighbors nb;
+    spatial::Neighbours nb;
     std::vector<Eigen::Vector3d> v;
     for (Index i = 0; i < cloud.size(); ++i) {
         const Eigen::Vector3d p = detail::point_d(pts, i);

@@ -18,16 +18,24 @@
 
 namespace shapesac::sim {
 
-enum class DatasetKind : std::uint8_t { tabletop, tabletop_tof, lidar };
+enum class DatasetKind : std::uint8_t {
+    Tabletop,
+    TabletopTof,
+    Lidar,
+    // The earlier spellings, kept for existing code (the strings of to_string are unchanged).
+    tabletop [[deprecated("use DatasetKind::Tabletop")]] = Tabletop,
+    tabletop_tof [[deprecated("use DatasetKind::TabletopTof")]] = TabletopTof,
+    lidar [[deprecated("use DatasetKind::Lidar")]] = Lidar
+};
 
 inline const char* to_string(DatasetKind k) noexcept {
-    return k == DatasetKind::tabletop ? "tabletop" : k == DatasetKind::tabletop_tof ? "tabletop_tof" : "lidar";
+    return k == DatasetKind::Tabletop ? "tabletop" : k == DatasetKind::TabletopTof ? "tabletop_tof" : "lidar";
 }
 
 inline DatasetKind dataset_kind_from_string(const std::string& s) {
-    if (s == "tabletop") return DatasetKind::tabletop;
-    if (s == "tabletop_tof" || s == "tof") return DatasetKind::tabletop_tof;
-    if (s == "lidar") return DatasetKind::lidar;
+    if (s == "tabletop") return DatasetKind::Tabletop;
+    if (s == "tabletop_tof" || s == "tof") return DatasetKind::TabletopTof;
+    if (s == "lidar") return DatasetKind::Lidar;
     shapesac::detail::throw_invalid("unknown dataset kind '" + s + "' (expected tabletop, tabletop_tof or lidar)");
 }
 
@@ -43,7 +51,7 @@ struct DatasetSample {
 
 /// The sensor of a camera kind (Kinect v1 or SR-3000).
 inline DepthCameraModel camera_for(DatasetKind kind) {
-    return kind == DatasetKind::tabletop_tof ? DepthCameraModel::sr3000() : DepthCameraModel::kinect_v1();
+    return kind == DatasetKind::TabletopTof ? DepthCameraModel::sr3000() : DepthCameraModel::kinect_v1();
 }
 
 /// Which LiDAR run index i of `count` belongs to, and its frame in that run.
@@ -118,7 +126,7 @@ inline DatasetSample make_sample(DatasetKind kind, std::uint64_t seed, std::uint
                                  const TabletopDatasetOptions& options) {
     if (count == 0 || index >= count)
         shapesac::detail::throw_invalid("make_sample: index " + std::to_string(index) + " must be < count " + std::to_string(count));
-    if (kind == DatasetKind::lidar) {
+    if (kind == DatasetKind::Lidar) {
         int env = 0;
         std::uint64_t first = 0, frames = 0;
         lidar_run_of(index, count, env, first, frames);
@@ -140,7 +148,7 @@ inline DatasetSample make_sample(DatasetKind kind, std::uint64_t seed, std::uint
     render(cam, scene.scene, scene.world_from_camera, noise, frame);
     out.truth = scene.ground_truth(frame.point_labels);
     out.truth.kind = to_string(kind);
-    out.truth.sensor = kind == DatasetKind::tabletop_tof ? "sr3000" : "kinect_v1";
+    out.truth.sensor = kind == DatasetKind::TabletopTof ? "sr3000" : "kinect_v1";
     out.truth.intrinsics = Eigen::Vector4d(cam.fx, cam.fy, cam.cx, cam.cy);
     out.width = frame.width;
     out.height = frame.height;

@@ -70,8 +70,8 @@ inline void write_dataset(const std::filesystem::path& folder, std::uint64_t cou
     index["kind"] = to_string(kind);
     index["count"] = count;
     index["seed"] = seed;
-    index["sensor"] = kind == DatasetKind::lidar ? "hesai_xt32" : kind == DatasetKind::tabletop_tof ? "sr3000" : "kinect_v1";
-    if (kind != DatasetKind::lidar) {
+    index["sensor"] = kind == DatasetKind::Lidar ? "hesai_xt32" : kind == DatasetKind::TabletopTof ? "sr3000" : "kinect_v1";
+    if (kind != DatasetKind::Lidar) {
         // Camera ranges other than the defaults are recorded, so the folder says how it was drawn
         // (a default dataset's index stays as it was).
         const TabletopParams defaults;
@@ -86,7 +86,7 @@ inline void write_dataset(const std::filesystem::path& folder, std::uint64_t cou
     int run = -1;  // LiDAR: build each run's sequence once, not once per frame
     LidarSequence seq;
     for (std::uint64_t i = 0; i < count; ++i) {
-        if (kind == DatasetKind::lidar) {
+        if (kind == DatasetKind::Lidar) {
             int env = 0;
             std::uint64_t first = 0, frames = 0;
             lidar_run_of(i, count, env, first, frames);

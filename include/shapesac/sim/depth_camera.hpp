@@ -241,16 +241,16 @@ inline void raster_scene(const DepthCameraModel& m, const std::vector<PreparedPr
         if (!pixel_bounds(m, pp, u0, u1, v0, v1)) continue;
         const Eigen::Vector3d h = pp.primitive->half_extents;
         switch (pp.primitive->shape) {
-            case Shape::plane: raster_plane(m, pp, u0, u1, v0, v1, ray_x, t_buf, labels); break;
-            case Shape::box: raster_box(m, pp, u0, u1, v0, v1, ray_x, t_buf, labels); break;
-            case Shape::cylinder: {
+            case Shape::Plane: raster_plane(m, pp, u0, u1, v0, v1, ray_x, t_buf, labels); break;
+            case Shape::Box: raster_box(m, pp, u0, u1, v0, v1, ray_x, t_buf, labels); break;
+            case Shape::Cylinder: {
                 const bool capped = pp.primitive->capped;
                 raster_primitive(m, pp, u0, u1, v0, v1, ray_x, t_buf, labels, [&](const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
                     return intersect_cylinder(h, capped, o, d, 0.0);
                 });
                 break;
             }
-            case Shape::sphere:
+            case Shape::Sphere:
                 raster_primitive(m, pp, u0, u1, v0, v1, ray_x, t_buf, labels,
                                  [&](const Eigen::Vector3d& o, const Eigen::Vector3d& d) { return intersect_sphere(h, o, d, 0.0); });
                 break;
@@ -314,7 +314,7 @@ inline void apply_sensor_effects(const DepthCameraModel& m, const std::vector<Pr
                 const auto& pp = prepared[k];
                 const Eigen::Vector3d d(ray_x[std::size_t(u)], ray_y, 1.0);
                 double nd;
-                if (pp.primitive->shape == Shape::plane) {
+                if (pp.primitive->shape == Shape::Plane) {
                     nd = plane_normals[k].dot(d);
                 } else {
                     const Eigen::Vector3d dl = pp.local_from_sensor * d;

@@ -21,7 +21,7 @@ namespace shapesac::sim {
 
 struct PlaneTruth {
     std::int32_t id = kNoLabel;
-    ObjectClass object_class = ObjectClass::other;
+    ObjectClass object_class = ObjectClass::Other;
     Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
     double offset = 0.0;
     bool bounded = false;
@@ -33,8 +33,8 @@ struct PlaneTruth {
 /// A cup (cylinder) or box (or any other bounded primitive) in the sensor frame.
 struct ObjectTruth {
     std::int32_t id = kNoLabel;
-    ObjectClass object_class = ObjectClass::other;
-    Shape shape = Shape::box;
+    ObjectClass object_class = ObjectClass::Other;
+    Shape shape = Shape::Box;
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // geometric centre
     Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // sensor_from_local; column 2 = cylinder axis
     Eigen::Vector3d size = Eigen::Vector3d::Zero();    // box: full extents; cylinder: (2r, 2r, height)
@@ -46,8 +46,8 @@ struct ObjectTruth {
 /// Per label id: what the pixels with that label are.
 struct LabelTruth {
     std::int32_t id = kNoLabel;
-    ObjectClass object_class = ObjectClass::other;
-    Shape shape = Shape::plane;
+    ObjectClass object_class = ObjectClass::Other;
+    Shape shape = Shape::Plane;
 };
 
 struct GroundTruth {
@@ -110,7 +110,7 @@ inline void fill_common_truth(const SceneT& scene, const Eigen::Isometry3d& worl
     gt.planes.clear();
     for (const Primitive& p : scene.primitives()) {
         gt.labels.push_back({p.id, p.object_class, p.shape});
-        if (p.shape == Shape::plane) {
+        if (p.shape == Shape::Plane) {
             PlaneTruth t = plane_in_sensor(p.axis(), p.centre(), world_from_sensor);
             t.id = p.id;
             t.object_class = p.object_class;

@@ -32,14 +32,14 @@ inline nlohmann::json mat_json(const Eigen::Matrix3d& m) {
 }
 
 inline const char* shape_name(Shape s) {
-    return s == Shape::plane ? "plane" : s == Shape::box ? "box" : s == Shape::sphere ? "sphere" : "cylinder";
+    return s == Shape::Plane ? "plane" : s == Shape::Box ? "box" : s == Shape::Sphere ? "sphere" : "cylinder";
 }
 
 inline Shape shape_from_name(const std::string& s) {
-    if (s == "plane") return Shape::plane;
-    if (s == "box") return Shape::box;
-    if (s == "cylinder") return Shape::cylinder;
-    if (s == "sphere") return Shape::sphere;
+    if (s == "plane") return Shape::Plane;
+    if (s == "box") return Shape::Box;
+    if (s == "cylinder") return Shape::Cylinder;
+    if (s == "sphere") return Shape::Sphere;
     throw ParseError("unknown shape '" + s + "' (expected plane, box or cylinder)");
 }
 

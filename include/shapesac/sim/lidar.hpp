@@ -120,9 +120,9 @@ inline void render(const LidarModel& m, const Scene& scene, const Eigen::Isometr
             const Eigen::Vector3d d = pp.local_from_sensor * out.rays[i];
             double t;
             switch (shape) {
-                case Shape::plane: t = detail::intersect_plane(hx, pp.origin_local, d, 0.0); break;
-                case Shape::box: t = detail::intersect_box(hx, pp.origin_local, d, 0.0); break;
-                case Shape::sphere: t = detail::intersect_sphere(hx, pp.origin_local, d, 0.0); break;
+                case Shape::Plane: t = detail::intersect_plane(hx, pp.origin_local, d, 0.0); break;
+                case Shape::Box: t = detail::intersect_box(hx, pp.origin_local, d, 0.0); break;
+                case Shape::Sphere: t = detail::intersect_sphere(hx, pp.origin_local, d, 0.0); break;
                 default: t = detail::intersect_cylinder(hx, capped, pp.origin_local, d, 0.0); break;
             }
             if (t < out.true_range[i]) {

@@ -27,21 +27,39 @@
 
 namespace shapesac::sim {
 
-enum class LidarEnvironment : std::uint8_t { hallway, hall, wall, ramp_slow, ramp_fast, hill_up, hill_down, tunnel };
+enum class LidarEnvironment : std::uint8_t {
+    Hallway,
+    Hall,
+    Wall,
+    RampSlow,
+    RampFast,
+    HillUp,
+    HillDown,
+    Tunnel,
+    // The earlier spellings, kept for existing code (the strings of to_string are unchanged).
+    hallway [[deprecated("use LidarEnvironment::Hallway")]] = Hallway,
+    hall [[deprecated("use LidarEnvironment::Hall")]] = Hall,
+    wall [[deprecated("use LidarEnvironment::Wall")]] = Wall,
+    ramp_slow [[deprecated("use LidarEnvironment::RampSlow")]] = RampSlow,
+    ramp_fast [[deprecated("use LidarEnvironment::RampFast")]] = RampFast,
+    hill_up [[deprecated("use LidarEnvironment::HillUp")]] = HillUp,
+    hill_down [[deprecated("use LidarEnvironment::HillDown")]] = HillDown,
+    tunnel [[deprecated("use LidarEnvironment::Tunnel")]] = Tunnel
+};
 
 constexpr int kLidarEnvironmentCount = 8;
 
 /// "A_hallway" ... "H_tunnel" (paper 002's experiment letter and a name).
 inline const char* to_string(LidarEnvironment e) noexcept {
     switch (e) {
-        case LidarEnvironment::hallway: return "A_hallway";
-        case LidarEnvironment::hall: return "B_hall";
-        case LidarEnvironment::wall: return "C_wall";
-        case LidarEnvironment::ramp_slow: return "D_ramp_slow";
-        case LidarEnvironment::ramp_fast: return "E_ramp_fast";
-        case LidarEnvironment::hill_up: return "F_hill_up";
-        case LidarEnvironment::hill_down: return "G_hill_down";
-        case LidarEnvironment::tunnel: return "H_tunnel";
+        case LidarEnvironment::Hallway: return "A_hallway";
+        case LidarEnvironment::Hall: return "B_hall";
+        case LidarEnvironment::Wall: return "C_wall";
+        case LidarEnvironment::RampSlow: return "D_ramp_slow";
+        case LidarEnvironment::RampFast: return "E_ramp_fast";
+        case LidarEnvironment::HillUp: return "F_hill_up";
+        case LidarEnvironment::HillDown: return "G_hill_down";
+        case LidarEnvironment::Tunnel: return "H_tunnel";
     }
     return "A_hallway";
 }
@@ -78,7 +96,7 @@ struct LidarFrameState {
 };
 
 struct LidarSequence {
-    LidarEnvironment environment = LidarEnvironment::hallway;
+    LidarEnvironment environment = LidarEnvironment::Hallway;
     Scene environment_scene;  // static geometry
     std::vector<LidarFrameState> frames;
     double angular_speed = 0.0;
@@ -99,7 +117,7 @@ struct LidarSequence {
         const Eigen::Vector3d out = (std::cos(a) * back + std::sin(a) * up).normalized();
         for (const double sgn : {-1.0, 1.0}) {
             Eigen::Isometry3d pose = Primitive::frame_with_z(out, c + (sphere_radius + 0.085) * out + sgn * 0.12 * side);
-            s.add(Primitive::box(pose, {0.09, 0.08, 0.025}, ObjectClass::hand));
+            s.add(Primitive::box(pose, {0.09, 0.08, 0.025}, ObjectClass::Hand));
         }
         return s;
     }
@@ -114,10 +132,10 @@ struct LidarSequence {
         gt.angular_speed = angular_speed;
         const Scene s = scene_at(frame);
         fill_common_truth(s, f.world_from_sensor, point_labels, gt);
-        gt.labels.push_back({kShellLabel, ObjectClass::shell, Shape::plane});
+        gt.labels.push_back({kShellLabel, ObjectClass::Shell, Shape::Plane});
         gt.ground_normal = (f.world_from_sensor.linear().transpose() * f.ground_normal_world).normalized();
         PlaneTruth g = plane_in_sensor(f.ground_normal_world, f.contact_world, f.world_from_sensor);
-        g.object_class = ObjectClass::floor;
+        g.object_class = ObjectClass::Floor;
         g.bounded = false;
         for (const PlaneTruth& p : gt.planes)  // the primitive the sphere stands on, if planar
             if (p.normal.dot(g.normal) > 1 - 1e-9 && std::abs(p.offset - g.offset) < 1e-6) g.id = p.id;
@@ -182,12 +200,12 @@ inline LidarPath level_run(const Eigen::Vector3d& start, const Eigen::Vector3d& 
 inline LidarPath hallway_environment(Scene& sc, Random& rng, double r, double step) {
     const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
     const double w = rng.uniform(1.8, 2.6), h = rng.uniform(2.6, 3.2);
-    sc.add(Primitive::plane(Z, 0.0, ObjectClass::floor));
+    sc.add(Primitive::plane(Z, 0.0, ObjectClass::Floor));
     for (const double sgn : {-1.0, 1.0})
-        sc.add(Primitive::rectangle(wall_pose({0, sgn * w / 2, h / 2}, -sgn * Y, X), 60.0, h, ObjectClass::wall));
+        sc.add(Primitive::rectangle(wall_pose({0, sgn * w / 2, h / 2}, -sgn * Y, X), 60.0, h, ObjectClass::Wall));
     for (const double sgn : {-1.0, 1.0})
-        sc.add(Primitive::rectangle(wall_pose({sgn * 30, 0, h / 2}, -sgn * X, Y), w, h, ObjectClass::wall));
-    sc.add(Primitive::rectangle(wall_pose({0, 0, h}, -Z, X), 60.0, w, ObjectClass::ceiling));
+        sc.add(Primitive::rectangle(wall_pose({sgn * 30, 0, h / 2}, -sgn * X, Y), w, h, ObjectClass::Wall));
+    sc.add(Primitive::rectangle(wall_pose({0, 0, h}, -Z, X), 60.0, w, ObjectClass::Ceiling));
     const double y0 = rng.uniform(-0.2, 0.2) * w, x0 = rng.uniform(-3.0, 3.0);
     const double jitter = rng.uniform(-0.05, 0.05);  // before the next draw: the operands of + are unsequenced
     const double hd = jitter + (rng.uniform01() < 0.5 ? 0.0 : kPi);
@@ -199,12 +217,12 @@ inline LidarPath hallway_environment(Scene& sc, Random& rng, double r, double st
 inline LidarPath hall_environment(Scene& sc, Random& rng, double r, double step) {
     const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
     const double lx = rng.uniform(15, 25), ly = rng.uniform(10, 20), h = rng.uniform(5, 8);
-    sc.add(Primitive::plane(Z, 0.0, ObjectClass::floor));
+    sc.add(Primitive::plane(Z, 0.0, ObjectClass::Floor));
     for (const double sgn : {-1.0, 1.0}) {
-        sc.add(Primitive::rectangle(wall_pose({0, sgn * ly / 2, h / 2}, -sgn * Y, X), lx, h, ObjectClass::wall));
-        sc.add(Primitive::rectangle(wall_pose({sgn * lx / 2, 0, h / 2}, -sgn * X, Y), ly, h, ObjectClass::wall));
+        sc.add(Primitive::rectangle(wall_pose({0, sgn * ly / 2, h / 2}, -sgn * Y, X), lx, h, ObjectClass::Wall));
+        sc.add(Primitive::rectangle(wall_pose({sgn * lx / 2, 0, h / 2}, -sgn * X, Y), ly, h, ObjectClass::Wall));
     }
-    sc.add(Primitive::rectangle(wall_pose({0, 0, h}, -Z, X), lx, ly, ObjectClass::ceiling));
+    sc.add(Primitive::rectangle(wall_pose({0, 0, h}, -Z, X), lx, ly, ObjectClass::Ceiling));
     const double x0 = rng.uniform(-0.2, 0.2) * lx, y0 = rng.uniform(-0.2, 0.2) * ly, hd = rng.uniform(-kPi, kPi);
     const Eigen::Vector3d t(std::cos(hd), std::sin(hd), 0.0);
     return level_run(Eigen::Vector3d(x0, y0, r), t, step);
@@ -214,8 +232,8 @@ inline LidarPath hall_environment(Scene& sc, Random& rng, double r, double step)
 inline LidarPath wall_environment(Scene& sc, Random& rng, double r, double step) {
     const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
     const double d = rng.uniform(0.25, 0.5);
-    sc.add(Primitive::plane(Z, 0.0, ObjectClass::floor));
-    sc.add(Primitive::rectangle(wall_pose({0, d, 2.5}, -Y, X), 60.0, 5.0, ObjectClass::wall));
+    sc.add(Primitive::plane(Z, 0.0, ObjectClass::Floor));
+    sc.add(Primitive::rectangle(wall_pose({0, d, 2.5}, -Y, X), 60.0, 5.0, ObjectClass::Wall));
     const double x0 = rng.uniform(-3.0, 3.0);
     return level_run(Eigen::Vector3d(x0, 0.0, r), Eigen::Vector3d::UnitX(), step);
 }
@@ -226,13 +244,13 @@ inline LidarPath ramp_environment(Scene& sc, Random& rng, double r, double step)
     const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
     const double beta = rng.uniform(5.0, 10.0) * kPi / 180, len = rng.uniform(4.0, 8.0), w = rng.uniform(1.5, 2.5);
     const double rise = len * std::sin(beta), run = len * std::cos(beta);
-    sc.add(Primitive::plane(Z, 0.0, ObjectClass::floor));
+    sc.add(Primitive::plane(Z, 0.0, ObjectClass::Floor));
     const Eigen::Vector3d nr(-std::sin(beta), 0.0, std::cos(beta)), along(std::cos(beta), 0.0, std::sin(beta));
-    sc.add(Primitive::rectangle(wall_pose({run / 2, 0, rise / 2}, nr, along), len, w, ObjectClass::floor));
-    sc.add(Primitive::rectangle(wall_pose({run + 5.0, 0, rise}, Z, X), 10.0, w, ObjectClass::floor));
+    sc.add(Primitive::rectangle(wall_pose({run / 2, 0, rise / 2}, nr, along), len, w, ObjectClass::Floor));
+    sc.add(Primitive::rectangle(wall_pose({run + 5.0, 0, rise}, Z, X), 10.0, w, ObjectClass::Floor));
     const double wh = 3.0 + rise;
     for (const double sgn : {-1.0, 1.0})
-        sc.add(Primitive::rectangle(wall_pose({5.0, sgn * w / 2, wh / 2}, -sgn * Y, X), 30.0, wh, ObjectClass::wall));
+        sc.add(Primitive::rectangle(wall_pose({5.0, sgn * w / 2, wh / 2}, -sgn * Y, X), 30.0, wh, ObjectClass::Wall));
     const double x0 = -rng.uniform(0.3, 1.0);
     const double cb = std::cos(beta), sb = std::sin(beta);
     LidarPath path;
@@ -268,7 +286,7 @@ inline LidarPath hill_environment(Scene& sc, Random& rng, double r, double step,
     Eigen::Isometry3d axis = Eigen::Isometry3d::Identity();
     axis.linear() = Eigen::AngleAxisd(kPi / 2, X).toRotationMatrix();  // local z = world -y
     axis.translation() = Eigen::Vector3d(0, 0, -big_r);
-    sc.add(Primitive::cylinder(axis, big_r, 60.0, ObjectClass::floor, false));
+    sc.add(Primitive::cylinder(axis, big_r, 60.0, ObjectClass::Floor, false));
     LidarPath path;
     // u = the angle from the top; moving +x climbs for u < 0 and descends for u > 0.
     path.at = [=](double u, Eigen::Vector3d& c, Eigen::Vector3d& n) {
@@ -287,7 +305,7 @@ inline LidarPath tunnel_environment(Scene& sc, Random& rng, double r, double ste
     Eigen::Isometry3d axis = Eigen::Isometry3d::Identity();
     axis.linear() = Eigen::AngleAxisd(kPi / 2, Y).toRotationMatrix();  // local z = world x
     axis.translation() = Eigen::Vector3d(0, 0, rt);
-    sc.add(Primitive::cylinder(axis, rt, 40.0, ObjectClass::wall, false));
+    sc.add(Primitive::cylinder(axis, rt, 40.0, ObjectClass::Wall, false));
     const double x0 = rng.uniform(-3.0, 3.0);
     return level_run(Eigen::Vector3d(x0, 0.0, r), Eigen::Vector3d::UnitX(), step);
 }
@@ -295,14 +313,14 @@ inline LidarPath tunnel_environment(Scene& sc, Random& rng, double r, double ste
 /// The static geometry of `env` added to `sc`, and the sphere's path in it.
 inline LidarPath lidar_environment(LidarEnvironment env, Scene& sc, Random& rng, double r, double step) {
     switch (env) {
-        case LidarEnvironment::hallway: return hallway_environment(sc, rng, r, step);
-        case LidarEnvironment::hall: return hall_environment(sc, rng, r, step);
-        case LidarEnvironment::wall: return wall_environment(sc, rng, r, step);
-        case LidarEnvironment::ramp_slow:
-        case LidarEnvironment::ramp_fast: return ramp_environment(sc, rng, r, step);
-        case LidarEnvironment::hill_up:
-        case LidarEnvironment::hill_down: return hill_environment(sc, rng, r, step, env == LidarEnvironment::hill_up);
-        case LidarEnvironment::tunnel: return tunnel_environment(sc, rng, r, step);
+        case LidarEnvironment::Hallway: return hallway_environment(sc, rng, r, step);
+        case LidarEnvironment::Hall: return hall_environment(sc, rng, r, step);
+        case LidarEnvironment::Wall: return wall_environment(sc, rng, r, step);
+        case LidarEnvironment::RampSlow:
+        case LidarEnvironment::RampFast: return ramp_environment(sc, rng, r, step);
+        case LidarEnvironment::HillUp:
+        case LidarEnvironment::HillDown: return hill_environment(sc, rng, r, step, env == LidarEnvironment::HillUp);
+        case LidarEnvironment::Tunnel: return tunnel_environment(sc, rng, r, step);
     }
     LidarPath none;
     none.du = step;
@@ -345,7 +363,7 @@ inline LidarSequence make_lidar_sequence(LidarEnvironment env, Random& rng, cons
     seq.environment = env;
     seq.sphere_radius = prm.sphere_radius;
     seq.hands = prm.hands;
-    seq.angular_speed = prm.angular_speed > 0 ? prm.angular_speed : (env == LidarEnvironment::ramp_fast ? 5.0 : 2.0);
+    seq.angular_speed = prm.angular_speed > 0 ? prm.angular_speed : (env == LidarEnvironment::RampFast ? 5.0 : 2.0);
     const double r = prm.sphere_radius;
     const double step = seq.angular_speed * r / prm.rate_hz;  // centre travel per frame
     const detail::LidarPath path = detail::lidar_environment(env, seq.environment_scene, rng, r, step);

@@ -22,32 +22,64 @@ namespace shapesac::sim {
 
 /// What a primitive is in the scene; labels map to these through the ids.
 /// `hand` and `shell` are the spurious returns of paper 002 (Fig. 2).
-enum class ObjectClass : std::uint8_t { floor, wall, ceiling, table, chair, cup, box, hand, shell, other };
+enum class ObjectClass : std::uint8_t {
+    Floor,
+    Wall,
+    Ceiling,
+    Table,
+    Chair,
+    Cup,
+    Box,
+    Hand,
+    Shell,
+    Other,
+    // The earlier spellings, kept for existing code (the strings of to_string are unchanged).
+    floor [[deprecated("use ObjectClass::Floor")]] = Floor,
+    wall [[deprecated("use ObjectClass::Wall")]] = Wall,
+    ceiling [[deprecated("use ObjectClass::Ceiling")]] = Ceiling,
+    table [[deprecated("use ObjectClass::Table")]] = Table,
+    chair [[deprecated("use ObjectClass::Chair")]] = Chair,
+    cup = Cup,
+    box = Box,
+    hand [[deprecated("use ObjectClass::Hand")]] = Hand,
+    shell [[deprecated("use ObjectClass::Shell")]] = Shell,
+    other = Other
+};
 
 inline const char* to_string(ObjectClass c) noexcept {
     switch (c) {
-        case ObjectClass::floor: return "floor";
-        case ObjectClass::wall: return "wall";
-        case ObjectClass::ceiling: return "ceiling";
-        case ObjectClass::table: return "table";
-        case ObjectClass::chair: return "chair";
-        case ObjectClass::cup: return "cup";
-        case ObjectClass::box: return "box";
-        case ObjectClass::hand: return "hand";
-        case ObjectClass::shell: return "shell";
-        case ObjectClass::other: return "other";
+        case ObjectClass::Floor: return "floor";
+        case ObjectClass::Wall: return "wall";
+        case ObjectClass::Ceiling: return "ceiling";
+        case ObjectClass::Table: return "table";
+        case ObjectClass::Chair: return "chair";
+        case ObjectClass::Cup: return "cup";
+        case ObjectClass::Box: return "box";
+        case ObjectClass::Hand: return "hand";
+        case ObjectClass::Shell: return "shell";
+        case ObjectClass::Other: return "other";
     }
     return "other";
 }
 
 /// Inverse of to_string; throws InvalidArgument naming the unknown class.
 inline ObjectClass object_class_from_string(const std::string& name) {
-    for (int c = 0; c <= int(ObjectClass::other); ++c)
+    for (int c = 0; c <= int(ObjectClass::Other); ++c)
         if (name == to_string(ObjectClass(c))) return ObjectClass(c);
     shapesac::detail::throw_invalid("unknown object class '" + name + "'");
 }
 
-enum class Shape : std::uint8_t { plane, box, cylinder, sphere };
+enum class Shape : std::uint8_t {
+    Plane,
+    Box,
+    Cylinder,
+    Sphere,
+    // The earlier spellings, kept for existing code.
+    plane [[deprecated("use Shape::Plane")]] = Plane,
+    box [[deprecated("use Shape::Box")]] = Box,
+    cylinder [[deprecated("use Shape::Cylinder")]] = Cylinder,
+    sphere [[deprecated("use Shape::Sphere")]] = Sphere
+};
 
 /// Label of a pixel or point that saw nothing of the scene.
 constexpr std::int32_t kNoLabel = -1;
@@ -63,9 +95,9 @@ constexpr std::int32_t kShellLabel = -2;
 ///  - sphere: |p| = half_extents.x (a ball, or one lobe of an irregular blob);
 ///    `capped` closes it with two discs (a cup), uncapped it is a tube (a tunnel).
 struct Primitive {
-    Shape shape = Shape::plane;
+    Shape shape = Shape::Plane;
     std::int32_t id = kNoLabel;  // set by Scene::add (the index in the scene)
-    ObjectClass object_class = ObjectClass::other;
+    ObjectClass object_class = ObjectClass::Other;
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // world_from_local
     Eigen::Vector3d half_extents = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
     bool capped = true;
@@ -77,7 +109,7 @@ struct Primitive {
             shapesac::detail::throw_invalid("plane needs a finite non-zero normal and a finite offset");
         const Eigen::Vector3d n = normal / len;
         Primitive p;
-        p.shape = Shape::plane;
+        p.shape = Shape::Plane;
         p.object_class = c;
         p.pose = frame_with_z(n, -(offset / len) * n);
         return p;
@@ -88,7 +120,7 @@ struct Primitive {
         require_positive(width, "rectangle width");
         require_positive(depth, "rectangle depth");
         Primitive p;
-        p.shape = Shape::plane;
+        p.shape = Shape::Plane;
         p.object_class = c;
         p.pose = pose;
         p.half_extents = Eigen::Vector3d(width / 2, depth / 2, 0.0);
@@ -101,7 +133,7 @@ struct Primitive {
         require_positive(size.y(), "box size y");
         require_positive(size.z(), "box size z");
         Primitive p;
-        p.shape = Shape::box;
+        p.shape = Shape::Box;
         p.object_class = c;
         p.pose = pose;
         p.half_extents = size / 2;
@@ -113,7 +145,7 @@ struct Primitive {
         require_positive(radius, "cylinder radius");
         require_positive(height, "cylinder height");
         Primitive p;
-        p.shape = Shape::cylinder;
+        p.shape = Shape::Cylinder;
         p.object_class = c;
         p.pose = pose;
         p.half_extents = Eigen::Vector3d(radius, radius, height / 2);
@@ -125,7 +157,7 @@ struct Primitive {
     static Primitive sphere(const Eigen::Vector3d& centre, double radius, ObjectClass c) {
         require_positive(radius, "sphere radius");
         Primitive p;
-        p.shape = Shape::sphere;
+        p.shape = Shape::Sphere;
         p.object_class = c;
         p.pose = Eigen::Isometry3d::Identity();
         p.pose.translation() = centre;
@@ -134,7 +166,7 @@ struct Primitive {
     }
 
     bool bounded() const noexcept {
-        return shape != Shape::plane || (std::isfinite(half_extents.x()) && std::isfinite(half_extents.y()));
+        return shape != Shape::Plane || (std::isfinite(half_extents.x()) && std::isfinite(half_extents.y()));
     }
     double radius() const noexcept { return half_extents.x(); }
     double height() const noexcept { return 2 * half_extents.z(); }
@@ -147,18 +179,18 @@ struct Primitive {
         const Eigen::Vector3d q = pose.inverse(Eigen::Isometry) * world_point;
         const Eigen::Vector3d& h = half_extents;
         switch (shape) {
-            case Shape::plane: {
+            case Shape::Plane: {
                 const double ex = std::max(std::abs(q.x()) - h.x(), 0.0);
                 const double ey = std::max(std::abs(q.y()) - h.y(), 0.0);
                 return std::sqrt(q.z() * q.z() + (std::isfinite(ex) ? ex * ex : 0.0) + (std::isfinite(ey) ? ey * ey : 0.0));
             }
-            case Shape::box: {
+            case Shape::Box: {
                 const Eigen::Vector3d a = q.cwiseAbs() - h;
                 const Eigen::Vector3d outside = a.cwiseMax(0.0);
                 const double inside = std::min(a.maxCoeff(), 0.0);
                 return std::abs(outside.norm() + inside);
             }
-            case Shape::cylinder: {
+            case Shape::Cylinder: {
                 const double rho = std::hypot(q.x(), q.y());
                 const double dr = rho - h.x();                    // > 0 outside the tube
                 const double dz = std::abs(q.z()) - h.z();        // > 0 beyond a cap plane
@@ -167,7 +199,7 @@ struct Primitive {
                 const double cap = std::hypot(std::max(rho - h.x(), 0.0), dz);
                 return std::min(lateral, cap);
             }
-            case Shape::sphere: return std::abs(q.norm() - h.x());
+            case Shape::Sphere: return std::abs(q.norm() - h.x());
         }
         return std::numeric_limits<double>::infinity();
     }
@@ -176,8 +208,8 @@ struct Primitive {
     Eigen::Vector3d local_normal(const Eigen::Vector3d& q) const {
         const Eigen::Vector3d& h = half_extents;
         switch (shape) {
-            case Shape::plane: return Eigen::Vector3d::UnitZ();
-            case Shape::box: {
+            case Shape::Plane: return Eigen::Vector3d::UnitZ();
+            case Shape::Box: {
                 const Eigen::Vector3d r = q.cwiseAbs().cwiseQuotient(h);
                 Eigen::Index axis = 0;
                 r.maxCoeff(&axis);
@@ -185,14 +217,14 @@ struct Primitive {
                 n[axis] = q[axis] >= 0 ? 1.0 : -1.0;
                 return n;
             }
-            case Shape::cylinder: {
+            case Shape::Cylinder: {
                 const double rho = std::hypot(q.x(), q.y());
                 if (capped && std::abs(std::abs(q.z()) - h.z()) < std::abs(rho - h.x()))
                     return Eigen::Vector3d(0, 0, q.z() >= 0 ? 1.0 : -1.0);
                 if (rho <= 0) return Eigen::Vector3d::UnitX();
                 return Eigen::Vector3d(q.x() / rho, q.y() / rho, 0.0);
             }
-            case Shape::sphere: return q.norm() > 0 ? Eigen::Vector3d(q.normalized()) : Eigen::Vector3d::UnitZ();
+            case Shape::Sphere: return q.norm() > 0 ? Eigen::Vector3d(q.normalized()) : Eigen::Vector3d::UnitZ();
         }
         return Eigen::Vector3d::UnitZ();
     }
@@ -297,10 +329,10 @@ inline double intersect_sphere(const Eigen::Vector3d& h, const Eigen::Vector3d& 
 /// t is then in units of |dir| (a pinhole ray with dir.z = 1 gives t = depth).
 inline double intersect_local(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min) noexcept {
     switch (p.shape) {
-        case Shape::plane: return intersect_plane(p.half_extents, o, d, t_min);
-        case Shape::box: return intersect_box(p.half_extents, o, d, t_min);
-        case Shape::cylinder: return intersect_cylinder(p.half_extents, p.capped, o, d, t_min);
-        case Shape::sphere: return intersect_sphere(p.half_extents, o, d, t_min);
+        case Shape::Plane: return intersect_plane(p.half_extents, o, d, t_min);
+        case Shape::Box: return intersect_box(p.half_extents, o, d, t_min);
+        case Shape::Cylinder: return intersect_cylinder(p.half_extents, p.capped, o, d, t_min);
+        case Shape::Sphere: return intersect_sphere(p.half_extents, o, d, t_min);
     }
     return kInf;
 }

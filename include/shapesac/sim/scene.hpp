@@ -83,7 +83,7 @@ inline bool bounding_corners(const PreparedPrimitive& pp, Eigen::Vector3d corner
     const Primitive& p = *pp.primitive;
     if (!p.bounded()) return false;
     Eigen::Vector3d h = p.half_extents;
-    if (p.shape == Shape::plane) h.z() = 0.0;
+    if (p.shape == Shape::Plane) h.z() = 0.0;
     for (int k = 0; k < 8; ++k) {
         const Eigen::Vector3d c((k & 1) ? h.x() : -h.x(), (k & 2) ? h.y() : -h.y(), (k & 4) ? h.z() : -h.z());
         corners[k] = pp.sensor_from_local * c;

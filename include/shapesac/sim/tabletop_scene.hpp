@@ -109,7 +109,7 @@ struct TabletopScene {
             if (l >= 0 && std::size_t(l) < counts.size()) ++counts[std::size_t(l)];
         PlaneTruth top = plane_in_sensor(Eigen::Vector3d::UnitZ(), table_centre_world, world_from_camera);
         top.id = table_id;
-        top.object_class = ObjectClass::table;
+        top.object_class = ObjectClass::Table;
         top.bounded = true;
         top.visible_points = counts[std::size_t(table_id)];
         gt.planes.push_back(top);
@@ -126,7 +126,7 @@ struct TabletopScene {
             o.centre = camera_from_world * p.centre();
             o.rotation = camera_from_world.linear() * p.pose.linear();
             o.size = 2 * p.half_extents;
-            o.radius = p.shape == Shape::cylinder ? p.radius() : 0.0;
+            o.radius = p.shape == Shape::Cylinder ? p.radius() : 0.0;
             o.height = p.height();
             o.visible_points = counts[std::size_t(id)];
             gt.objects.push_back(o);
@@ -193,7 +193,7 @@ void add_harder_objects(TabletopScene& s, Random& rng, const TabletopParams& prm
         if (auto p = place(0.5 * std::hypot(len, 2 * r))) {
             Eigen::Isometry3d pose = detail::yaw_pose({p->x(), p->y(), height + r}, yaw);
             pose.linear() = pose.linear() * Eigen::AngleAxisd(kHalfPi, Eigen::Vector3d::UnitX()).toRotationMatrix();  // axis horizontal
-            s.object_ids.push_back(s.scene.add(Primitive::cylinder(pose, r, len, ObjectClass::cup)));
+            s.object_ids.push_back(s.scene.add(Primitive::cylinder(pose, r, len, ObjectClass::Cup)));
         }
     }
     const int stacked = prm.stacked_boxes_max > 0 ? std::min<int>(prm.stacked_boxes_max, int(boxes.size())) : 0;
@@ -207,7 +207,7 @@ void add_harder_objects(TabletopScene& s, Random& rng, const TabletopParams& prm
         const double yaw = base.yaw + rng.uniform(-0.4, 0.4);
         const double top = height + base.size.z();
         s.object_ids.push_back(
-            s.scene.add(Primitive::box(detail::yaw_pose({base.centre.x(), base.centre.y(), top + size.z() / 2}, yaw), size, ObjectClass::box)));
+            s.scene.add(Primitive::box(detail::yaw_pose({base.centre.x(), base.centre.y(), top + size.z() / 2}, yaw), size, ObjectClass::Box)));
     }
     const int distractors = prm.distractors_max > 0 ? detail::uniform_int(rng, prm.distractors_min, prm.distractors_max) : 0;
     for (int k = 0; k < distractors; ++k) {
@@ -216,7 +216,7 @@ void add_harder_objects(TabletopScene& s, Random& rng, const TabletopParams& prm
         const auto p = place(blob ? 1.8 * r : r);
         if (!p) continue;
         if (!blob) {  // a ball resting on the table
-            s.object_ids.push_back(s.scene.add(Primitive::sphere({p->x(), p->y(), height + r}, r, ObjectClass::other)));
+            s.object_ids.push_back(s.scene.add(Primitive::sphere({p->x(), p->y(), height + r}, r, ObjectClass::Other)));
             continue;
         }
         // An irregular blob (a bag, a crumpled cloth): three overlapping lobes resting on the table.
@@ -225,7 +225,7 @@ void add_harder_objects(TabletopScene& s, Random& rng, const TabletopParams& prm
             const double ox = rng.uniform(-0.8, 0.8) * r;
             const double oy = rng.uniform(-0.8, 0.8) * r;
             const Eigen::Vector2d off(ox, oy);
-            s.object_ids.push_back(s.scene.add(Primitive::sphere({p->x() + off.x(), p->y() + off.y(), height + rl}, rl, ObjectClass::other)));
+            s.object_ids.push_back(s.scene.add(Primitive::sphere({p->x() + off.x(), p->y() + off.y(), height + rl}, rl, ObjectClass::Other)));
         }
     }
 }
@@ -266,13 +266,13 @@ inline TableFrame add_table(TabletopScene& s, Random& rng, const TabletopParams&
     s.table_size = {length, width};
     s.table_centre_world = {cx, cy, height};
     const TableFrame t{Eigen::Vector2d(cx, cy), Eigen::Vector2d(length / 2, width / 2), yaw, Eigen::Rotation2Dd(yaw).toRotationMatrix(), height};
-    Primitive top = Primitive::box(yaw_pose({cx, cy, height - prm.table_thickness / 2}, yaw), {length, width, prm.table_thickness}, ObjectClass::table);
+    Primitive top = Primitive::box(yaw_pose({cx, cy, height - prm.table_thickness / 2}, yaw), {length, width, prm.table_thickness}, ObjectClass::Table);
     s.table_id = s.scene.add(top);
     const double leg_h = height - prm.table_thickness;
     for (int k = 0; k < 4; ++k) {
         const Eigen::Vector2d corner((k & 1 ? 1 : -1) * (t.half.x() - 0.05), (k & 2 ? 1 : -1) * (t.half.y() - 0.05));
         const Eigen::Vector2d c = t.centre + t.rot * corner;
-        s.table_leg_ids.push_back(s.scene.add(Primitive::box(yaw_pose({c.x(), c.y(), leg_h / 2}, yaw), {0.04, 0.04, leg_h}, ObjectClass::table)));
+        s.table_leg_ids.push_back(s.scene.add(Primitive::box(yaw_pose({c.x(), c.y(), leg_h / 2}, yaw), {0.04, 0.04, leg_h}, ObjectClass::Table)));
     }
     return t;
 }
@@ -294,14 +294,14 @@ inline void add_chairs(TabletopScene& s, Random& rng, const TabletopParams& prm,
         const double seat_h = rng.uniform(0.42, 0.48);
         const Eigen::Matrix2d cr = Eigen::Rotation2Dd(chair_yaw).toRotationMatrix();
         s.chair_ids.push_back(
-            s.scene.add(Primitive::box(yaw_pose({c.x(), c.y(), seat_h - 0.02}, chair_yaw), {0.42, 0.42, 0.04}, ObjectClass::chair)));
+            s.scene.add(Primitive::box(yaw_pose({c.x(), c.y(), seat_h - 0.02}, chair_yaw), {0.42, 0.42, 0.04}, ObjectClass::Chair)));
         const Eigen::Vector2d back = c + cr * Eigen::Vector2d(-0.19, 0);
         s.chair_ids.push_back(
-            s.scene.add(Primitive::box(yaw_pose({back.x(), back.y(), seat_h + 0.22}, chair_yaw), {0.04, 0.42, 0.44}, ObjectClass::chair)));
+            s.scene.add(Primitive::box(yaw_pose({back.x(), back.y(), seat_h + 0.22}, chair_yaw), {0.04, 0.42, 0.44}, ObjectClass::Chair)));
         for (int l = 0; l < 4; ++l) {
             const Eigen::Vector2d lc = c + cr * Eigen::Vector2d((l & 1 ? 1 : -1) * 0.18, (l & 2 ? 1 : -1) * 0.18);
             s.chair_ids.push_back(s.scene.add(
-                Primitive::box(yaw_pose({lc.x(), lc.y(), (seat_h - 0.04) / 2}, chair_yaw), {0.03, 0.03, seat_h - 0.04}, ObjectClass::chair)));
+                Primitive::box(yaw_pose({lc.x(), lc.y(), (seat_h - 0.04) / 2}, chair_yaw), {0.03, 0.03, seat_h - 0.04}, ObjectClass::Chair)));
         }
     }
 }
@@ -353,7 +353,7 @@ inline std::vector<PlacedBox> add_cups_and_boxes(TabletopScene& s, Random& rng, 
             const double r = rng.uniform(prm.cup_radius_min, prm.cup_radius_max);
             const double h = rng.uniform(prm.cup_height_min, prm.cup_height_max);
             if (auto p = place(r))
-                s.object_ids.push_back(s.scene.add(Primitive::cylinder(yaw_pose({p->x(), p->y(), height + h / 2}, 0.0), r, h, ObjectClass::cup)));
+                s.object_ids.push_back(s.scene.add(Primitive::cylinder(yaw_pose({p->x(), p->y(), height + h / 2}, 0.0), r, h, ObjectClass::Cup)));
         } else {
             const double sz = rng.uniform(prm.box_height_min, prm.box_height_max);  // one draw a statement (see TopPlacer)
             const double sy = rng.uniform(prm.box_side_min, prm.box_side_max);
@@ -362,7 +362,7 @@ inline std::vector<PlacedBox> add_cups_and_boxes(TabletopScene& s, Random& rng, 
             const double box_yaw = rng.uniform(0.0, kPi);
             if (auto p = place(0.5 * std::hypot(size.x(), size.y()))) {
                 s.object_ids.push_back(
-                    s.scene.add(Primitive::box(yaw_pose({p->x(), p->y(), height + size.z() / 2}, box_yaw), size, ObjectClass::box)));
+                    s.scene.add(Primitive::box(yaw_pose({p->x(), p->y(), height + size.z() / 2}, box_yaw), size, ObjectClass::Box)));
                 placed_boxes.push_back({*p, box_yaw, size});
             }
         }
@@ -402,10 +402,10 @@ inline Eigen::Isometry3d table_camera_pose(Random& rng, const TabletopParams& pr
 inline TabletopScene make_tabletop_scene(Random& rng, const TabletopParams& prm = {}) {
     prm.validate();
     TabletopScene s;
-    s.floor_id = s.scene.add(Primitive::plane(Eigen::Vector3d::UnitZ(), 0.0, ObjectClass::floor));
-    s.wall_ids.push_back(s.scene.add(Primitive::plane(Eigen::Vector3d::UnitX(), 0.0, ObjectClass::wall)));
+    s.floor_id = s.scene.add(Primitive::plane(Eigen::Vector3d::UnitZ(), 0.0, ObjectClass::Floor));
+    s.wall_ids.push_back(s.scene.add(Primitive::plane(Eigen::Vector3d::UnitX(), 0.0, ObjectClass::Wall)));
     const bool second_wall = rng.uniform01() < prm.second_wall_probability;
-    if (second_wall) s.wall_ids.push_back(s.scene.add(Primitive::plane(Eigen::Vector3d::UnitY(), 0.0, ObjectClass::wall)));
+    if (second_wall) s.wall_ids.push_back(s.scene.add(Primitive::plane(Eigen::Vector3d::UnitY(), 0.0, ObjectClass::Wall)));
     const detail::TableFrame table = detail::add_table(s, rng, prm);
     detail::add_chairs(s, rng, prm, table, second_wall);
     detail::TopPlacer place(rng, table, prm.object_gap);

@@ -19,7 +19,15 @@
 
 namespace shapesac::spatial {
 
-enum class Axis { x = 0, y = 1, z = 2 };
+enum class Axis {
+    X = 0,
+    Y = 1,
+    Z = 2,
+    // The earlier spellings, kept for existing code.
+    x [[deprecated("use Axis::X")]] = X,
+    y [[deprecated("use Axis::Y")]] = Y,
+    z [[deprecated("use Axis::Z")]] = Z
+};
 
 namespace detail {
 

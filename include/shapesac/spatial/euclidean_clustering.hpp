@@ -39,16 +39,20 @@
 namespace shapesac::spatial {
 
 enum class ClusterSearch {
-    automatic,  ///< organized when the cloud is organized, else kd-tree
-    kd_tree,
-    organized,
+    Automatic,  ///< organized when the cloud is organized, else kd-tree
+    KdTree,
+    Organized,
+    // The earlier spellings, kept for existing code.
+    automatic = Automatic,
+    kd_tree [[deprecated("use ClusterSearch::KdTree")]] = KdTree,
+    organized [[deprecated("use ClusterSearch::Organized")]] = Organized
 };
 
 struct ClusteringOptions {
     float tolerance = 0.02f;  ///< link distance in metres (paper 000: threshD; paper 003: Radius)
     Index min_size = 1;       ///< smallest kept cluster (paper 003: ThresSizeRegion)
     Index max_size = std::numeric_limits<Index>::max();
-    ClusterSearch search = ClusterSearch::automatic;
+    ClusterSearch search = ClusterSearch::Automatic;
     int pixel_window = 1;  ///< organized path: link pixels up to this many rows/columns apart
 };
 
@@ -313,8 +317,8 @@ inline Clusters euclidean_clusters_organized(const PointCloud& cloud, const Clus
 
 /// Euclidean clusters of a cloud; ClusteringOptions::search picks the path.
 inline Clusters euclidean_clusters(const PointCloud& cloud, const ClusteringOptions& options) {
-    const bool organized = options.search == ClusterSearch::organized ||
-                           (options.search == ClusterSearch::automatic && cloud.is_organized());
+    const bool organized = options.search == ClusterSearch::Organized ||
+                           (options.search == ClusterSearch::Automatic && cloud.is_organized());
     if (organized) return euclidean_clusters_organized(cloud, options);
     detail::check_clustering(cloud, options);
     const KdTree tree(cloud);

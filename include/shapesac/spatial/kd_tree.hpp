@@ -31,7 +31,7 @@ namespace shapesac::spatial {
 
 /// Neighbours of one query: indices into the indexed cloud and squared
 /// Euclidean distances, sorted by (distance, index).
-struct Neighbors {
+struct Neighbours {
     std::vector<Index> indices;
     std::vector<float> squared_distances;
 
@@ -42,6 +42,9 @@ struct Neighbors {
         squared_distances.clear();
     }
 };
+
+/// The earlier spelling, kept for existing code.
+using Neighbors = Neighbours;
 
 namespace detail {
 
@@ -88,7 +91,7 @@ public:
     using DistanceType = float;
     using IndexType = Index;
 
-    KnnSet(std::size_t k, Neighbors& out) : k_(k), out_(out) { out_.clear(); }
+    KnnSet(std::size_t k, Neighbours& out) : k_(k), out_(out) { out_.clear(); }
 
     std::size_t size() const noexcept { return out_.indices.size(); }
     bool full() const noexcept { return out_.indices.size() == k_; }
@@ -121,7 +124,7 @@ public:
 private:
     static bool less(float d1, Index i1, float d2, Index i2) noexcept { return d1 < d2 || (d1 == d2 && i1 < i2); }
     std::size_t k_;
-    Neighbors& out_;
+    Neighbours& out_;
     float bound_ = std::numeric_limits<float>::max();
 };
 
@@ -199,30 +202,30 @@ public:
     }
 
     /// The min(k, size()) nearest points to q, sorted by (distance, index).
-    void knn(const Eigen::Vector3f& q, Index k, Neighbors& out) const {
+    void knn(const Eigen::Vector3f& q, Index k, Neighbours& out) const {
         if (k == 0) shapesac::detail::throw_invalid("KdTree::knn: k must be >= 1 (got 0)");
         detail::require_finite_query(q);
         detail::KnnSet set(std::min<std::size_t>(k, impl_->adaptor.count), out);
         search(set, q);
     }
-    Neighbors knn(const Eigen::Vector3f& q, Index k) const {
-        Neighbors out;
+    Neighbours knn(const Eigen::Vector3f& q, Index k) const {
+        Neighbours out;
         knn(q, k, out);
         return out;
     }
 
     /// All points with |p - q|^2 <= radius^2, sorted by (distance, index).
-    void radius(const Eigen::Vector3f& q, float radius, Neighbors& out) const {
+    void radius(const Eigen::Vector3f& q, float radius, Neighbours& out) const {
         out.clear();
         auto collect = [&out](Index i, float d) {
             out.indices.push_back(i);
             out.squared_distances.push_back(d);
         };
         for_each_in_radius(q, radius, collect);
-        sort_neighbors(out);
+        sort_neighbours(out);
     }
-    Neighbors radius(const Eigen::Vector3f& q, float r) const {
-        Neighbors out;
+    Neighbours radius(const Eigen::Vector3f& q, float r) const {
+        Neighbours out;
         radius(q, r, out);
         return out;
     }
@@ -258,7 +261,7 @@ private:
 #endif
     }
 
-    static void sort_neighbors(Neighbors& out) {
+    static void sort_neighbours(Neighbours& out) {
         const std::size_t n = out.indices.size();
         std::vector<std::pair<float, Index>> tmp(n);
         for (std::size_t i = 0; i < n; ++i) tmp[i] = {out.squared_distances[i], out.indices[i]};

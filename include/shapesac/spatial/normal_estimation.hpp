@@ -118,7 +118,7 @@ inline NormalEstimate estimate_normals(const PointCloud& cloud, const KdTree& tr
     NormalEstimate out;
     out.normals.resize(n, 3);
     out.curvature.resize(n);
-    Neighbors nb;
+    Neighbours nb;
     const auto& P = cloud.points();
     for (Index i = 0; i < n; ++i) {
         tree.knn(cloud.point(i), options.k, nb);

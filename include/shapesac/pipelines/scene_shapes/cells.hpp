@@ -99,7 +99,7 @@ inline double median_spacing(const PointCloud& cloud, std::uint64_t seed) {
     const spatial::KdTree tree(cloud);
     Random rng(seed ^ 0x5eedULL);
     std::vector<double> d;
-    spatial::Neighbors nb;
+    spatial::Neighbours nb;
     for (int k = 0; k < 256; ++k) {
         tree.knn(cloud.point(Index(rng.uniform_index(std::uint32_t(cloud.size())))), 2, nb);
         if (nb.indices.size() == 2) d.push_back(std::sqrt(double(nb.squared_distances[1])));
