@@ -7,8 +7,10 @@
 // hypotheses) and 1 M points (from memory).
 #include <benchmark/benchmark.h>
 
+#include <shapesac/kernels/plane_batch.hpp>
 #include <shapesac/kernels/plane_distance.hpp>
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <random>
@@ -153,5 +155,104 @@ void BM_KernelPlaneResiduals(benchmark::State& state) {
     k::force_target(saved);
 }
 BENCHMARK(BM_KernelPlaneResiduals)->Apply(target_args);
+
+// ---- batch scoring: 16 hypotheses (the engine's batch) against each block ----
+// Items are point evaluations (points x planes).
+
+constexpr std::size_t kBatch = 16;
+
+const std::array<k::PlaneCoefficients, kBatch>& batch_planes() {
+    static const std::array<k::PlaneCoefficients, kBatch> planes = [] {
+        std::array<k::PlaneCoefficients, kBatch> p{};
+        for (std::size_t j = 0; j < kBatch; ++j) p[j] = {kNx, kNy, kNz, kD + 0.01f * float(j)};
+        return p;
+    }();
+    return planes;
+}
+
+template <class CountBlock>
+void run_batch(benchmark::State& state, Index n, CountBlock count_block) {
+    const Columns& c = columns();
+    std::array<std::size_t, kBatch> counts{};
+    for (auto _ : state) {
+        counts.fill(0);
+        for (Index b = 0; b < n; b += kBlock) count_block(c.x.data() + b, c.y.data() + b, c.z.data() + b, std::min(kBlock, n - b), counts);
+        benchmark::DoNotOptimize(counts.data());
+        benchmark::ClobberMemory();
+    }
+    state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(n) * std::int64_t(kBatch));
+}
+
+template <class Body>
+void on_target(benchmark::State& state, Body body) {
+    const k::Target saved = k::active_target();
+    if (!k::force_target(k::Target(state.range(0)))) {
+        state.SkipWithError("target not supported by this CPU");
+        return;
+    }
+    state.SetLabel(k::name(k::active_target()));
+    body();
+    k::force_target(saved);
+}
+
+/// The batch kernel: four planes per pass over each block.
+void BM_KernelPlaneBatchCount(benchmark::State& state) {
+    on_target(state, [&] {
+        run_batch(state, Index(state.range(1)), [](const float* x, const float* y, const float* z, Index m, auto& counts) {
+            std::array<std::size_t, kBatch> block{};
+            k::count_near_planes(x, y, z, m, batch_planes().data(), kBatch, kT, block.data());
+            for (std::size_t j = 0; j < kBatch; ++j) counts[j] += block[j];
+        });
+    });
+}
+BENCHMARK(BM_KernelPlaneBatchCount)->Apply(target_args);
+
+/// The same batch, one plane per pass (count_near_plane per hypothesis).
+void BM_KernelPlaneBatchOneByOne(benchmark::State& state) {
+    on_target(state, [&] {
+        run_batch(state, Index(state.range(1)), [](const float* x, const float* y, const float* z, Index m, auto& counts) {
+            for (std::size_t j = 0; j < kBatch; ++j) {
+                const k::PlaneCoefficients& p = batch_planes()[j];
+                counts[j] += k::count_near_plane(x, y, z, m, p.nx, p.ny, p.nz, p.d, kT);
+            }
+        });
+    });
+}
+BENCHMARK(BM_KernelPlaneBatchOneByOne)->Apply(target_args);
+
+#if SHAPESAC_KERNELS_X86
+/// A plain four-planes-per-pass loop built for AVX-512 with FMA (-march=native here).
+__attribute__((target("avx512f,avx512bw,avx512vl,avx512dq,fma"), noinline)) void native_count4(const float* x, const float* y,
+                                                                                              const float* z, Index count,
+                                                                                              const k::PlaneCoefficients* p,
+                                                                                              float t, std::size_t* out) {
+    std::uint32_t c0 = 0, c1 = 0, c2 = 0, c3 = 0;
+    for (Index i = 0; i < count; ++i) {
+        c0 += std::abs(x[i] * p[0].nx + y[i] * p[0].ny + z[i] * p[0].nz + p[0].d) < t ? 1u : 0u;
+        c1 += std::abs(x[i] * p[1].nx + y[i] * p[1].ny + z[i] * p[1].nz + p[1].d) < t ? 1u : 0u;
+        c2 += std::abs(x[i] * p[2].nx + y[i] * p[2].ny + z[i] * p[2].nz + p[2].d) < t ? 1u : 0u;
+        c3 += std::abs(x[i] * p[3].nx + y[i] * p[3].ny + z[i] * p[3].nz + p[3].d) < t ? 1u : 0u;
+    }
+    out[0] = c0;
+    out[1] = c1;
+    out[2] = c2;
+    out[3] = c3;
+}
+
+void BM_KernelPlaneBatchNativeLoop(benchmark::State& state) {
+    if (!k::supported(k::Target::Avx512) || !__builtin_cpu_supports("fma")) {
+        state.SkipWithError("no AVX-512 + FMA");
+        return;
+    }
+    run_batch(state, Index(state.range(0)), [](const float* x, const float* y, const float* z, Index m, auto& counts) {
+        std::size_t block[4];
+        for (std::size_t j = 0; j < kBatch; j += 4) {
+            native_count4(x, y, z, m, batch_planes().data() + j, kT, block);
+            for (std::size_t q = 0; q < 4; ++q) counts[j + q] += block[q];
+        }
+    });
+}
+BENCHMARK(BM_KernelPlaneBatchNativeLoop)->Arg(16384)->Arg(1000000);
+#endif
 
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include <shapesac/kernels/bit_mask.hpp>
 #include <shapesac/kernels/height_band.hpp>
+#include <shapesac/kernels/plane_batch.hpp>
 #include <shapesac/kernels/plane_band.hpp>
 #include <shapesac/kernels/plane_distance.hpp>
 #include <shapesac/kernels/surface_facing.hpp>
@@ -112,6 +113,43 @@ TEST_CASE("kernels: plane count and residuals are identical on every target") {
     }
 }
 
+TEST_CASE("kernels: four planes per pass count what the one-plane reference counts, on every target") {
+    const TargetGuard guard;
+    const float t = 0.02f;
+    // The test plane and five tilted or shifted by a few ulps to a few mm, so
+    // every plane's count decides on points at its threshold.
+    const std::vector<k::PlaneCoefficients> planes{{kNx, kNy, kNz, kD},
+                                                   {kNx, kNy, kNz, std::nextafter(kD, 1.f)},
+                                                   {kNx, kNy, kNz, kD + 0.003f},
+                                                   {std::nextafter(kNx, 1.f), kNy, kNz, kD},
+                                                   {kNx, kNy * 0.999f, kNz, kD - 0.01f},
+                                                   {kNx, kNy, std::nextafter(kNz, 0.f), kD}};
+    for (const std::size_t n : {std::size_t(0), std::size_t(1), std::size_t(7), std::size_t(33), std::size_t(2053)}) {
+        const Columns c = near_threshold_columns(n, t, std::uint32_t(n) + 7u);
+        std::vector<std::size_t> reference;
+        for (const k::PlaneCoefficients& p : planes)
+            reference.push_back(k::scalar::count_near_plane(c.x.data(), c.y.data(), c.z.data(), Index(n), p.nx, p.ny, p.nz, p.d, t));
+        if (n == 2053) {
+            CHECK(reference[0] != reference[2]);  // the planes differ in what they count
+            CHECK(reference[0] > n / 8);
+        }
+        std::vector<std::size_t> four(4);
+        k::scalar::count_near_planes4(c.x.data(), c.y.data(), c.z.data(), Index(n), planes.data(), t, four.data());
+        CHECK(four == std::vector<std::size_t>(reference.begin(), reference.begin() + 4));
+        for (const k::Target target : targets()) {
+            CAPTURE(k::name(target));
+            CAPTURE(n);
+            REQUIRE(k::force_target(target));
+            std::fill(four.begin(), four.end(), std::size_t(0));
+            k::count_near_planes4(c.x.data(), c.y.data(), c.z.data(), Index(n), planes.data(), t, four.data());
+            CHECK(four == std::vector<std::size_t>(reference.begin(), reference.begin() + 4));
+            std::vector<std::size_t> all(planes.size());
+            k::count_near_planes(c.x.data(), c.y.data(), c.z.data(), Index(n), planes.data(), planes.size(), t, all.data());
+            CHECK(all == reference);
+        }
+    }
+}
+
 TEST_CASE("kernels: bit mask and its indices match the scalar references") {
     std::mt19937 rng(5);
     std::uniform_real_distribution<float> u(0.f, 1.f);
@@ -185,6 +223,7 @@ TEST_CASE("kernels: the height band and box pick the scalar reference's points")
     CHECK(same_bits(pa, pb));
     CHECK(a.size() > 10);
     CHECK(a.size() < n / 2);
+    }
 }
 
 TEST_CASE("kernels: the surface-facing test on four pixels matches the scalar one per pixel") {

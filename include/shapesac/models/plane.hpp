@@ -10,6 +10,7 @@
 #include <shapesac/core/cloud_view.hpp>
 #include <shapesac/core/error.hpp>
 #include <shapesac/core/types.hpp>
+#include <shapesac/kernels/plane_batch.hpp>
 #include <shapesac/kernels/plane_distance.hpp>
 
 #include <Eigen/Eigenvalues>
@@ -180,6 +181,24 @@ public:
                                   pts.col(2).segment(begin, count).array() * nz + d)
                                      .abs()) < threshold)
                                    .count());
+        }
+    }
+
+    /// count_within for four planes in one pass over the points
+    /// (kernels/plane_batch.hpp): out[q] is planes[q]->count_within's count.
+    template <class View>
+    static void count_within4(const Plane* const* planes, const View& view, Index begin, Index count, float threshold,
+                              std::size_t* out) {
+        if constexpr (View::MapType::InnerStrideAtCompileTime == 1) {
+            kernels::PlaneCoefficients c[4];
+            for (int q = 0; q < 4; ++q)
+                c[q] = {float(planes[q]->normal_.x()), float(planes[q]->normal_.y()), float(planes[q]->normal_.z()),
+                        float(planes[q]->offset_)};
+            const auto& pts = view.points();
+            const float* x = pts.data() + begin;
+            kernels::count_near_planes4(x, x + pts.outerStride(), x + 2 * pts.outerStride(), count, c, threshold, out);
+        } else {
+            for (int q = 0; q < 4; ++q) out[q] = planes[q]->count_within(view, begin, count, threshold);
         }
     }
 

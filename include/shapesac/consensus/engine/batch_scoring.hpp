@@ -44,6 +44,7 @@ public:
     /// Block-major scoring works for every scorer that streams (not MLESAC or LMedS).
     static constexpr bool kBlockMajor = !Scorer::kNeedsAllResiduals;
     static constexpr bool kFused = has_fused_scoring<Scorer, Model, View>::value;
+    static constexpr bool kFused4 = kFused && has_fused_scoring4<Scorer, Model, View>::value;
 
     BatchScorer(const View& view, const Scorer& scorer) : view_(view), scorer_(scorer) {}
 
@@ -143,6 +144,10 @@ private:
         for (Index begin = 0; begin < n && alive > 0; begin += block_) {
             const Index count = std::min(block_, n - begin);
             const std::size_t remaining = std::size_t(n - begin - count);
+            if constexpr (kFused4) {
+                alive -= block_fused4(batch, lo, hi, begin, count, remaining, start_best);
+                continue;
+            }
             for (std::size_t k = lo; k < hi; ++k) {
                 if (batch[k].bailed) continue;
                 bool more = true;
@@ -159,6 +164,43 @@ private:
             }
         }
         for (std::size_t k = lo; k < hi; ++k) batch[k].score = batch[k].bailed ? Score{} : scorer_.finish(accumulators_[k], nullptr, n);
+    }
+
+    /// One block against the live hypotheses of [lo, hi), four per pass over
+    /// the points (the model's count_within4), the last few one by one. Each
+    /// hypothesis gets the count and the early exit it gets scored alone.
+    /// Returns how many stopped.
+    template <class Batch>
+    std::size_t block_fused4(Batch& batch, std::size_t lo, std::size_t hi, Index begin, Index count, std::size_t remaining,
+                             const Score& best) {
+        std::size_t stopped = 0, group[4], g = 0;
+        for (std::size_t k = lo; k < hi; ++k) {
+            if (batch[k].bailed) continue;
+            group[g++] = k;
+            if (g < 4) continue;
+            Accumulator* acc[4];
+            const Model* h[4];
+            bool more[4];
+            for (std::size_t q = 0; q < 4; ++q) {
+                acc[q] = &accumulators_[group[q]];
+                h[q] = &batch[group[q]].model;
+            }
+            scorer_.accumulate_models4(acc, h, view_, begin, count, remaining, best, more);
+            for (std::size_t q = 0; q < 4; ++q)
+                if (!more[q]) {
+                    batch[group[q]].bailed = true;
+                    ++stopped;
+                }
+            g = 0;
+        }
+        for (std::size_t q = 0; q < g; ++q) {
+            const std::size_t k = group[q];
+            if (!scorer_.accumulate_model(accumulators_[k], batch[k].model, view_, begin, count, remaining, best)) {
+                batch[k].bailed = true;
+                ++stopped;
+            }
+        }
+        return stopped;
     }
 
     const View& view_;

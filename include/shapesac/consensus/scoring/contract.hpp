@@ -18,6 +18,8 @@
 //       accumulators add exactly in any order: threads split the cloud;
 //   accumulate_model(acc, model, view, begin, count, remaining, best)
 //       fused scoring straight from the points (no residual buffer);
+//   accumulate_models4(acc[4], model[4], view, begin, count, remaining, best, more[4])
+//       the same for four hypotheses in one pass (the engine's batches);
 //   kBailOut (BailOutStatistic) + cost_bound()
 //       the bail-out test (verification/bail_out_test.hpp) may judge it on a
 //       subset: its statistic is the inlier count, or a cost that is a sum of
@@ -85,6 +87,16 @@ struct has_fused_scoring<Scorer, Model, View,
                          std::void_t<decltype(std::declval<const Scorer&>().accumulate_model(
                              std::declval<typename Scorer::Accumulator&>(), std::declval<const Model&>(), std::declval<const View&>(),
                              Index{}, Index{}, std::size_t{}, std::declval<const Score&>()))>> : std::true_type {};
+
+/// Optional fused hook for four hypotheses: scorer.accumulate_models4(acc, models, view, begin, count, remaining, best, more).
+template <class Scorer, class Model, class View, class = void>
+struct has_fused_scoring4 : std::false_type {};
+template <class Scorer, class Model, class View>
+struct has_fused_scoring4<Scorer, Model, View,
+                          std::void_t<decltype(std::declval<const Scorer&>().accumulate_models4(
+                              std::declval<typename Scorer::Accumulator* const*>(), std::declval<const Model* const*>(),
+                              std::declval<const View&>(), Index{}, Index{}, std::size_t{}, std::declval<const Score&>(),
+                              std::declval<bool*>()))>> : std::true_type {};
 
 /// Optional: the scorer's own inlier band where it has one (MAGSAC++: k sigma_max), else the threshold.
 template <class S, class = void>

@@ -40,6 +40,21 @@ struct InlierCount {
         return -double(acc.inliers + remaining) < best.cost;
     }
 
+    /// Fused path for four hypotheses at once, used when the model offers
+    /// count_within4 (one pass over the block for all four): each accumulator
+    /// gets the count, and more[q] the verdict, that accumulate_model gives.
+    template <class Model, class View>
+    auto accumulate_models4(Accumulator* const* acc, const Model* const* h, const View& view, Index begin, Index count,
+                            std::size_t remaining, const Score& best, bool* more) const
+        -> decltype(Model::count_within4(h, view, begin, count, 0.f, static_cast<std::size_t*>(nullptr)), void()) {
+        std::size_t inside[4];
+        Model::count_within4(h, view, begin, count, threshold_, inside);
+        for (int q = 0; q < 4; ++q) {
+            acc[q]->inliers += inside[q];
+            more[q] = -double(acc[q]->inliers + remaining) < best.cost;
+        }
+    }
+
     /// Counts add exactly in any order, so the engine may split the cloud
     /// between threads and still get the serial score bit for bit.
     static constexpr bool kExactMerge = true;
