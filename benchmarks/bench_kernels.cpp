@@ -7,6 +7,7 @@
 // hypotheses) and 1 M points (from memory).
 #include <benchmark/benchmark.h>
 
+#include <shapesac/kernels/height_band.hpp>
 #include <shapesac/kernels/plane_batch.hpp>
 #include <shapesac/kernels/plane_distance.hpp>
 
@@ -254,5 +255,29 @@ void BM_KernelPlaneBatchNativeLoop(benchmark::State& state) {
 }
 BENCHMARK(BM_KernelPlaneBatchNativeLoop)->Arg(16384)->Arg(1000000);
 #endif
+
+// ---- the tabletop height band: points above a plane, in a box of its frame ----
+
+/// Args: target, points. Items are points; about a quarter are kept.
+void BM_KernelHeightBand(benchmark::State& state) {
+    on_target(state, [&] {
+        const Columns& c = columns();
+        const std::size_t n = std::size_t(state.range(1));
+        // The table z = 1 (rows of the identity), the band 1 cm to 30 cm above it, the box 2 m x 2 m.
+        const k::HeightBand band{1.f, 0.f, 0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 0.f, 1.f, -1.f, 0.3f, 0.01f, 0.002f, -1.f, 1.f, -1.f, 1.f};
+        for (auto _ : state) {
+            float sum = 0.f;
+            std::size_t kept = 0;
+            k::for_each_in_band4(c.x.data(), c.y.data(), c.z.data(), n, band, [&](std::size_t, float tx, float ty) {
+                sum += tx + ty;
+                ++kept;
+            });
+            benchmark::DoNotOptimize(sum);
+            benchmark::DoNotOptimize(kept);
+        }
+        state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(n));
+    });
+}
+BENCHMARK(BM_KernelHeightBand)->Apply(target_args);
 
 }  // namespace

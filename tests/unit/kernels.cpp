@@ -205,24 +205,40 @@ TEST_CASE("kernels: the height band and box pick the scalar reference's points")
     }
     const k::HeightBand band{0.9f, 0.1f, 0.2f, 0.05f, -0.1f, 0.95f, 0.3f, -0.02f, 0.2f, -0.3f, 0.4f, -0.6f,
                              0.4f,  0.01f, 0.002f, -0.5f, 0.6f, -0.4f, 0.7f};
-    std::vector<std::size_t> a, b;
-    std::vector<float> pa, pb;
-    const std::size_t ka = k::for_each_in_band4(X.data(), Y.data(), Z.data(), n, band, [&](std::size_t i, float tx, float ty) {
-        a.push_back(i);
-        pa.push_back(tx);
-        pa.push_back(ty);
-    });
+    std::vector<std::size_t> b;
+    std::vector<float> pb;
     const std::size_t kb = k::scalar::for_each_in_band4(X.data(), Y.data(), Z.data(), n, band, [&](std::size_t i, float tx, float ty) {
         b.push_back(i);
         pb.push_back(tx);
         pb.push_back(ty);
     });
-    CHECK(ka == n - n % 4);
-    CHECK(kb == ka);
-    CHECK(a == b);
-    CHECK(same_bits(pa, pb));
-    CHECK(a.size() > 10);
-    CHECK(a.size() < n / 2);
+    CHECK(kb == n - n % 4);
+    CHECK(b.size() > 10);
+    CHECK(b.size() < n / 2);
+    const TargetGuard guard;
+    for (const k::Target target : targets()) {
+        CAPTURE(k::name(target));
+        REQUIRE(k::force_target(target));
+        // n and a shorter count that leaves a four-point step after the eight-point ones.
+        for (const std::size_t m : {n, std::size_t(1003 - 7)}) {
+            CAPTURE(m);
+            std::vector<std::size_t> a, want;
+            std::vector<float> pa, pwant;
+            for (std::size_t j = 0; j < b.size(); ++j)
+                if (b[j] < m - m % 4) {
+                    want.push_back(b[j]);
+                    pwant.push_back(pb[2 * j]);
+                    pwant.push_back(pb[2 * j + 1]);
+                }
+            const std::size_t ka = k::for_each_in_band4(X.data(), Y.data(), Z.data(), m, band, [&](std::size_t i, float tx, float ty) {
+                a.push_back(i);
+                pa.push_back(tx);
+                pa.push_back(ty);
+            });
+            CHECK(ka == m - m % 4);
+            CHECK(a == want);
+            CHECK(same_bits(pa, pwant));
+        }
     }
 }
 
