@@ -1,11 +1,14 @@
 // The SIMD kernels (include/shapesac/kernels/) per target, beside the plain
 // loop they replace, compiled as this build compiles it and as an AVX-512 +
 // FMA build (-march=native on this machine) compiles it, and the compiler's
-// own multi-versioning (target_clones) of that loop. Items are point
+// own multi-versioning (target_clones) of that loop, and the same count in
+// Eigen's packet math and in xsimd (where its header is found). Items are point
 // evaluations, in blocks of 2048 as the consensus engine scores them, over
 // 16 384 points (in L2, as when a block is scored against a batch of
 // hypotheses) and 1 M points (from memory).
 #include <benchmark/benchmark.h>
+
+#include <Eigen/Core>
 
 #include <shapesac/kernels/height_band.hpp>
 #include <shapesac/kernels/plane_batch.hpp>
@@ -16,6 +19,11 @@
 #include <cstdint>
 #include <random>
 #include <vector>
+
+#if __has_include(<xsimd/xsimd.hpp>)
+#include <xsimd/xsimd.hpp>
+#define SHAPESAC_BENCH_XSIMD 1
+#endif
 
 namespace {
 
@@ -71,6 +79,44 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) std::size_t cloned_
 }
 #endif
 
+/// The count in Eigen's packet math (Eigen/src/Core/arch): the packet width
+/// is the including build's (SSE2 at default flags), fixed at compile time.
+std::size_t eigen_packet_count(const float* x, const float* y, const float* z, Index count, float nx, float ny, float nz, float d,
+                               float t) {
+    namespace ei = Eigen::internal;
+    using P = ei::packet_traits<float>::type;
+    constexpr Index kLanes = Index(ei::packet_traits<float>::size);
+    const P vx = ei::pset1<P>(nx), vy = ei::pset1<P>(ny), vz = ei::pset1<P>(nz), vd = ei::pset1<P>(d), vt = ei::pset1<P>(t);
+    const P one = ei::pset1<P>(1.f);
+    P inside = ei::pset1<P>(0.f);  // lane counts as floats: exact below 2^24 per lane
+    Index i = 0;
+    for (; i + kLanes <= count; i += kLanes) {
+        const P s = ei::padd(ei::padd(ei::padd(ei::pmul(ei::ploadu<P>(x + i), vx), ei::pmul(ei::ploadu<P>(y + i), vy)),
+                                      ei::pmul(ei::ploadu<P>(z + i), vz)),
+                             vd);
+        inside = ei::padd(inside, ei::pand(ei::pcmp_lt(ei::pabs(s), vt), one));
+    }
+    return std::size_t(ei::predux(inside)) + k::scalar::count_near_plane(x + i, y + i, z + i, count - i, nx, ny, nz, d, t);
+}
+
+#if SHAPESAC_BENCH_XSIMD
+/// The count in xsimd (libxsimd-dev): batch<float> of the including build's
+/// architecture (its run-time dispatch needs one translation unit per
+/// architecture, compiled with that architecture's flags).
+std::size_t xsimd_count(const float* x, const float* y, const float* z, Index count, float nx, float ny, float nz, float d, float t) {
+    using B = xsimd::batch<float>;
+    constexpr Index kLanes = Index(B::size);
+    const B vx(nx), vy(ny), vz(nz), vd(d), vt(t), one(1.f), zero(0.f);
+    B inside(0.f);
+    Index i = 0;
+    for (; i + kLanes <= count; i += kLanes) {
+        const B s = ((B::load_unaligned(x + i) * vx + B::load_unaligned(y + i) * vy) + B::load_unaligned(z + i) * vz) + vd;
+        inside += xsimd::select(xsimd::abs(s) < vt, one, zero);
+    }
+    return std::size_t(xsimd::hadd(inside)) + k::scalar::count_near_plane(x + i, y + i, z + i, count - i, nx, ny, nz, d, t);
+}
+#endif
+
 template <class Count>
 void run_count(benchmark::State& state, Count count) {
     const Columns& c = columns();
@@ -121,6 +167,14 @@ BENCHMARK(BM_KernelPlaneCount)->Apply(target_args);
 
 void BM_KernelPlaneCountPlainLoop(benchmark::State& state) { run_count(state, plain_count); }
 BENCHMARK(BM_KernelPlaneCountPlainLoop)->Arg(16384)->Arg(1000000);
+
+void BM_KernelPlaneCountEigenPacket(benchmark::State& state) { run_count(state, eigen_packet_count); }
+BENCHMARK(BM_KernelPlaneCountEigenPacket)->Arg(16384)->Arg(1000000);
+
+#if SHAPESAC_BENCH_XSIMD
+void BM_KernelPlaneCountXsimd(benchmark::State& state) { run_count(state, xsimd_count); }
+BENCHMARK(BM_KernelPlaneCountXsimd)->Arg(16384)->Arg(1000000);
+#endif
 
 #if SHAPESAC_KERNELS_X86
 void BM_KernelPlaneCountNativeLoop(benchmark::State& state) {
