@@ -1,18 +1,29 @@
 // The SIMD kernels (include/shapesac/kernels/) per target, beside the plain
 // loop they replace, compiled as this build compiles it and as an AVX-512 +
 // FMA build (-march=native on this machine) compiles it, and the compiler's
-// own multi-versioning (target_clones) of that loop. Items are point
+// own multi-versioning (target_clones) of that loop, and the same count in
+// Eigen's packet math and in xsimd (where its header is found). Items are point
 // evaluations, in blocks of 2048 as the consensus engine scores them, over
 // 16 384 points (in L2, as when a block is scored against a batch of
 // hypotheses) and 1 M points (from memory).
 #include <benchmark/benchmark.h>
 
+#include <Eigen/Core>
+
+#include <shapesac/kernels/height_band.hpp>
+#include <shapesac/kernels/plane_batch.hpp>
 #include <shapesac/kernels/plane_distance.hpp>
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <random>
 #include <vector>
+
+#if __has_include(<xsimd/xsimd.hpp>)
+#include <xsimd/xsimd.hpp>
+#define SHAPESAC_BENCH_XSIMD 1
+#endif
 
 namespace {
 
@@ -68,6 +79,44 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) std::size_t cloned_
 }
 #endif
 
+/// The count in Eigen's packet math (Eigen/src/Core/arch): the packet width
+/// is the including build's (SSE2 at default flags), fixed at compile time.
+std::size_t eigen_packet_count(const float* x, const float* y, const float* z, Index count, float nx, float ny, float nz, float d,
+                               float t) {
+    namespace ei = Eigen::internal;
+    using P = ei::packet_traits<float>::type;
+    constexpr Index kLanes = Index(ei::packet_traits<float>::size);
+    const P vx = ei::pset1<P>(nx), vy = ei::pset1<P>(ny), vz = ei::pset1<P>(nz), vd = ei::pset1<P>(d), vt = ei::pset1<P>(t);
+    const P one = ei::pset1<P>(1.f);
+    P inside = ei::pset1<P>(0.f);  // lane counts as floats: exact below 2^24 per lane
+    Index i = 0;
+    for (; i + kLanes <= count; i += kLanes) {
+        const P s = ei::padd(ei::padd(ei::padd(ei::pmul(ei::ploadu<P>(x + i), vx), ei::pmul(ei::ploadu<P>(y + i), vy)),
+                                      ei::pmul(ei::ploadu<P>(z + i), vz)),
+                             vd);
+        inside = ei::padd(inside, ei::pand(ei::pcmp_lt(ei::pabs(s), vt), one));
+    }
+    return std::size_t(ei::predux(inside)) + k::scalar::count_near_plane(x + i, y + i, z + i, count - i, nx, ny, nz, d, t);
+}
+
+#if SHAPESAC_BENCH_XSIMD
+/// The count in xsimd (libxsimd-dev): batch<float> of the including build's
+/// architecture (its run-time dispatch needs one translation unit per
+/// architecture, compiled with that architecture's flags).
+std::size_t xsimd_count(const float* x, const float* y, const float* z, Index count, float nx, float ny, float nz, float d, float t) {
+    using B = xsimd::batch<float>;
+    constexpr Index kLanes = Index(B::size);
+    const B vx(nx), vy(ny), vz(nz), vd(d), vt(t), one(1.f), zero(0.f);
+    B inside(0.f);
+    Index i = 0;
+    for (; i + kLanes <= count; i += kLanes) {
+        const B s = ((B::load_unaligned(x + i) * vx + B::load_unaligned(y + i) * vy) + B::load_unaligned(z + i) * vz) + vd;
+        inside += xsimd::select(xsimd::abs(s) < vt, one, zero);
+    }
+    return std::size_t(xsimd::hadd(inside)) + k::scalar::count_near_plane(x + i, y + i, z + i, count - i, nx, ny, nz, d, t);
+}
+#endif
+
 template <class Count>
 void run_count(benchmark::State& state, Count count) {
     const Columns& c = columns();
@@ -119,9 +168,17 @@ BENCHMARK(BM_KernelPlaneCount)->Apply(target_args);
 void BM_KernelPlaneCountPlainLoop(benchmark::State& state) { run_count(state, plain_count); }
 BENCHMARK(BM_KernelPlaneCountPlainLoop)->Arg(16384)->Arg(1000000);
 
+void BM_KernelPlaneCountEigenPacket(benchmark::State& state) { run_count(state, eigen_packet_count); }
+BENCHMARK(BM_KernelPlaneCountEigenPacket)->Arg(16384)->Arg(1000000);
+
+#if SHAPESAC_BENCH_XSIMD
+void BM_KernelPlaneCountXsimd(benchmark::State& state) { run_count(state, xsimd_count); }
+BENCHMARK(BM_KernelPlaneCountXsimd)->Arg(16384)->Arg(1000000);
+#endif
+
 #if SHAPESAC_KERNELS_X86
 void BM_KernelPlaneCountNativeLoop(benchmark::State& state) {
-    if (!k::supported(k::Target::avx512) || !__builtin_cpu_supports("fma")) {
+    if (!k::supported(k::Target::Avx512) || !__builtin_cpu_supports("fma")) {
         state.SkipWithError("no AVX-512 + FMA");
         return;
     }
@@ -153,5 +210,128 @@ void BM_KernelPlaneResiduals(benchmark::State& state) {
     k::force_target(saved);
 }
 BENCHMARK(BM_KernelPlaneResiduals)->Apply(target_args);
+
+// ---- batch scoring: 16 hypotheses (the engine's batch) against each block ----
+// Items are point evaluations (points x planes).
+
+constexpr std::size_t kBatch = 16;
+
+const std::array<k::PlaneCoefficients, kBatch>& batch_planes() {
+    static const std::array<k::PlaneCoefficients, kBatch> planes = [] {
+        std::array<k::PlaneCoefficients, kBatch> p{};
+        for (std::size_t j = 0; j < kBatch; ++j) p[j] = {kNx, kNy, kNz, kD + 0.01f * float(j)};
+        return p;
+    }();
+    return planes;
+}
+
+template <class CountBlock>
+void run_batch(benchmark::State& state, Index n, CountBlock count_block) {
+    const Columns& c = columns();
+    std::array<std::size_t, kBatch> counts{};
+    for (auto _ : state) {
+        counts.fill(0);
+        for (Index b = 0; b < n; b += kBlock) count_block(c.x.data() + b, c.y.data() + b, c.z.data() + b, std::min(kBlock, n - b), counts);
+        benchmark::DoNotOptimize(counts.data());
+        benchmark::ClobberMemory();
+    }
+    state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(n) * std::int64_t(kBatch));
+}
+
+template <class Body>
+void on_target(benchmark::State& state, Body body) {
+    const k::Target saved = k::active_target();
+    if (!k::force_target(k::Target(state.range(0)))) {
+        state.SkipWithError("target not supported by this CPU");
+        return;
+    }
+    state.SetLabel(k::name(k::active_target()));
+    body();
+    k::force_target(saved);
+}
+
+/// The batch kernel: four planes per pass over each block.
+void BM_KernelPlaneBatchCount(benchmark::State& state) {
+    on_target(state, [&] {
+        run_batch(state, Index(state.range(1)), [](const float* x, const float* y, const float* z, Index m, auto& counts) {
+            std::array<std::size_t, kBatch> block{};
+            k::count_near_planes(x, y, z, m, batch_planes().data(), kBatch, kT, block.data());
+            for (std::size_t j = 0; j < kBatch; ++j) counts[j] += block[j];
+        });
+    });
+}
+BENCHMARK(BM_KernelPlaneBatchCount)->Apply(target_args);
+
+/// The same batch, one plane per pass (count_near_plane per hypothesis).
+void BM_KernelPlaneBatchOneByOne(benchmark::State& state) {
+    on_target(state, [&] {
+        run_batch(state, Index(state.range(1)), [](const float* x, const float* y, const float* z, Index m, auto& counts) {
+            for (std::size_t j = 0; j < kBatch; ++j) {
+                const k::PlaneCoefficients& p = batch_planes()[j];
+                counts[j] += k::count_near_plane(x, y, z, m, p.nx, p.ny, p.nz, p.d, kT);
+            }
+        });
+    });
+}
+BENCHMARK(BM_KernelPlaneBatchOneByOne)->Apply(target_args);
+
+#if SHAPESAC_KERNELS_X86
+/// A plain four-planes-per-pass loop built for AVX-512 with FMA (-march=native here).
+__attribute__((target("avx512f,avx512bw,avx512vl,avx512dq,fma"), noinline)) void native_count4(const float* x, const float* y,
+                                                                                              const float* z, Index count,
+                                                                                              const k::PlaneCoefficients* p,
+                                                                                              float t, std::size_t* out) {
+    std::uint32_t c0 = 0, c1 = 0, c2 = 0, c3 = 0;
+    for (Index i = 0; i < count; ++i) {
+        c0 += std::abs(x[i] * p[0].nx + y[i] * p[0].ny + z[i] * p[0].nz + p[0].d) < t ? 1u : 0u;
+        c1 += std::abs(x[i] * p[1].nx + y[i] * p[1].ny + z[i] * p[1].nz + p[1].d) < t ? 1u : 0u;
+        c2 += std::abs(x[i] * p[2].nx + y[i] * p[2].ny + z[i] * p[2].nz + p[2].d) < t ? 1u : 0u;
+        c3 += std::abs(x[i] * p[3].nx + y[i] * p[3].ny + z[i] * p[3].nz + p[3].d) < t ? 1u : 0u;
+    }
+    out[0] = c0;
+    out[1] = c1;
+    out[2] = c2;
+    out[3] = c3;
+}
+
+void BM_KernelPlaneBatchNativeLoop(benchmark::State& state) {
+    if (!k::supported(k::Target::Avx512) || !__builtin_cpu_supports("fma")) {
+        state.SkipWithError("no AVX-512 + FMA");
+        return;
+    }
+    run_batch(state, Index(state.range(0)), [](const float* x, const float* y, const float* z, Index m, auto& counts) {
+        std::size_t block[4];
+        for (std::size_t j = 0; j < kBatch; j += 4) {
+            native_count4(x, y, z, m, batch_planes().data() + j, kT, block);
+            for (std::size_t q = 0; q < 4; ++q) counts[j + q] += block[q];
+        }
+    });
+}
+BENCHMARK(BM_KernelPlaneBatchNativeLoop)->Arg(16384)->Arg(1000000);
+#endif
+
+// ---- the tabletop height band: points above a plane, in a box of its frame ----
+
+/// Args: target, points. Items are points; about a quarter are kept.
+void BM_KernelHeightBand(benchmark::State& state) {
+    on_target(state, [&] {
+        const Columns& c = columns();
+        const std::size_t n = std::size_t(state.range(1));
+        // The table z = 1 (rows of the identity), the band 1 cm to 30 cm above it, the box 2 m x 2 m.
+        const k::HeightBand band{1.f, 0.f, 0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 0.f, 1.f, -1.f, 0.3f, 0.01f, 0.002f, -1.f, 1.f, -1.f, 1.f};
+        for (auto _ : state) {
+            float sum = 0.f;
+            std::size_t kept = 0;
+            k::for_each_in_band4(c.x.data(), c.y.data(), c.z.data(), n, band, [&](std::size_t, float tx, float ty) {
+                sum += tx + ty;
+                ++kept;
+            });
+            benchmark::DoNotOptimize(sum);
+            benchmark::DoNotOptimize(kept);
+        }
+        state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(n));
+    });
+}
+BENCHMARK(BM_KernelHeightBand)->Apply(target_args);
 
 }  // namespace

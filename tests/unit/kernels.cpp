@@ -6,6 +6,7 @@
 
 #include <shapesac/kernels/bit_mask.hpp>
 #include <shapesac/kernels/height_band.hpp>
+#include <shapesac/kernels/plane_batch.hpp>
 #include <shapesac/kernels/plane_band.hpp>
 #include <shapesac/kernels/plane_distance.hpp>
 #include <shapesac/kernels/surface_facing.hpp>
@@ -55,7 +56,7 @@ Columns near_threshold_columns(std::size_t n, float t, std::uint32_t seed) {
 /// Every target this CPU runs, the scalar reference first.
 std::vector<k::Target> targets() {
     std::vector<k::Target> out;
-    for (const k::Target t : {k::Target::scalar, k::Target::sse2, k::Target::avx2, k::Target::avx512})
+    for (const k::Target t : {k::Target::Scalar, k::Target::Sse2, k::Target::Avx2, k::Target::Avx512})
         if (k::supported(t)) out.push_back(t);
     return out;
 }
@@ -75,13 +76,13 @@ bool same_bits(const std::vector<float>& a, const std::vector<float>& b) {
 
 TEST_CASE("kernels: force_target refuses a target the CPU does not run and keeps the active one") {
     const TargetGuard guard;
-    CHECK(k::supported(k::Target::scalar));
-    CHECK(k::force_target(k::Target::scalar));
-    CHECK(k::active_target() == k::Target::scalar);
-    for (const k::Target t : {k::Target::sse2, k::Target::avx2, k::Target::avx512})
+    CHECK(k::supported(k::Target::Scalar));
+    CHECK(k::force_target(k::Target::Scalar));
+    CHECK(k::active_target() == k::Target::Scalar);
+    for (const k::Target t : {k::Target::Sse2, k::Target::Avx2, k::Target::Avx512})
         if (!k::supported(t)) {
             CHECK_FALSE(k::force_target(t));
-            CHECK(k::active_target() == k::Target::scalar);
+            CHECK(k::active_target() == k::Target::Scalar);
         }
     CHECK(k::best_target() == targets().back());
 }
@@ -108,6 +109,43 @@ TEST_CASE("kernels: plane count and residuals are identical on every target") {
             k::plane_residuals(c.x.data(), c.y.data(), c.z.data(), Index(n), kNx, kNy, kNz, kD, r.data());
             CHECK(same_bits(r, reference));
             CHECK(k::count_near_plane(c.x.data(), c.y.data(), c.z.data(), Index(n), kNx, kNy, kNz, kD, t) == below);
+        }
+    }
+}
+
+TEST_CASE("kernels: four planes per pass count what the one-plane reference counts, on every target") {
+    const TargetGuard guard;
+    const float t = 0.02f;
+    // The test plane and five tilted or shifted by a few ulps to a few mm, so
+    // every plane's count decides on points at its threshold.
+    const std::vector<k::PlaneCoefficients> planes{{kNx, kNy, kNz, kD},
+                                                   {kNx, kNy, kNz, std::nextafter(kD, 1.f)},
+                                                   {kNx, kNy, kNz, kD + 0.003f},
+                                                   {std::nextafter(kNx, 1.f), kNy, kNz, kD},
+                                                   {kNx, kNy * 0.999f, kNz, kD - 0.01f},
+                                                   {kNx, kNy, std::nextafter(kNz, 0.f), kD}};
+    for (const std::size_t n : {std::size_t(0), std::size_t(1), std::size_t(7), std::size_t(33), std::size_t(2053)}) {
+        const Columns c = near_threshold_columns(n, t, std::uint32_t(n) + 7u);
+        std::vector<std::size_t> reference;
+        for (const k::PlaneCoefficients& p : planes)
+            reference.push_back(k::scalar::count_near_plane(c.x.data(), c.y.data(), c.z.data(), Index(n), p.nx, p.ny, p.nz, p.d, t));
+        if (n == 2053) {
+            CHECK(reference[0] != reference[2]);  // the planes differ in what they count
+            CHECK(reference[0] > n / 8);
+        }
+        std::vector<std::size_t> four(4);
+        k::scalar::count_near_planes4(c.x.data(), c.y.data(), c.z.data(), Index(n), planes.data(), t, four.data());
+        CHECK(four == std::vector<std::size_t>(reference.begin(), reference.begin() + 4));
+        for (const k::Target target : targets()) {
+            CAPTURE(k::name(target));
+            CAPTURE(n);
+            REQUIRE(k::force_target(target));
+            std::fill(four.begin(), four.end(), std::size_t(0));
+            k::count_near_planes4(c.x.data(), c.y.data(), c.z.data(), Index(n), planes.data(), t, four.data());
+            CHECK(four == std::vector<std::size_t>(reference.begin(), reference.begin() + 4));
+            std::vector<std::size_t> all(planes.size());
+            k::count_near_planes(c.x.data(), c.y.data(), c.z.data(), Index(n), planes.data(), planes.size(), t, all.data());
+            CHECK(all == reference);
         }
     }
 }
@@ -167,24 +205,41 @@ TEST_CASE("kernels: the height band and box pick the scalar reference's points")
     }
     const k::HeightBand band{0.9f, 0.1f, 0.2f, 0.05f, -0.1f, 0.95f, 0.3f, -0.02f, 0.2f, -0.3f, 0.4f, -0.6f,
                              0.4f,  0.01f, 0.002f, -0.5f, 0.6f, -0.4f, 0.7f};
-    std::vector<std::size_t> a, b;
-    std::vector<float> pa, pb;
-    const std::size_t ka = k::for_each_in_band4(X.data(), Y.data(), Z.data(), n, band, [&](std::size_t i, float tx, float ty) {
-        a.push_back(i);
-        pa.push_back(tx);
-        pa.push_back(ty);
-    });
+    std::vector<std::size_t> b;
+    std::vector<float> pb;
     const std::size_t kb = k::scalar::for_each_in_band4(X.data(), Y.data(), Z.data(), n, band, [&](std::size_t i, float tx, float ty) {
         b.push_back(i);
         pb.push_back(tx);
         pb.push_back(ty);
     });
-    CHECK(ka == n - n % 4);
-    CHECK(kb == ka);
-    CHECK(a == b);
-    CHECK(same_bits(pa, pb));
-    CHECK(a.size() > 10);
-    CHECK(a.size() < n / 2);
+    CHECK(kb == n - n % 4);
+    CHECK(b.size() > 10);
+    CHECK(b.size() < n / 2);
+    const TargetGuard guard;
+    for (const k::Target target : targets()) {
+        CAPTURE(k::name(target));
+        REQUIRE(k::force_target(target));
+        // n and a shorter count that leaves a four-point step after the eight-point ones.
+        for (const std::size_t m : {n, std::size_t(1003 - 7)}) {
+            CAPTURE(m);
+            std::vector<std::size_t> a, want;
+            std::vector<float> pa, pwant;
+            for (std::size_t j = 0; j < b.size(); ++j)
+                if (b[j] < m - m % 4) {
+                    want.push_back(b[j]);
+                    pwant.push_back(pb[2 * j]);
+                    pwant.push_back(pb[2 * j + 1]);
+                }
+            const std::size_t ka = k::for_each_in_band4(X.data(), Y.data(), Z.data(), m, band, [&](std::size_t i, float tx, float ty) {
+                a.push_back(i);
+                pa.push_back(tx);
+                pa.push_back(ty);
+            });
+            CHECK(ka == m - m % 4);
+            CHECK(a == want);
+            CHECK(same_bits(pa, pwant));
+        }
+    }
 }
 
 TEST_CASE("kernels: the surface-facing test on four pixels matches the scalar one per pixel") {
