@@ -39,7 +39,7 @@ CommandOutput ObjectsCommand::run(const LoadedInput& input) const {
     out.overlay.mark(result.table.inliers, PointClass::Plane, 1);
     std::uint32_t label = 2;
     for (const auto& o : result.objects)
-        out.overlay.mark(o.indices, o.shape == pipelines::SolidShape::cylinder ? PointClass::Cylinder : PointClass::Box, label++);
+        out.overlay.mark(o.indices, o.shape == pipelines::SolidShape::Cylinder ? PointClass::Cylinder : PointClass::Box, label++);
     return out;
 }
 

@@ -66,7 +66,7 @@ void write_overlay(const fs::path& file, const PointCloud& cloud, const pipeline
     // Each object its own shade: boxes blue, cylinders green, lighter and darker by index.
     for (std::size_t k = 0; k < r.objects.size(); ++k) {
         const auto& o = r.objects[k];
-        const bool cylinder = o.shape == pipelines::SolidShape::cylinder;
+        const bool cylinder = o.shape == pipelines::SolidShape::Cylinder;
         const auto shade = std::uint8_t(40 + (k * 97) % 160);
         for (const Index i : o.indices) {
             std::uint8_t* p = px(i);
@@ -119,7 +119,7 @@ int evaluate(const fs::path& dir, std::size_t groups, std::size_t limit, std::si
         if (!r.table.found()) ++no_table;
         std::vector<eval::DetectedObject> dets;
         for (const auto& o : r.objects)
-            dets.push_back({o.shape == pipelines::SolidShape::cylinder ? sim::ObjectClass::cup : sim::ObjectClass::box, o.center.cast<double>()});
+            dets.push_back({o.shape == pipelines::SolidShape::Cylinder ? sim::ObjectClass::Cup : sim::ObjectClass::Box, o.center.cast<double>()});
         eval::MatchRule rule;
         rule.min_visible_points = min_visible;
         if (truth.table_plane) rule.table_normal = truth.table_plane->normal;
@@ -129,11 +129,11 @@ int evaluate(const fs::path& dir, std::size_t groups, std::size_t limit, std::si
         // its centre, plus the 5 cm of the matching rule).
         std::vector<char> matched(dets.size(), 0);
         for (const auto& m : ev.matches) matched[m.second] = 1;
-        for (const auto& t : truth.objects) distractors += t.object_class == sim::ObjectClass::other && t.visible_points > 0;
+        for (const auto& t : truth.objects) distractors += t.object_class == sim::ObjectClass::Other && t.visible_points > 0;
         for (std::size_t k = 0; k < dets.size(); ++k) {
             if (matched[k]) continue;
             for (const auto& t : truth.objects)
-                if (t.object_class == sim::ObjectClass::other && t.visible_points > 0 &&
+                if (t.object_class == sim::ObjectClass::Other && t.visible_points > 0 &&
                     (t.centre - dets[k].centre).norm() <= 0.5 * t.size.maxCoeff() + 0.05) {
                     ++on_distractors;
                     break;
@@ -143,11 +143,11 @@ int evaluate(const fs::path& dir, std::size_t groups, std::size_t limit, std::si
         ++row.frames;
         for (const auto& t : truth.objects) {
             if (t.visible_points < min_visible) continue;
-            row.cups += t.object_class == sim::ObjectClass::cup;
-            row.boxes += t.object_class == sim::ObjectClass::box;
+            row.cups += t.object_class == sim::ObjectClass::Cup;
+            row.boxes += t.object_class == sim::ObjectClass::Box;
         }
-        row.cup += ev.per_class[sim::ObjectClass::cup];
-        row.box += ev.per_class[sim::ObjectClass::box];
+        row.cup += ev.per_class[sim::ObjectClass::Cup];
+        row.box += ev.per_class[sim::ObjectClass::Box];
     }
     eval::print_progress(scenes.size(), scenes.size());
 
@@ -320,7 +320,7 @@ int main(int argc, char** argv) {
         }
         for (const auto& o : r.objects) {
             const std::string on = o.support < 0 ? std::string("the table") : "object " + std::to_string(o.support);
-            if (o.shape == pipelines::SolidShape::cylinder)
+            if (o.shape == pipelines::SolidShape::Cylinder)
                 std::printf("%s: centre (%.3f, %.3f, %.3f) m, axis (%.2f, %.2f, %.2f), radius %.3f m, length %.3f m, on %s, %zu points, inlier share %.2f\n",
                             pipelines::to_string(o.label), o.center.x(), o.center.y(), o.center.z(), o.axis.x(), o.axis.y(), o.axis.z(), o.radius,
                             o.size.z(), on.c_str(), o.indices.size(), o.inlier_share);

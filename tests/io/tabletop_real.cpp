@@ -47,7 +47,7 @@ TEST_CASE("paper 003 pipeline on the 45 mOSD learn scenes: precision and recall 
         for (const auto& o : r.objects) {
             dets.push_back(o.indices);
             // The JSON contract's fields hold together: shape and label agree, sizes are physical.
-            CHECK((o.shape == pipelines::SolidShape::cylinder) == (o.label != pipelines::ObjectLabel::Box));
+            CHECK((o.shape == pipelines::SolidShape::Cylinder) == (o.label != pipelines::ObjectLabel::Box));
             CHECK(o.size.minCoeff() > 0.f);
             CHECK(o.size.maxCoeff() <= 0.5f);
             CHECK(std::abs(o.rotation.determinant() - 1.f) < 1e-3f);
@@ -63,10 +63,10 @@ TEST_CASE("paper 003 pipeline on the 45 mOSD learn scenes: precision and recall 
         double precision, recall;
     };
     // Now: boxes 100 % / 100 %, stacked 100 % / 100 %, occluded 100 % / 100 %, cylindric 97.1 % / 86.8 %.
-    const Floor floors[] = {{eval::OsdCategory::boxes, 0.95, 0.97},
-                            {eval::OsdCategory::stacked, 0.95, 0.95},
-                            {eval::OsdCategory::occluded, 0.95, 0.93},
-                            {eval::OsdCategory::cylindric, 0.95, 0.84}};
+    const Floor floors[] = {{eval::OsdCategory::Boxes, 0.95, 0.97},
+                            {eval::OsdCategory::Stacked, 0.95, 0.95},
+                            {eval::OsdCategory::Occluded, 0.95, 0.93},
+                            {eval::OsdCategory::Cylindric, 0.95, 0.84}};
     for (const Floor& f : floors) {
         const eval::LabelledCounts& k = per[f.category];
         const std::string category = eval::to_string(f.category);
@@ -110,10 +110,10 @@ TEST_CASE("labelled evaluation: the overlap rule, paper 003's rule and merged ob
         CHECK_THROWS_WITH_AS(eval::evaluate_labelled_detections(labels, d), doctest::Contains("99"), InvalidArgument);
     }
     SUBCASE("OSD's categories from file names") {
-        CHECK(eval::osd_category_of_name("learn16") == eval::OsdCategory::boxes);
-        CHECK(eval::osd_category_of_name("learn17") == eval::OsdCategory::stacked);
-        CHECK(eval::osd_category_of_name("learn44") == eval::OsdCategory::cylindric);
-        CHECK(eval::osd_category_of_name("test50") == eval::OsdCategory::mixed);
-        CHECK(eval::osd_category_of_name("scene_000001") == eval::OsdCategory::unknown);
+        CHECK(eval::osd_category_of_name("learn16") == eval::OsdCategory::Boxes);
+        CHECK(eval::osd_category_of_name("learn17") == eval::OsdCategory::Stacked);
+        CHECK(eval::osd_category_of_name("learn44") == eval::OsdCategory::Cylindric);
+        CHECK(eval::osd_category_of_name("test50") == eval::OsdCategory::Mixed);
+        CHECK(eval::osd_category_of_name("scene_000001") == eval::OsdCategory::Unknown);
     }
 }

@@ -36,7 +36,7 @@ Frame render_tabletop(std::uint64_t seed, bool ideal = false, const sim::Tableto
 std::vector<eval::DetectedObject> as_eval(const pipelines::TabletopObjectsResult& r) {
     std::vector<eval::DetectedObject> out;
     for (const auto& o : r.objects)
-        out.push_back({o.shape == pipelines::SolidShape::cylinder ? sim::ObjectClass::cup : sim::ObjectClass::box, o.center.cast<double>()});
+        out.push_back({o.shape == pipelines::SolidShape::Cylinder ? sim::ObjectClass::Cup : sim::ObjectClass::Box, o.center.cast<double>()});
     return out;
 }
 
@@ -77,7 +77,7 @@ TEST_CASE("paper 003 pipeline: cups and boxes of simulated scenes against the tr
             // range), clang's build measured one box of seed 103 2.8 cm short
             // (g++'s: within 2 cm); the 200-scene evaluation matches by centre.
             CHECK(std::abs(double(det.height) - truth.height) < 0.03);
-            if (det.shape == pipelines::SolidShape::cylinder) {
+            if (det.shape == pipelines::SolidShape::Cylinder) {
                 CHECK(std::abs(double(det.radius) - truth.radius) < 0.012);
             } else {
                 CHECK((footprint(det.size.cast<double>()) - footprint(truth.size)).cwiseAbs().maxCoeff() < 0.03);
@@ -88,7 +88,7 @@ TEST_CASE("paper 003 pipeline: cups and boxes of simulated scenes against the tr
         }
     }
     REQUIRE(frames >= 10);
-    const auto cups = total.per_class[sim::ObjectClass::cup], boxes = total.per_class[sim::ObjectClass::box];
+    const auto cups = total.per_class[sim::ObjectClass::Cup], boxes = total.per_class[sim::ObjectClass::Box];
     MESSAGE("cups: TP " << cups.true_positives << " FP " << cups.false_positives << " FN " << cups.false_negatives);
     MESSAGE("boxes: TP " << boxes.true_positives << " FP " << boxes.false_positives << " FN " << boxes.false_negatives);
     REQUIRE(cups.true_positives + cups.false_negatives >= 15);
@@ -122,7 +122,7 @@ TEST_CASE("paper 003 pipeline: a noise-free cup and box are measured to millimet
             const auto& truth = f.truth.objects[t];
             const auto& det = r.objects[k];
             ++measured;
-            if (det.shape == pipelines::SolidShape::cylinder) {
+            if (det.shape == pipelines::SolidShape::Cylinder) {
                 CHECK(std::abs(double(det.radius) - truth.radius) < 0.003);
                 // The circle centre on the table (paper 003's point B).
                 Eigen::Vector3d d = det.center.cast<double>() - truth.centre;
@@ -225,7 +225,7 @@ TEST_CASE("paper 003 pipeline: hostile input gives a result that says why, or a 
         prm.box_height_min = prm.box_height_max = 0.12;
         const Frame f = render_tabletop(11, false, prm);
         std::size_t boxes = 0;
-        for (const auto& t : f.truth.objects) boxes += t.object_class == sim::ObjectClass::box && t.visible_points > 1000;
+        for (const auto& t : f.truth.objects) boxes += t.object_class == sim::ObjectClass::Box && t.visible_points > 1000;
         REQUIRE(boxes == 1);
         const auto r = pipelines::detect_tabletop_objects(f.frame.cloud);
         for (const auto& o : r.objects) CHECK(o.size.maxCoeff() <= 0.5f);
@@ -277,7 +277,7 @@ TEST_CASE("paper 003 pipeline: deterministic for the same input and seed") {
     CHECK(pipelines::to_string(ObjectLabel::Cup) == std::string("cup"));
     CHECK(pipelines::to_string(ObjectLabel::Box) == std::string("box"));
     CHECK(pipelines::to_string(ObjectLabel::Cylinder) == std::string("cylinder"));
-    CHECK(pipelines::to_string(pipelines::SolidShape::cuboid) == std::string("cuboid"));
+    CHECK(pipelines::to_string(pipelines::SolidShape::Cuboid) == std::string("cuboid"));
 }
 
 TEST_CASE("paper 003 pipeline: the sampled quantiles equal the selection's, duplicates, sorted input and all") {

@@ -190,7 +190,7 @@ inline NodeMarker object_marker(const pipelines::DetectedObject& o, int id) {
     NodeMarker m;
     m.id = id;
     m.position = o.center.cast<double>();
-    if (o.shape == pipelines::SolidShape::cylinder) {
+    if (o.shape == pipelines::SolidShape::Cylinder) {
         m.type = NodeMarker::Type::Cylinder;
         m.ns = o.label == pipelines::ObjectLabel::Cup ? "cups" : "cylinders";
         m.orientation = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), o.axis.cast<double>().normalized());

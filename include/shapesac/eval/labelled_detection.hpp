@@ -122,25 +122,41 @@ inline LabelledCounts evaluate_labelled_detections(const std::vector<std::uint32
 /// (the database's README: learn 0-16 boxes, 17-24 stacked boxes, 25-32
 /// occluded objects, 33-44 cylindric objects; test 0-15, 16-23, 24-30, 31-42,
 /// then 43-54 mixed objects and 55-65 complex scenes).
-enum class OsdCategory { boxes, stacked, occluded, cylindric, mixed, complex, unknown };
+enum class OsdCategory {
+    Boxes,
+    Stacked,
+    Occluded,
+    Cylindric,
+    Mixed,
+    Complex,
+    Unknown,
+    // The earlier spellings, kept for existing code (to_string's names are unchanged).
+    boxes [[deprecated("use OsdCategory::Boxes")]] = Boxes,
+    stacked [[deprecated("use OsdCategory::Stacked")]] = Stacked,
+    occluded [[deprecated("use OsdCategory::Occluded")]] = Occluded,
+    cylindric [[deprecated("use OsdCategory::Cylindric")]] = Cylindric,
+    mixed [[deprecated("use OsdCategory::Mixed")]] = Mixed,
+    complex [[deprecated("use OsdCategory::Complex")]] = Complex,
+    unknown [[deprecated("use OsdCategory::Unknown")]] = Unknown
+};
 
 inline const char* to_string(OsdCategory c) noexcept {
     switch (c) {
-        case OsdCategory::boxes: return "boxes";
-        case OsdCategory::stacked: return "stacked";
-        case OsdCategory::occluded: return "occluded";
-        case OsdCategory::cylindric: return "cylindric";
-        case OsdCategory::mixed: return "mixed";
-        case OsdCategory::complex: return "complex";
+        case OsdCategory::Boxes: return "boxes";
+        case OsdCategory::Stacked: return "stacked";
+        case OsdCategory::Occluded: return "occluded";
+        case OsdCategory::Cylindric: return "cylindric";
+        case OsdCategory::Mixed: return "mixed";
+        case OsdCategory::Complex: return "complex";
         default: return "unknown";
     }
 }
 
 inline OsdCategory osd_category(bool learn_set, int number) noexcept {
-    if (number < 0) return OsdCategory::unknown;
+    if (number < 0) return OsdCategory::Unknown;
     const int learn_ends[] = {16, 24, 32, 44}, test_ends[] = {15, 23, 30, 42, 54, 65};
-    const OsdCategory order[] = {OsdCategory::boxes, OsdCategory::stacked, OsdCategory::occluded, OsdCategory::cylindric,
-                                 OsdCategory::mixed, OsdCategory::complex};
+    const OsdCategory order[] = {OsdCategory::Boxes, OsdCategory::Stacked, OsdCategory::Occluded, OsdCategory::Cylindric,
+                                 OsdCategory::Mixed, OsdCategory::Complex};
     if (learn_set) {
         for (int k = 0; k < 4; ++k)
             if (number <= learn_ends[k]) return order[k];
@@ -148,7 +164,7 @@ inline OsdCategory osd_category(bool learn_set, int number) noexcept {
         for (int k = 0; k < 6; ++k)
             if (number <= test_ends[k]) return order[k];
     }
-    return OsdCategory::unknown;
+    return OsdCategory::Unknown;
 }
 
 /// The category of a file named like OSD's frames ("learn12.pcd",
@@ -165,7 +181,7 @@ inline OsdCategory osd_category_of_name(const std::string& stem) {
     };
     if (const int n = number_after("learn"); n >= 0) return osd_category(true, n);
     if (const int n = number_after("test"); n >= 0) return osd_category(false, n);
-    return OsdCategory::unknown;
+    return OsdCategory::Unknown;
 }
 
 }  // namespace shapesac::eval

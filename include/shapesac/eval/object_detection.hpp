@@ -26,7 +26,7 @@
 namespace shapesac::eval {
 
 struct DetectedObject {
-    sim::ObjectClass object_class = sim::ObjectClass::other;
+    sim::ObjectClass object_class = sim::ObjectClass::Other;
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();
 };
 

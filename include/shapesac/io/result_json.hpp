@@ -116,7 +116,7 @@ inline nlohmann::json table_result_json(const pipelines::TablePlaneResult& resul
 /// or the index of the object it stands on), "points", "inlier_share".
 inline nlohmann::json object_json(const pipelines::DetectedObject& o) {
     nlohmann::json j{{"label", pipelines::to_string(o.label)}, {"shape", pipelines::to_string(o.shape)}, {"center", vec_json(o.center)}};
-    if (o.shape == pipelines::SolidShape::cylinder) {
+    if (o.shape == pipelines::SolidShape::Cylinder) {
         j["radius"] = number_json(o.radius);
         j["axis"] = vec_json(o.axis);
         j["length"] = number_json(o.size.z());

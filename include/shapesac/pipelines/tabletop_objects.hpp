@@ -58,11 +58,11 @@ inline const char* to_string(ObjectLabel label) noexcept {
 
 using tabletop::SolidShape;
 
-inline const char* to_string(SolidShape shape) noexcept { return shape == SolidShape::cylinder ? "cylinder" : "cuboid"; }
+inline const char* to_string(SolidShape shape) noexcept { return shape == SolidShape::Cylinder ? "cylinder" : "cuboid"; }
 
 struct DetectedObject {
     ObjectLabel label = ObjectLabel::Cup;
-    SolidShape shape = SolidShape::cylinder;
+    SolidShape shape = SolidShape::Cylinder;
     /// Camera frame, metres: the solid's centre (a cylinder's on its axis,
     /// half way along it; an upright cup's is paper 003's point B raised to
     /// half the cup's height).
@@ -118,11 +118,11 @@ inline DetectedObject as_detected(const SolidObject& s, const Eigen::Isometry3d&
     d.inlier_share = f.inlier_share;
     // The vertical extent: the half extents projected on the table normal.
     d.height = float((f.rotation.transpose() * Eigen::Vector3d::UnitZ()).cwiseAbs().dot(f.size));
-    if (f.shape == SolidShape::cylinder) {  // the axis's share of the length, the cross-section's of the diameter
+    if (f.shape == SolidShape::Cylinder) {  // the axis's share of the length, the cross-section's of the diameter
         const double c = std::abs(f.rotation(2, 2)), sine = std::sqrt(std::max(0.0, 1.0 - c * c));
         d.height = float(c * f.size.z() + 2.0 * f.radius * sine);
     }
-    if (f.shape == SolidShape::cuboid) {
+    if (f.shape == SolidShape::Cuboid) {
         d.label = ObjectLabel::Box;
     } else {
         // Paper 003's cup: an upright cylinder within the cup's radius and height limits.
@@ -148,7 +148,7 @@ inline std::size_t paper_objects(const PointCloud& objects_cloud, const PointMat
     spatial::ClusteringOptions co;
     co.tolerance = options.cluster_tolerance;
     co.min_size = Index(options.min_cluster_points);
-    co.search = spatial::ClusterSearch::automatic;  // the organized fast path on depth frames
+    co.search = spatial::ClusterSearch::Automatic;  // the organized fast path on depth frames
     co.pixel_window = options.cluster_pixel_window;
     const auto regions = spatial::euclidean_clusters(objects_cloud, co);
     std::size_t found = 0;

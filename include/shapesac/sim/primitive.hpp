@@ -39,11 +39,11 @@ enum class ObjectClass : std::uint8_t {
     ceiling [[deprecated("use ObjectClass::Ceiling")]] = Ceiling,
     table [[deprecated("use ObjectClass::Table")]] = Table,
     chair [[deprecated("use ObjectClass::Chair")]] = Chair,
-    cup = Cup,
-    box = Box,
+    cup [[deprecated("use ObjectClass::Cup")]] = Cup,
+    box [[deprecated("use ObjectClass::Box")]] = Box,
     hand [[deprecated("use ObjectClass::Hand")]] = Hand,
     shell [[deprecated("use ObjectClass::Shell")]] = Shell,
-    other = Other
+    other [[deprecated("use ObjectClass::Other")]] = Other
 };
 
 inline const char* to_string(ObjectClass c) noexcept {

@@ -43,7 +43,7 @@ enum class ClusterSearch {
     KdTree,
     Organized,
     // The earlier spellings, kept for existing code.
-    automatic = Automatic,
+    automatic [[deprecated("use ClusterSearch::Automatic")]] = Automatic,
     kd_tree [[deprecated("use ClusterSearch::KdTree")]] = KdTree,
     organized [[deprecated("use ClusterSearch::Organized")]] = Organized
 };

@@ -44,7 +44,7 @@ struct Neighbours {
 };
 
 /// The earlier spelling, kept for existing code.
-using Neighbors = Neighbours;
+using Neighbors [[deprecated("use spatial::Neighbours")]] = Neighbours;
 
 namespace detail {
 

@@ -517,30 +517,8 @@ private:
             }
         }
         const Index min_points = options_.min_points_per_voxel;
-        if (min_points > 1) drop_small_voxels(result, pts, nrm, view.has_normals(), min_points);
+        if (min_points > 1) detail::drop_small_voxels(result, pts, nrm, view.has_normals(), min_points);
         result.cloud = shapesac::detail::OrganizedCloudAssembly::adopt_finite(std::move(pts), std::move(nrm));
-    }
-
-    /// Removes the voxels with fewer than min_points points and renumbers
-    /// the rest (order kept); their points get kDropped.
-    static void drop_small_voxels(VoxelGridResult& result, PointMatrix& pts, PointMatrix& nrm, bool normals, Index min_points) {
-        const std::size_t runs = result.counts.size();
-        std::vector<Index> renumber(runs);
-        Index kept = 0;
-        for (std::size_t u = 0; u < runs; ++u) {
-            const bool keep = result.counts[u] >= min_points;
-            renumber[u] = keep ? kept : VoxelGridResult::kDropped;
-            if (!keep) continue;
-            result.counts[kept] = result.counts[u];
-            pts.row(Eigen::Index(kept)) = pts.row(Eigen::Index(u));
-            if (normals) nrm.row(Eigen::Index(kept)) = nrm.row(Eigen::Index(u));
-            ++kept;
-        }
-        if (kept == runs) return;
-        result.counts.resize(kept);
-        pts.conservativeResize(Eigen::Index(kept), 3);
-        if (normals) nrm.conservativeResize(Eigen::Index(kept), 3);
-        for (Index& l : result.voxel_of) l = renumber[l];
     }
 
     VoxelGridOptions options_;

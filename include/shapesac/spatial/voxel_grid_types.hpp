@@ -1,5 +1,6 @@
 // shapesac/spatial/voxel_grid_types.hpp — the voxel grid's options and result,
-// and the small exact arithmetic its sweeps share (spatial/voxel_grid.hpp).
+// the small exact arithmetic its sweeps share, and the min-points filter
+// of its result (spatial/voxel_grid.hpp).
 #pragma once
 
 #include <shapesac/core/point_cloud.hpp>
@@ -49,6 +50,28 @@ struct InverseCounts {
     }
     double operator()(Index c) const noexcept { return c < kSize ? inv[c] : 1.0 / double(c); }
 };
+
+/// Removes the voxels with fewer than min_points points and renumbers
+/// the rest (order kept); their points get kDropped.
+inline void drop_small_voxels(VoxelGridResult& result, PointMatrix& pts, PointMatrix& nrm, bool normals, Index min_points) {
+    const std::size_t runs = result.counts.size();
+    std::vector<Index> renumber(runs);
+    Index kept = 0;
+    for (std::size_t u = 0; u < runs; ++u) {
+        const bool keep = result.counts[u] >= min_points;
+        renumber[u] = keep ? kept : VoxelGridResult::kDropped;
+        if (!keep) continue;
+        result.counts[kept] = result.counts[u];
+        pts.row(Eigen::Index(kept)) = pts.row(Eigen::Index(u));
+        if (normals) nrm.row(Eigen::Index(kept)) = nrm.row(Eigen::Index(u));
+        ++kept;
+    }
+    if (kept == runs) return;
+    result.counts.resize(kept);
+    pts.conservativeResize(Eigen::Index(kept), 3);
+    if (normals) nrm.conservativeResize(Eigen::Index(kept), 3);
+    for (Index& l : result.voxel_of) l = renumber[l];
+}
 
 }  // namespace detail
 

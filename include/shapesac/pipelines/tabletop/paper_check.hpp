@@ -63,7 +63,7 @@ inline std::optional<SolidObject> paper_region_object(const PointCloud& cloud, c
     SolidFit& f = obj.fit;
     f.upright = true;
     if (cup && (!box || cup->cost <= box->cost)) {
-        f.shape = SolidShape::cylinder;
+        f.shape = SolidShape::Cylinder;
         f.radius = cup->circle.radius();
         f.center = Eigen::Vector3d(cup->circle.center().x(), cup->circle.center().y(), 0.5 * cup->height);
         f.rotation = Eigen::Matrix3d::Identity();
@@ -71,7 +71,7 @@ inline std::optional<SolidObject> paper_region_object(const PointCloud& cloud, c
         f.inlier_share = cup->inlier_share;
         f.cost = cup->cost;
     } else if (box) {
-        f.shape = SolidShape::cuboid;
+        f.shape = SolidShape::Cuboid;
         f.center = box->center;
         f.rotation = box->rotation;
         f.size = box->size;

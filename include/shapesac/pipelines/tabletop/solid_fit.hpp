@@ -39,7 +39,13 @@
 
 namespace shapesac::pipelines::tabletop {
 
-enum class SolidShape { cuboid, cylinder };
+enum class SolidShape {
+    Cuboid,
+    Cylinder,
+    // The earlier spellings, kept for existing code (the JSON's "shape" strings are unchanged).
+    cuboid [[deprecated("use SolidShape::Cuboid")]] = Cuboid,
+    cylinder [[deprecated("use SolidShape::Cylinder")]] = Cylinder
+};
 
 /// A cylinder's wall normals against its radial directions: the least mean cosine (see fit_solid_cylinder).
 inline constexpr double kMinWallCosine = 0.85;
@@ -47,7 +53,7 @@ inline constexpr double kMinWallCosine = 0.85;
 inline constexpr double kOpenInsideShare = 0.1;
 
 struct SolidFit {
-    SolidShape shape = SolidShape::cuboid;
+    SolidShape shape = SolidShape::Cuboid;
     /// Table frame (z up). Cuboid: columns = the box's axes, extents along
     /// them; cylinder: column 2 = the axis, size = (2r, 2r, length).
     Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
@@ -420,7 +426,7 @@ inline std::optional<SolidFit> fit_solid_cuboid(const SolidPoints& s, double thr
         return std::nullopt;
     }
     SolidFit fit;
-    fit.shape = SolidShape::cuboid;
+    fit.shape = SolidShape::Cuboid;
     fit.rotation = *axes;
     fit.faces = int(dirs.size());
     fit.upright = std::abs(fit.rotation(2, 2)) >= cos_tol;
@@ -494,7 +500,7 @@ inline std::optional<SolidFit> fit_solid_cylinder(const SolidPoints& s, double t
     }
     const double cos_tol = std::cos(deg_to_rad(o.face_angle_tolerance_deg));
     SolidFit fit;
-    fit.shape = SolidShape::cylinder;
+    fit.shape = SolidShape::Cylinder;
     fit.radius = rad;
     fit.upright = axis.z() >= cos_tol;
     const auto [t0, t1] = detail::axis_extent(s, p0, axis);

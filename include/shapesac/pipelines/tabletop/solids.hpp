@@ -157,7 +157,7 @@ struct SeeThroughFrame {
 /// behind it); a cylinder's is the square prism inscribed in it.
 inline std::size_t points_seen_through(const SolidFit& f, const std::vector<std::int32_t>& own, const SeeThroughFrame& frame) {
     Eigen::Vector3d h = 0.5 * f.size;
-    if (f.shape == SolidShape::cylinder) h.x() = h.y() = f.radius * 0.7071067811865476;
+    if (f.shape == SolidShape::Cylinder) h.x() = h.y() = f.radius * 0.7071067811865476;
     h.array() -= frame.margin;
     if ((h.array() <= 0.0).any()) return 0;
     const Eigen::Vector3d camera = frame.table_from_sensor.translation();
@@ -214,7 +214,7 @@ inline void drop_see_through(std::vector<SolidObject>& objects, const SeeThrough
         std::size_t through = 0;
         if (!obj.paper && !solid_holds(obj.fit, obj.members, frame, through)) {
             std::string why = std::to_string(obj.members.size()) + " points: " + std::to_string(through) + " points seen through its " +
-                              (obj.fit.shape == SolidShape::cylinder ? "cylinder" : "box");
+                              (obj.fit.shape == SolidShape::Cylinder ? "cylinder" : "box");
             refused.push_back({std::move(obj.points), std::move(obj.members), std::move(why)});
             continue;
         }
@@ -256,7 +256,7 @@ inline double share_inside(const SolidFit& f, const SolidPoints& s, double tol) 
     std::size_t in = 0;
     for (Eigen::Index i = 0; i < s.q.rows(); ++i) {
         const Eigen::Vector3d q = f.rotation.transpose() * (s.q.row(i).transpose() - f.center);
-        in += f.shape == SolidShape::cylinder ? q.head<2>().norm() <= f.radius + tol && std::abs(q.z()) <= h.z()
+        in += f.shape == SolidShape::Cylinder ? q.head<2>().norm() <= f.radius + tol && std::abs(q.z()) <= h.z()
                                               : (q.cwiseAbs().array() <= h.array()).all();
     }
     return double(in) / double(s.q.rows());
@@ -296,7 +296,7 @@ inline void merge_parts(std::vector<SolidObject>& objects, const SeeThroughFrame
                 if (std::abs(A.top - B.top) > o.support_tolerance) continue;
                 const Eigen::Matrix3d turn = A.fit.rotation.transpose() * B.fit.rotation;
                 const double cos_tol = std::cos(deg_to_rad(o.face_angle_tolerance_deg));
-                if (A.fit.shape == SolidShape::cuboid ? turn.cwiseAbs().colwise().maxCoeff().minCoeff() < cos_tol
+                if (A.fit.shape == SolidShape::Cuboid ? turn.cwiseAbs().colwise().maxCoeff().minCoeff() < cos_tol
                                                       : std::abs(turn(2, 2)) < cos_tol)
                     continue;
                 const SolidPoints u = joined(A.points, B.points);

@@ -96,7 +96,7 @@ inline SurfaceGraph surface_graph(const PointCloud& cloud, const SurfaceGraphOpt
         }
     } else if (n > 1) {
         const spatial::KdTree tree(cloud);
-        spatial::Neighbors nb;
+        spatial::Neighbours nb;
         const float r2 = o.knn_radius * o.knn_radius;
         for (std::size_t i = 0; i < n; ++i) {
             tree.knn(cloud.point(Index(i)), o.knn + 1, nb);
