@@ -20,6 +20,7 @@
 #include <shapesac/models/cuboid.hpp>
 #include <shapesac/models/plane.hpp>
 #include <shapesac/pipelines/tabletop/options.hpp>
+#include <shapesac/pipelines/tabletop/rectangle_fill.hpp>
 #include <shapesac/pipelines/tabletop/region.hpp>
 #include <shapesac/spatial/plane_hull.hpp>
 
@@ -173,15 +174,9 @@ inline bool tops_are_rectangles(const PointMatrix& q, const std::vector<BoxFace>
         if (!f.horizontal || f.members.size() < 3) continue;
         PointMatrix flat(Eigen::Index(f.members.size()), 3);
         for (std::size_t j = 0; j < f.members.size(); ++j) flat.row(Eigen::Index(j)) << q(f.members[j], 0), q(f.members[j], 1), 0.f;
-        const auto hull = spatial::plane_hull(PointCloud(std::move(flat)), Eigen::Vector3f::UnitZ(), 0.f);
-        if (hull.polygon_2d.size() < 3 || !(hull.area > 0)) continue;
-        Eigen::Matrix<double, Eigen::Dynamic, 2> corners(Eigen::Index(hull.polygon_2d.size()), 2);
-        for (std::size_t j = 0; j < hull.polygon_2d.size(); ++j) corners.row(Eigen::Index(j)) = hull.polygon_2d[j].transpose();
-        const double th = shapesac::detail::min_area_rectangle_angle(corners);
-        const Eigen::Vector2d a(std::cos(th), std::sin(th)), b(-std::sin(th), std::cos(th));
-        const Eigen::VectorXd pa = corners * a, pb = corners * b;
-        const double rect = (pa.maxCoeff() - pa.minCoeff()) * (pb.maxCoeff() - pb.minCoeff());
-        const double fill = rect > 0 ? hull.area / rect : 0.0;
+        const std::optional<double> filled = rectangle_fill(std::move(flat));
+        if (!filled) continue;
+        const double fill = *filled;
         if (fill < min_fill) {
             why = "the top fills " + std::to_string(fill) + " of its rectangle (not rectangular)";
             return false;

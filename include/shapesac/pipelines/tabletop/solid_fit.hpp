@@ -27,6 +27,7 @@
 #include <shapesac/models/cuboid.hpp>
 #include <shapesac/models/cylinder.hpp>
 #include <shapesac/pipelines/tabletop/options.hpp>
+#include <shapesac/pipelines/tabletop/rectangle_fill.hpp>
 #include <shapesac/pipelines/tabletop/region.hpp>
 #include <shapesac/pipelines/tabletop/surface_segments.hpp>
 #include <shapesac/spatial/plane_hull.hpp>
@@ -202,15 +203,7 @@ inline double face_fill(const SolidPoints& s, const Eigen::Vector3d& normal) {
         if (s.face[std::size_t(i)] >= 0) flat.row(m++) << float(s.q.row(i).dot(u.transpose())), float(s.q.row(i).dot(v.transpose())), 0.f;
     if (m < 3) return 0.0;
     flat.conservativeResize(m, 3);
-    const auto hull = spatial::plane_hull(PointCloud(std::move(flat)), Eigen::Vector3f::UnitZ(), 0.f);
-    if (hull.polygon_2d.size() < 3 || !(hull.area > 0)) return 0.0;
-    Eigen::Matrix<double, Eigen::Dynamic, 2> corners(Eigen::Index(hull.polygon_2d.size()), 2);
-    for (std::size_t j = 0; j < hull.polygon_2d.size(); ++j) corners.row(Eigen::Index(j)) = hull.polygon_2d[j].transpose();
-    const double th = shapesac::detail::min_area_rectangle_angle(corners);
-    const Eigen::Vector2d a(std::cos(th), std::sin(th)), b(-std::sin(th), std::cos(th));
-    const Eigen::VectorXd pa = corners * a, pb = corners * b;
-    const double rect = (pa.maxCoeff() - pa.minCoeff()) * (pb.maxCoeff() - pb.minCoeff());
-    return rect > 0 ? hull.area / rect : 0.0;
+    return rectangle_fill(std::move(flat)).value_or(0.0);
 }
 
 /// The box's face directions, the largest faces first: each face parallel
