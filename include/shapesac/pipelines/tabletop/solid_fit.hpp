@@ -8,9 +8,9 @@
 //   cuboid:   the solid's faces (its planar pieces) fall into at most three
 //             directions, mutually perpendicular (paper 003 writes
 //             n1 x n2 = 0 for n1 . n2 = 0, docs/papers.md, "Perpendicular box faces"); the box's
-//             axes are those directions (an axis within the angle tolerance
-//             of the table normal is snapped to it: a box resting on a flat
-//             surface), its extents the points' spread along them;
+//             axes are those directions (the largest face's exactly, the
+//             next made perpendicular to it: box_axes), its seen faces at
+//             their points' median and its hidden sides at the points' spread;
 //   cylinder: a curved piece with one axis: MSAC of models/cylinder.hpp on
 //             points with normals (the two-point-and-normal minimal solver),
 //             the radius in the physical range; the wall's normals point away
