@@ -206,6 +206,14 @@ inline double face_fill(const SolidPoints& s, const Eigen::Vector3d& normal) {
     return rectangle_fill(std::move(flat)).value_or(0.0);
 }
 
+/// The fewest points of a face that sets a box's direction or a top: a few
+/// per cent of the solid (a box's top seen at a grazing angle holds that
+/// much), and never fewer than min_face_points; a smaller piece (a crease,
+/// a label's edge) only counts in the share.
+inline std::size_t setting_face_points(std::size_t solid_points, const TabletopObjectsOptions& o) {
+    return std::max(o.min_face_points, std::size_t(0.03 * double(solid_points)));
+}
+
 /// The box's face directions, the largest faces first: each face parallel
 /// to a direction so far (it joins it, weighted by its points), or
 /// perpendicular to all of them (a new one, three at most). False (and
@@ -220,7 +228,7 @@ inline bool box_face_directions(const SolidPoints& s, const TabletopObjectsOptio
     // box's top seen at a grazing angle holds that much); a smaller piece (a
     // crease, a label's edge) only counts in the share. A face that fits no
     // direction fails the box when it is a tenth of the solid or more.
-    const std::size_t setting = std::max(o.min_face_points, std::size_t(0.03 * double(n)));
+    const std::size_t setting = setting_face_points(std::size_t(n), o);
     const std::size_t conflicting = std::max(o.min_face_points, std::size_t(0.10 * double(n)));
     for (const std::size_t k : order) {
         const SolidPoints::Face& f = s.faces[k];
@@ -281,27 +289,25 @@ inline void box_spread(const Points3d& local, Eigen::Vector3d& lo, Eigen::Vector
 /// noise deviations beyond the face (and, for a wide face a degree off the
 /// axis, further) and would leave half its points outside the inlier band.
 /// The other end stays the spread's: the hidden side.
-inline void seat_seen_faces(const SolidPoints& s, const Points3d& local, const Eigen::Matrix3d& rotation, Eigen::Vector3d& lo,
-                            Eigen::Vector3d& hi) {
+inline void seat_seen_faces(const SolidPoints& s, const Points3d& local, const Eigen::Matrix3d& rotation, const TabletopObjectsOptions& o,
+                            Eigen::Vector3d& lo, Eigen::Vector3d& hi) {
     const Eigen::Vector3d mid = 0.5 * (lo + hi);
+    std::vector<Eigen::Index> axis_of(s.faces.size());  // the box axis each face is seen across
+    for (std::size_t f = 0; f < s.faces.size(); ++f) (rotation.transpose() * s.faces[f].normal).cwiseAbs().maxCoeff(&axis_of[f]);
     std::vector<double> side[3][2];  // per axis, per end (0: lo, 1: hi): the coordinates of the points of faces seen there
     for (Eigen::Index i = 0; i < local.rows(); ++i) {
         const int f = s.face[std::size_t(i)];
         if (f < 0) continue;
-        Eigen::Index k = 0;
-        (rotation.transpose() * s.faces[std::size_t(f)].normal).cwiseAbs().maxCoeff(&k);
+        const Eigen::Index k = axis_of[std::size_t(f)];
         side[k][local(i, k) > mid(k) ? 1 : 0].push_back(local(i, k));
     }
-    for (int k = 0; k < 3; ++k) {
-        // A face a few points large is a crease or a label's edge, not a side.
+    // A face a few points large is a crease or a label's edge, not a side.
+    const std::size_t setting = setting_face_points(std::size_t(local.rows()), o);
+    for (int k = 0; k < 3; ++k)
         for (int end = 0; end < 2; ++end) {
             std::vector<double>& v = side[k][end];
-            if (v.size() < std::max<std::size_t>(15, std::size_t(0.03 * double(local.rows())))) continue;
-            const auto m = v.begin() + std::ptrdiff_t(v.size() / 2);
-            std::nth_element(v.begin(), m, v.end());
-            (end ? hi : lo)(k) = *m;
+            if (v.size() >= setting) (end ? hi : lo)(k) = quantile(v, 0.5);
         }
-    }
 }
 
 /// ProcedureInlierCuboid's count on the box as seen (centre `seen_centre`,
@@ -426,7 +432,7 @@ inline std::optional<SolidFit> fit_solid_cuboid(const SolidPoints& s, double thr
     const Points3d local = s.q * fit.rotation;
     Eigen::Vector3d lo, hi;
     detail::box_spread(local, lo, hi);
-    detail::seat_seen_faces(s, local, fit.rotation, lo, hi);
+    detail::seat_seen_faces(s, local, fit.rotation, o, lo, hi);
     // ProcedureInlierCuboid, below, on the box as seen.
     const Eigen::Vector3d seen_centre = 0.5 * (lo + hi), h = 0.5 * (hi - lo);
     // An axis the visible faces do not span (a side face seen alone) has no

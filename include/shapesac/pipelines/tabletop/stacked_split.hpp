@@ -59,8 +59,7 @@ inline SolidPoints subset_of(const SolidPoints& s, const std::vector<char>& keep
 /// that lie below its top by more than the least box height, lowest first.
 inline std::vector<double> lower_tops(const SolidPoints& s, double top, const TabletopObjectsOptions& o) {
     const double cos_tol = std::cos(deg_to_rad(o.face_angle_tolerance_deg));
-    // A face sets a top when it holds a few per cent of the solid, as a face sets a box's direction (box_face_directions).
-    const std::size_t setting = std::max(o.min_face_points, std::size_t(0.03 * double(s.q.rows())));
+    const std::size_t setting = detail::setting_face_points(std::size_t(s.q.rows()), o);
     std::vector<std::vector<double>> z(s.faces.size());
     for (Eigen::Index i = 0; i < s.q.rows(); ++i) {
         const int f = s.face[std::size_t(i)];
@@ -69,9 +68,8 @@ inline std::vector<double> lower_tops(const SolidPoints& s, double top, const Ta
     std::vector<double> heights;
     for (std::vector<double>& v : z) {
         if (v.size() < setting) continue;
-        const auto m = v.begin() + std::ptrdiff_t(v.size() / 2);
-        std::nth_element(v.begin(), m, v.end());
-        if (*m < top - o.box_height_min) heights.push_back(*m);
+        const double height = quantile(v, 0.5);
+        if (height < top - o.box_height_min) heights.push_back(height);
     }
     std::sort(heights.begin(), heights.end());
     return heights;
