@@ -7,7 +7,8 @@
 //
 // The floors below are what the detector achieves now, per OSD category,
 // less one object, and never below the targets (precision >= 95 %, recall
-// >= 90 %) where it meets them: a change that loses an object fails here.
+// >= 90 %) where it meets them: a change that loses two objects in a
+// category, or one where the figure sits at its target, fails here.
 // Cylindric recall is short of its target (the bowls, neither cups nor
 // cylinders, are refused). docs/tabletop_objects.md has the table.
 #include <doctest/doctest.h>

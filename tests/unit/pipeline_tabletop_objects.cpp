@@ -345,3 +345,48 @@ TEST_CASE("paper 003 pipeline: a solid is cut at a lower top, the top of the obj
     CHECK(part.face.back() == 1);
     CHECK(part.q(0, 2) == doctest::Approx(0.06));
 }
+
+namespace {
+
+/// One planar face of points (a grid, table frame) with the given normal:
+/// a rectangle of w x h, or the disc inscribed in it.
+pipelines::tabletop::SolidPoints face_patch(const Eigen::Vector3d& normal, double w, double h, bool disc) {
+    pipelines::tabletop::SolidPoints s;
+    s.camera = Eigen::Vector3d(0.0, -0.6, 0.6);
+    const auto [u, v] = shapesac::detail::complete_basis(normal);
+    std::vector<Eigen::Vector3d> pts;
+    for (double a = -0.5 * w; a <= 0.5 * w; a += 0.002)
+        for (double b = -0.5 * h; b <= 0.5 * h; b += 0.002) {
+            if (disc && std::hypot(a / (0.5 * w), b / (0.5 * h)) > 1.0) continue;
+            pts.push_back(Eigen::Vector3d(0.0, 0.0, 0.08) + a * u + b * v);
+        }
+    s.q.resize(Eigen::Index(pts.size()), 3);
+    s.nq.resize(Eigen::Index(pts.size()), 3);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+        s.q.row(Eigen::Index(i)) = pts[i].transpose();
+        s.nq.row(Eigen::Index(i)) = normal.transpose();
+    }
+    s.face.assign(pts.size(), 0);
+    s.faces = {{normal, pts.size()}};
+    return s;
+}
+
+}  // namespace
+
+TEST_CASE("paper 003 pipeline: a lone face is a box's top, a leaning box's top or a piece, as its size and shape say") {
+    const pipelines::TabletopObjectsOptions o;
+    const double threshold = 0.005;
+    const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d tilted = Eigen::Vector3d(0.0, -0.45, 0.9).normalized();  // 26 degrees off the table
+    std::string why;
+    // A top of 12 x 8 cm is a box; one of 3 x 3 cm is smaller than any box's face: a piece.
+    CHECK(pipelines::tabletop::fit_solid_cuboid(face_patch(up, 0.12, 0.08, false), threshold, o, why));
+    CHECK_FALSE(pipelines::tabletop::fit_solid_cuboid(face_patch(up, 0.03, 0.03, false), threshold, o, why));
+    CHECK(why.find("piece") != std::string::npos);
+    // A tilted rectangle is the top of a leaning box; a tilted disc (a flat piece of a bowl) is not.
+    const auto leaning = pipelines::tabletop::fit_solid_cuboid(face_patch(tilted, 0.15, 0.10, false), threshold, o, why);
+    REQUIRE(leaning);
+    CHECK(std::abs(leaning->rotation.col(2).dot(tilted)) > 0.999);
+    CHECK_FALSE(pipelines::tabletop::fit_solid_cuboid(face_patch(tilted, 0.15, 0.10, true), threshold, o, why));
+    CHECK(why.find("rectangle") != std::string::npos);
+}
