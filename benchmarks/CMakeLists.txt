@@ -19,6 +19,15 @@ if(SHAPESAC_HAVE_IO)
   endif()
 endif()
 
+# Highway's version of the plane count kernel, for the portable-SIMD comparison
+# (docs/performance.md); built only where libhwy-dev is installed.
+find_package(hwy CONFIG QUIET)
+if(hwy_FOUND)
+  add_executable(shapesac_highway_bench highway/bench_highway.cpp)
+  target_include_directories(shapesac_highway_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(shapesac_highway_bench PRIVATE shapesac_dev_flags hwy::hwy benchmark::benchmark_main)
+endif()
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/peers/CMakeLists.txt)
   add_subdirectory(peers)
 endif()

@@ -156,10 +156,15 @@ CLI::App* FitCommand::attach(CLI::App& parent) {
     app->add_option("--model", options.model, "plane, cylinder, cuboid, sphere, cone, line (3-D) or circle (3-D)")
         ->required()
         ->check(CLI::IsMember({"plane", "cylinder", "cuboid", "sphere", "cone", "line", "circle"}));
+    // The sample-consensus choices are the registry's (an estimator added
+    // there is offered here), then the two engines outside the registry.
+    std::vector<std::string> engines = RobustEstimators::names();
+    engines.insert(engines.end(), {"rht", "lsq"});
     app->add_option("--engine", options.engine,
-                    "ransac, msac, mlesac, lmeds, prosac (refiner: LO-RANSAC for planes, least squares otherwise), rht (planes; "
-                    "its own two PCA refits) or lsq (planes, cylinders: every point); default msac")
-        ->check(CLI::IsMember({"ransac", "msac", "mlesac", "lmeds", "prosac", "magsac", "rht", "lsq"}, CLI::ignore_case));
+                    RobustEstimators::choices() +
+                        " (refiner: LO-RANSAC for planes, least squares otherwise; magsac: sigma-consensus++), rht (planes; "
+                        "its own two PCA refits) or lsq (planes, cylinders: every point); default msac")
+        ->check(CLI::IsMember(engines, CLI::ignore_case));
     app->add_option("--sampler", options.sampler,
                     "sample-consensus engines: uniform, prosac (with ransac or prosac), napsac or pnapsac (local samples from a "
                     "voxel grid; pnapsac grows them towards uniform); default: the engine's own")

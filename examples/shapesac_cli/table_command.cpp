@@ -9,8 +9,9 @@
 namespace shapesac::cli {
 
 void TableFlags::attach(CLI::App& app) {
-    app.add_option("--engine", engine, "plane estimator: ransac, msac, mlesac, lmeds or prosac (default msac; prosac ranks points by 1/z^2)")
-        ->check(CLI::IsMember({"ransac", "msac", "mlesac", "lmeds", "prosac"}, CLI::ignore_case));
+    // The choices are the registry's: an estimator added there is offered here.
+    app.add_option("--engine", engine, "plane estimator: " + BuiltinEstimators::choices() + " (default msac; prosac ranks points by 1/z^2)")
+        ->check(CLI::IsMember(BuiltinEstimators::names(), CLI::ignore_case));
     app.add_option("--threshold", options.threshold, "table inlier distance, metres (default 0.02)")->check(CLI::PositiveNumber);
     app.add_option("--seed", options.seed, "random seed (default 1)");
     app.add_option("--gravity", gravity_text, "X,Y,Z: gravity in the camera frame (accelerometer); replaces the pitch range");

@@ -6,6 +6,7 @@
 #include <doctest/doctest.h>
 #include <support/real_data.hpp>
 
+#include <shapesac/consensus/registry.hpp>
 #include <shapesac/core/random.hpp>
 #include <shapesac/io/pcd.hpp>
 #include <shapesac/io/ply.hpp>
@@ -104,6 +105,62 @@ void check_clean_failure(const Run& r, int code, const std::string& must_mention
 }
 
 }  // namespace
+
+TEST_CASE("fit: --engine offers the registry's estimators, and --sampler and --verify each recover a plane") {
+    Random rng(12);
+    const Plane<double> truth(Eigen::Vector3d(-0.2, 0.6, 0.77).normalized(), 0.9);
+    testing::PlaneSceneSpec spec;
+    spec.points = 6000;
+    spec.inlier_share = 0.6;
+    spec.noise_sigma = 0.003;
+    const auto scene = testing::make_plane_scene(rng, truth, Eigen::Vector3d(0.1, -0.3, 1.5), spec);
+    const fs::path file = scratch() / "plane_policies.ply";
+    write_cloud(file, scene.points);
+    const auto check_plane = [&](const Run& r) {
+        REQUIRE_MESSAGE(r.code == 0, r.err);
+        const json d = r.doc();
+        REQUIRE(d["model"].is_object());
+        CHECK(line_angle_deg(vec(d["model"]["normal"]), truth.normal()) < 1.0);
+        CHECK(d["inliers"].get<std::size_t>() >= std::size_t(0.9 * double(scene.inlier_count)));
+        CHECK(d["inliers"].get<std::size_t>() <= std::size_t(1.1 * double(scene.inlier_count)));
+        return d;
+    };
+    // Every name the registry holds is accepted and named in --help, so an
+    // estimator added to the registry reaches the command line by itself.
+    const Run help = shapesac_run("fit --help");
+    REQUIRE(help.code == 0);
+    for (const std::string& engine : RobustEstimators::names()) {
+        CAPTURE(engine);
+        CHECK(help.out.find(engine) != std::string::npos);
+        const json d = check_plane(shapesac_run("fit --model plane --engine " + engine + " --threshold 0.01 --seed 3 --json " + q(file)));
+        CHECK(d["engine"] == engine);
+        // MAGSAC++ estimates the noise scale and says so; the others have none.
+        CHECK(d.contains("sigma") == (engine == "magsac"));
+        if (engine == "magsac") {
+            CHECK(d["refiner"] == SigmaConsensus::kName);
+            CHECK(d["sigma"].get<double>() > 0.0005);
+            CHECK(d["sigma"].get<double>() < 0.01);
+        }
+    }
+    for (const char* sampler : {"uniform", "napsac", "pnapsac", "prosac"}) {
+        CAPTURE(sampler);
+        const std::string engine = std::string(sampler) == "prosac" ? "ransac" : "msac";
+        check_plane(shapesac_run("fit --model plane --engine " + engine + " --sampler " + sampler + " --threshold 0.01 --seed 3 --json " + q(file)));
+    }
+    for (const char* verify : {"none", "bailout", "sprt"}) {
+        CAPTURE(verify);
+        check_plane(shapesac_run(std::string("fit --model plane --engine ransac --verify ") + verify + " --threshold 0.01 --seed 3 --json " + q(file)));
+    }
+    // The defaults are the named defaults: the same result, bit for bit.
+    const json plain = shapesac_run("fit --model plane --engine msac --seed 5 --json " + q(file)).doc();
+    const json named = shapesac_run("fit --model plane --engine msac --verify bailout --seed 5 --json " + q(file)).doc();
+    CHECK(plain["model"] == named["model"]);
+    CHECK(plain["iterations"] == named["iterations"]);
+    check_clean_failure(shapesac_run("fit --model plane --engine magsac --refiner none " + q(file)), 2, "sigma-consensus");
+    check_clean_failure(shapesac_run("fit --model plane --engine msac --sampler prosac " + q(file)), 2, "--sampler prosac");
+    check_clean_failure(shapesac_run("fit --model plane --engine rht --verify sprt " + q(file)), 2, "--verify");
+    check_clean_failure(shapesac_run("fit --model plane --engine bogus " + q(file)), 2, "--engine");
+}
 
 TEST_CASE("fit: every engine recovers a generated plane's normal and offset") {
     Random rng(11);

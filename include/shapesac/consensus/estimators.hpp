@@ -80,7 +80,7 @@ inline Estimator estimator_from_string(std::string name) {
     std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return char(std::tolower(c)); });
     for (const Estimator e : all_estimators())
         if (name == to_string(e)) return e;
-    detail::throw_invalid("unknown estimator '" + name + "' (choose ransac, msac, mlesac, lmeds or prosac)");
+    detail::throw_invalid("unknown estimator '" + name + "' (choose " + BuiltinEstimators::choices() + ")");
 }
 
 /// The five and MAGSAC++, for the facade with policies below. (Estimator
@@ -104,7 +104,7 @@ inline RobustEstimator robust_estimator_from_string(std::string name) {
     std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return char(std::tolower(c)); });
     for (const RobustEstimator e : robust_estimators())
         if (name == to_string(e)) return e;
-    detail::throw_invalid("unknown estimator '" + name + "' (choose ransac, msac, mlesac, lmeds, prosac or magsac)");
+    detail::throw_invalid("unknown estimator '" + name + "' (choose " + RobustEstimators::choices() + ")");
 }
 
 /// A sampler by name for the facade: "uniform", "prosac", "napsac", "pnapsac".
