@@ -98,8 +98,10 @@ lidar=("$sim"/lidar/*.pcd)
     run real-pcl-table table "$data/pcl/table_scene_mug_stereo_textured.pcd"
     run real-pcl-shapes shapes "$data/pcl/milk.pcd"
   fi
-  [ -d "$data/pyransac3d" ] && run real-caixa-fit-cuboid fit --model cuboid "$data/pyransac3d/caixa.ply"
-  [ -d "$data/kitti" ] && run real-kitti-ground ground "$data"/kitti/velodyne/*.bin
-  [ -d "$data/tum" ] && run real-tum-table table "$data/tum/TUM_depth.png" --depth-scale 0.0002
+  # `if`, not `[ -d ] && run`: an absent folder must not end the group with
+  # status 1, which set -e and pipefail would turn into a silent exit.
+  if [ -d "$data/pyransac3d" ]; then run real-caixa-fit-cuboid fit --model cuboid "$data/pyransac3d/caixa.ply"; fi
+  if [ -d "$data/kitti" ]; then run real-kitti-ground ground "$data"/kitti/velodyne/*.bin; fi
+  if [ -d "$data/tum" ]; then run real-tum-table table "$data/tum/TUM_depth.png" --depth-scale 0.0002; fi
 } | tee "$work/lines"
 printf '%s  total\n' "$(cut -d' ' -f1 "$work/lines" | sha256sum | cut -d' ' -f1)"

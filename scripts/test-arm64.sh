@@ -81,8 +81,11 @@ wrapper="$work/arm64/examples/shapesac_cli/shapesac"
 mkdir -p "$(dirname "$wrapper")"
 printf '#!/bin/sh\nexec qemu-aarch64 -L %s %q "$@"\n' "$sysroot" "$(cd "$build" && pwd)/examples/shapesac_cli/shapesac" >"$wrapper"
 chmod +x "$wrapper"
-bash scripts/results-checksum.sh --build "$host_build" --data "$data" --keep "$work/x86-64.out" >"$work/x86-64" 2>/dev/null
-bash scripts/results-checksum.sh --build "$work/arm64" --data "$data" --keep "$work/aarch64.out" >"$work/aarch64" 2>/dev/null
+# Their own notes (skipped folders) go to a log; a failure says so instead of ending silently.
+bash scripts/results-checksum.sh --build "$host_build" --data "$data" --keep "$work/x86-64.out" >"$work/x86-64" 2>"$work/x86-64.log" ||
+  { cat "$work/x86-64.log" >&2; echo "test-arm64: results-checksum.sh failed with the x86-64 tool" >&2; exit 1; }
+bash scripts/results-checksum.sh --build "$work/arm64" --data "$data" --keep "$work/aarch64.out" >"$work/aarch64" 2>"$work/aarch64.log" ||
+  { cat "$work/aarch64.log" >&2; echo "test-arm64: results-checksum.sh failed with the aarch64 tool under qemu" >&2; exit 1; }
 # Each run's JSON, with every input reduced to its file name (the two runs
 # simulate into different folders).
 normalise() {
