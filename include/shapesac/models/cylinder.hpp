@@ -241,16 +241,17 @@ private:
     /// Eigen expression of the normal term evaluates its operands lane by
     /// lane): the squared distance to the axis, from the cross
     /// product's components (no cancellation of |q|^2 - t^2), and the normal
-    /// test. The second takes the square roots (Eigen's packed sqrt:
-    /// std::sqrt in a loop stays scalar for errno).
+    /// test. The second takes the square roots, correctly rounded (IEEE
+    /// sqrt), so that a residual is the same bits on every CPU and wherever
+    /// the output lies: Eigen's packed float sqrt is an approximation
+    /// (reciprocal square root and one Newton step) that it applies only
+    /// from the first 16-byte aligned output element on.
     ///
     /// The normal test without a square root or a division: the cosine of the
     /// angle between n and the radial direction w = q - (q.a) a is
     /// |n.w| / (|n| d) with n.w = n.q - (q.a)(n.a), so the normal passes when
     /// (n.w)^2 >= cos_max^2 d^2 (|n| = 1). A failing or non-finite normal
-    /// gets a penalty of +inf, applied as a max after the square roots (not
-    /// stored as the squared distance: Eigen's fast packed sqrt of +inf is
-    /// NaN, which MSAC's truncation would not remove).
+    /// gets a penalty of +inf, applied as a max after the square roots.
     template <class View>
     void residuals_chunk(const View& view, Index begin, Index count, float* out) const {
         const auto& pts = view.points();
@@ -289,20 +290,20 @@ private:
             if (bounded_)
                 for (std::ptrdiff_t k = 0; k < n; ++k) along[k] = (x[k] - px) * ax + (y[k] - py) * ay + (z[k] - pz) * az;
         }
-        Eigen::Map<Eigen::ArrayXf> o(out, Eigen::Index(count));
-        const Eigen::Map<const Eigen::ArrayXf> t(along, Eigen::Index(count)), p(penalty, Eigen::Index(count));
-        // Past the ends of a bounded cylinder: the distance to its rim.
+        // Past the ends of a bounded cylinder: the distance to its rim. The
+        // maxima are std::max's (the first operand unless the second is
+        // larger).
         const float lo = float(t_min_), hi = float(t_max_);
-        if constexpr (NormalTerm::kEnabled) {
-            if (bounded_)
-                o = ((o.sqrt() - r).square() + (lo - t).max(t - hi).max(0.f).square()).sqrt().max(p);
-            else
-                o = (o.sqrt() - r).abs().max(p);
-        } else {
-            if (bounded_)
-                o = ((o.sqrt() - r).square() + (lo - t).max(t - hi).max(0.f).square()).sqrt();
-            else
-                o = (o.sqrt() - r).abs();
+        const auto max_of = [](float a, float b) { return a < b ? b : a; };
+        for (std::ptrdiff_t k = 0; k < n; ++k) {
+            const float radial = std::sqrt(out[k]) - r;
+            float res = std::abs(radial);
+            if (bounded_) {
+                const float beyond = max_of(max_of(lo - along[k], along[k] - hi), 0.f);
+                res = std::sqrt(radial * radial + beyond * beyond);
+            }
+            if constexpr (NormalTerm::kEnabled) res = max_of(res, penalty[k]);
+            out[k] = res;
         }
     }
 
