@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include <shapesac/kernels/cylinder_distance.hpp>
 #include <shapesac/kernels/height_band.hpp>
 #include <shapesac/kernels/plane_batch.hpp>
 #include <shapesac/kernels/plane_distance.hpp>
@@ -333,5 +334,55 @@ void BM_KernelHeightBand(benchmark::State& state) {
     });
 }
 BENCHMARK(BM_KernelHeightBand)->Apply(target_args);
+
+// ---- cylinder residuals: the distance to a cylinder's surface, with and without the normal test ----
+
+/// Unit normals for columns(), random directions.
+const Columns& normal_columns() {
+    static Columns c = [] {
+        std::mt19937 rng(2);
+        std::normal_distribution<float> g(0.f, 1.f);
+        Columns out;
+        for (std::size_t i = 0; i < columns().x.size(); ++i) {
+            const float x = g(rng), y = g(rng), z = g(rng), len = std::sqrt(x * x + y * y + z * z);
+            out.x.push_back(x / len);
+            out.y.push_back(y / len);
+            out.z.push_back(z / len);
+        }
+        return out;
+    }();
+    return c;
+}
+
+/// Args: target, points, 1 with the normal test (20 degrees) or 0, 1 bounded or 0.
+/// Items are point evaluations.
+void BM_KernelCylinderResiduals(benchmark::State& state) {
+    on_target(state, [&] {
+        const Columns& c = columns();
+        const Columns& nrm = normal_columns();
+        const Index n = Index(state.range(1));
+        const bool normals = state.range(2) != 0;
+        const float a = 1.f / std::sqrt(3.f), cos_max = std::cos(20.f * 3.14159265f / 180.f);
+        const k::CylinderCoefficients cyl{0.1f, -0.2f, 1.f, a, a, -a, 0.5f, state.range(3) != 0, -1.f, 1.f};
+        std::vector<float> out(kBlock);
+        for (auto _ : state) {
+            for (Index b = 0; b < n; b += kBlock) {
+                const Index m = std::min(kBlock, n - b);
+                if (normals)
+                    k::cylinder_residuals_facing(c.x.data() + b, c.y.data() + b, c.z.data() + b, nrm.x.data() + b, nrm.y.data() + b,
+                                                 nrm.z.data() + b, m, cyl, cos_max * cos_max, out.data());
+                else
+                    k::cylinder_residuals(c.x.data() + b, c.y.data() + b, c.z.data() + b, m, cyl, out.data());
+            }
+            benchmark::DoNotOptimize(out.data());
+            benchmark::ClobberMemory();
+        }
+        state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(n));
+    });
+}
+BENCHMARK(BM_KernelCylinderResiduals)->Apply([](benchmark::internal::Benchmark* b) {
+    for (const int mode : {0, 1, 2})  // unbounded, bounded, unbounded with normals
+        for (int t = 0; t <= 3; ++t) b->Args({t, 16384, mode == 2 ? 1 : 0, mode == 1 ? 1 : 0});
+});
 
 }  // namespace

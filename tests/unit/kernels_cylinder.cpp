@@ -2,10 +2,13 @@
 // the output buffer lies, and the same as a plain scalar loop of the same
 // float operations with correctly rounded square roots (IEEE sqrt is exact
 // on every target, where an approximate packed sqrt is not), which in turn
-// agree with the double-precision distances.
+// agree with the double-precision distances. The kernel behind them
+// (kernels/cylinder_distance.hpp) gives the scalar reference's bits on every
+// target the CPU runs.
 #include <doctest/doctest.h>
 
 #include <shapesac/core/cloud_view.hpp>
+#include <shapesac/kernels/cylinder_distance.hpp>
 #include <shapesac/kernels/target.hpp>
 #include <shapesac/models/cylinder.hpp>
 
@@ -119,5 +122,124 @@ TEST_CASE("cylinder residuals: the same bits at every output offset, and those o
         const Eigen::Vector3d p = cloud.points.row(i).transpose().cast<double>();
         REQUIRE(std::abs(double(unbounded[std::size_t(i)]) - truth.distance(p)) < 1e-6);
         REQUIRE(std::abs(double(bounded[std::size_t(i)]) - truth.bounded_distance(p)) < 1e-6);
+    }
+}
+
+// ---- the kernel (kernels/cylinder_distance.hpp) on every target ----
+
+namespace {
+
+namespace k = shapesac::kernels;
+
+/// Every target this CPU runs, the scalar reference first.
+std::vector<k::Target> cylinder_targets() {
+    std::vector<k::Target> out;
+    for (const k::Target t : {k::Target::Scalar, k::Target::Sse2, k::Target::Avx2, k::Target::Avx512})
+        if (k::supported(t)) out.push_back(t);
+    return out;
+}
+
+/// Restores the target the process started on when a case ends.
+struct CylinderTargetGuard {
+    k::Target saved = k::active_target();
+    ~CylinderTargetGuard() { k::force_target(saved); }
+};
+
+/// Columns of points within a few millimetres of the surface, past its
+/// ends, on its axis, and a NaN and an infinite coordinate; normals near the
+/// angle limit (where the test decides on the last bits), NaN and infinite.
+struct KernelColumns {
+    std::vector<float> x, y, z, nx, ny, nz;
+};
+
+KernelColumns kernel_columns(std::size_t n, const k::CylinderCoefficients& c, float limit_rad, std::uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> u(-1.f, 1.f), angle(0.f, 6.2831853f);
+    const Eigen::Vector3f a(c.ax, c.ay, c.az), p0(c.px, c.py, c.pz);
+    const Eigen::Vector3f e1 = a.unitOrthogonal(), e2 = a.cross(e1);
+    KernelColumns k;
+    for (std::size_t i = 0; i < n; ++i) {
+        const float phi = angle(rng), t = 0.08f * u(rng), rho = c.r + 0.004f * u(rng);
+        const Eigen::Vector3f w = std::cos(phi) * e1 + std::sin(phi) * e2;
+        const Eigen::Vector3f p = i % 97 == 5 ? Eigen::Vector3f(p0 + t * a) : Eigen::Vector3f(p0 + t * a + rho * w);
+        // A normal at the limit angle from w, give or take a millionth of a radian.
+        const float tilt = limit_rad * (1.f + 1e-6f * u(rng));
+        const Eigen::Vector3f nrm = (std::cos(tilt) * w + std::sin(tilt) * a) * (u(rng) < 0.f ? -1.f : 1.f);
+        k.x.push_back(p.x());
+        k.y.push_back(p.y());
+        k.z.push_back(p.z());
+        k.nx.push_back(nrm.x());
+        k.ny.push_back(nrm.y());
+        k.nz.push_back(nrm.z());
+    }
+    if (n > 40) {
+        k.x[11] = std::numeric_limits<float>::quiet_NaN();
+        k.z[23] = std::numeric_limits<float>::infinity();
+        k.ny[30] = std::numeric_limits<float>::quiet_NaN();
+        k.nx[31] = std::numeric_limits<float>::infinity();
+        k.nz[32] = -std::numeric_limits<float>::infinity();
+    }
+    return k;
+}
+
+/// The residuals of points [first, first + count) on the active target.
+std::vector<float> kernel_residuals(const KernelColumns& p, std::size_t first, std::size_t count, const k::CylinderCoefficients& c,
+                                    bool normals, float cos2) {
+    std::vector<float> out(count + 1, -1.f);  // one more: nothing is written past count
+    if (normals)
+        k::cylinder_residuals_facing(p.x.data() + first, p.y.data() + first, p.z.data() + first, p.nx.data() + first, p.ny.data() + first,
+                                     p.nz.data() + first, Index(count), c, cos2, out.data());
+    else
+        k::cylinder_residuals(p.x.data() + first, p.y.data() + first, p.z.data() + first, Index(count), c, out.data());
+    return out;
+}
+
+bool same_bits(const std::vector<float>& a, const std::vector<float>& b) {
+    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0);
+}
+
+}  // namespace
+
+TEST_CASE("kernels: cylinder residuals are the scalar reference's bits on every target") {
+    const CylinderTargetGuard guard;
+    const Eigen::Vector3f a = Eigen::Vector3f(0.2f, -0.72f, -0.66f).normalized();
+    k::CylinderCoefficients c{0.05f, 0.09f, 0.79f, a.x(), a.y(), a.z(), 0.04f, false, -0.05f, 0.05f};
+    const float limit = 0.35f, cos_max = std::cos(limit);
+    const KernelColumns p = kernel_columns(1100, c, limit, 3);
+    std::size_t rejected = 0, beyond = 0;
+    for (const bool bounded : {false, true})
+        for (const bool normals : {false, true}) {
+            c.bounded = bounded;
+            CAPTURE(bounded);
+            CAPTURE(normals);
+            for (const std::size_t first : {0, 1, 3})
+                for (const std::size_t count : {0, 1, 3, 4, 5, 7, 8, 9, 15, 16, 17, 31, 33, 100, 1000}) {
+                    CAPTURE(first);
+                    CAPTURE(count);
+                    REQUIRE(k::force_target(k::Target::Scalar));
+                    const std::vector<float> expected = kernel_residuals(p, first, count, c, normals, cos_max * cos_max);
+                    CHECK(expected[count] == -1.f);
+                    for (const k::Target target : cylinder_targets()) {
+                        CAPTURE(k::name(target));
+                        REQUIRE(k::force_target(target));
+                        CHECK(same_bits(kernel_residuals(p, first, count, c, normals, cos_max * cos_max), expected));
+                    }
+                    if (first == 0 && count == 1000)
+                        for (std::size_t i = 40; i < count; ++i) {
+                            rejected += normals && std::isinf(expected[i]) ? 1 : 0;
+                            beyond += bounded && !normals && expected[i] > 0.01f ? 1 : 0;
+                        }
+                }
+        }
+    // The inputs reach the cases they are for: normals on both sides of the
+    // limit, points past the ends.
+    CHECK(rejected > 300);
+    CHECK(rejected < 1700);
+    CHECK(beyond > 100);
+    // A NaN normal is an outlier on every target (an infinite component
+    // can give an infinite n.w, which passes: compared above bit for bit).
+    for (const k::Target target : cylinder_targets()) {
+        REQUIRE(k::force_target(target));
+        CHECK(std::isinf(kernel_residuals(p, 0, 40, c, true, cos_max * cos_max)[30]));
     }
 }

@@ -22,6 +22,7 @@
 #include <shapesac/core/error.hpp>
 #include <shapesac/core/scratch_buffer.hpp>
 #include <shapesac/core/types.hpp>
+#include <shapesac/kernels/cylinder_distance.hpp>
 #include <shapesac/models/detail/fused_scoring.hpp>
 #include <shapesac/models/cylinder/dense_range.hpp>
 #include <shapesac/models/cylinder/normal_equations.hpp>
@@ -216,16 +217,27 @@ public:
     /// a bounded cylinder measures to its finite lateral surface, as
     /// bounded_distance); with the normal term, +inf where the point's normal
     /// is further than the angle from the radial direction (or not finite).
+    /// The kernel (kernels/cylinder_distance.hpp) gives the same bits on
+    /// every CPU: correctly rounded square roots, no FMA contraction.
     template <class View>
     void residuals(const View& view, Index begin, Index count, float* out) const {
-        // In chunks, so the axial positions and the normal test have small
-        // buffers of their own.
-        for (Index c = 0; c < count; c += kResidualChunk)
-            residuals_chunk(view, begin + c, std::min<Index>(kResidualChunk, count - c), out + c);
+        const auto& pts = view.points();
+        const float* x = pts.col(0).data() + begin;
+        const float* y = pts.col(1).data() + begin;
+        const float* z = pts.col(2).data() + begin;
+        const kernels::CylinderCoefficients c{float(point_.x()), float(point_.y()), float(point_.z()), float(axis_.x()), float(axis_.y()),
+                                              float(axis_.z()),  float(radius_),    bounded_,          float(t_min_),    float(t_max_)};
+        if constexpr (NormalTerm::kEnabled) {
+            const auto& nrm = view.normals();
+            const float cos_max = float(std::cos(NormalTerm::kMaxAngleRad));
+            kernels::cylinder_residuals_facing(x, y, z, nrm.col(0).data() + begin, nrm.col(1).data() + begin, nrm.col(2).data() + begin,
+                                               count, c, cos_max * cos_max, out);
+        } else {
+            kernels::cylinder_residuals(x, y, z, count, c, out);
+        }
     }
 
 private:
-    static constexpr Index kResidualChunk = 256;
     static constexpr Eigen::Index kFirstSolvePoints = 2048;  ///< refit(): points of the first solve
     /// fit_unbounded() stops after a step that lowers the cost by at most
     /// this fraction. Gauss-Newton converges linearly on a noisy surface (each
@@ -235,77 +247,6 @@ private:
     /// the generic loop would add evaluations that change nothing a user can
     /// see.
     static constexpr double kRefitRelativeDecrease = 1e-6;
-
-    /// One chunk in two sweeps. The first is a plain loop over the columns
-    /// (pointers with signed offsets: g++ vectorises it, where a single
-    /// Eigen expression of the normal term evaluates its operands lane by
-    /// lane): the squared distance to the axis, from the cross
-    /// product's components (no cancellation of |q|^2 - t^2), and the normal
-    /// test. The second takes the square roots, correctly rounded (IEEE
-    /// sqrt), so that a residual is the same bits on every CPU and wherever
-    /// the output lies: Eigen's packed float sqrt is an approximation
-    /// (reciprocal square root and one Newton step) that it applies only
-    /// from the first 16-byte aligned output element on.
-    ///
-    /// The normal test without a square root or a division: the cosine of the
-    /// angle between n and the radial direction w = q - (q.a) a is
-    /// |n.w| / (|n| d) with n.w = n.q - (q.a)(n.a), so the normal passes when
-    /// (n.w)^2 >= cos_max^2 d^2 (|n| = 1). A failing or non-finite normal
-    /// gets a penalty of +inf, applied as a max after the square roots.
-    template <class View>
-    void residuals_chunk(const View& view, Index begin, Index count, float* out) const {
-        const auto& pts = view.points();
-        const std::ptrdiff_t n = std::ptrdiff_t(count);
-        const float* x = pts.col(0).data() + begin;
-        const float* y = pts.col(1).data() + begin;
-        const float* z = pts.col(2).data() + begin;
-        const float px = float(point_.x()), py = float(point_.y()), pz = float(point_.z());
-        const float ax = float(axis_.x()), ay = float(axis_.y()), az = float(axis_.z()), r = float(radius_);
-        alignas(16) float along[kResidualChunk];   // q . a, for the bounded surface
-        alignas(16) float penalty[kResidualChunk];  // 0 where the normal passes, +inf where not
-        if constexpr (NormalTerm::kEnabled) {
-            const auto& nrm = view.normals();
-            const float* nx = nrm.col(0).data() + begin;
-            const float* ny = nrm.col(1).data() + begin;
-            const float* nz = nrm.col(2).data() + begin;
-            const float cos_max = float(std::cos(NormalTerm::kMaxAngleRad));
-            const float cos2 = cos_max * cos_max;
-            constexpr float inf = std::numeric_limits<float>::infinity();
-            for (std::ptrdiff_t k = 0; k < n; ++k) {
-                const float qx = x[k] - px, qy = y[k] - py, qz = z[k] - pz;
-                const float cx = qy * az - qz * ay, cy = qz * ax - qx * az, cz = qx * ay - qy * ax;
-                const float d2 = cx * cx + cy * cy + cz * cz;
-                const float t = qx * ax + qy * ay + qz * az;
-                const float nw = nx[k] * qx + ny[k] * qy + nz[k] * qz - t * (nx[k] * ax + ny[k] * ay + nz[k] * az);
-                out[k] = d2;
-                along[k] = t;
-                penalty[k] = nw * nw >= cos2 * d2 ? 0.f : inf;
-            }
-        } else {
-            for (std::ptrdiff_t k = 0; k < n; ++k) {
-                const float qx = x[k] - px, qy = y[k] - py, qz = z[k] - pz;
-                const float cx = qy * az - qz * ay, cy = qz * ax - qx * az, cz = qx * ay - qy * ax;
-                out[k] = cx * cx + cy * cy + cz * cz;
-            }
-            if (bounded_)
-                for (std::ptrdiff_t k = 0; k < n; ++k) along[k] = (x[k] - px) * ax + (y[k] - py) * ay + (z[k] - pz) * az;
-        }
-        // Past the ends of a bounded cylinder: the distance to its rim. The
-        // maxima are std::max's (the first operand unless the second is
-        // larger).
-        const float lo = float(t_min_), hi = float(t_max_);
-        const auto max_of = [](float a, float b) { return a < b ? b : a; };
-        for (std::ptrdiff_t k = 0; k < n; ++k) {
-            const float radial = std::sqrt(out[k]) - r;
-            float res = std::abs(radial);
-            if (bounded_) {
-                const float beyond = max_of(max_of(lo - along[k], along[k] - hi), 0.f);
-                res = std::sqrt(radial * radial + beyond * beyond);
-            }
-            if constexpr (NormalTerm::kEnabled) res = max_of(res, penalty[k]);
-            out[k] = res;
-        }
-    }
 
 public:
     SHAPESAC_FUSED_SCORING_FROM_RESIDUALS
