@@ -22,6 +22,7 @@
 #include <shapesac/core/error.hpp>
 #include <shapesac/core/scratch_buffer.hpp>
 #include <shapesac/core/types.hpp>
+#include <shapesac/kernels/cylinder_distance.hpp>
 #include <shapesac/models/detail/fused_scoring.hpp>
 #include <shapesac/models/cylinder/dense_range.hpp>
 #include <shapesac/models/cylinder/normal_equations.hpp>
@@ -216,16 +217,27 @@ public:
     /// a bounded cylinder measures to its finite lateral surface, as
     /// bounded_distance); with the normal term, +inf where the point's normal
     /// is further than the angle from the radial direction (or not finite).
+    /// The kernel (kernels/cylinder_distance.hpp) gives the same bits on
+    /// every CPU: correctly rounded square roots, no FMA contraction.
     template <class View>
     void residuals(const View& view, Index begin, Index count, float* out) const {
-        // In chunks, so the axial positions and the normal test have small
-        // buffers of their own.
-        for (Index c = 0; c < count; c += kResidualChunk)
-            residuals_chunk(view, begin + c, std::min<Index>(kResidualChunk, count - c), out + c);
+        const auto& pts = view.points();
+        const float* x = pts.col(0).data() + begin;
+        const float* y = pts.col(1).data() + begin;
+        const float* z = pts.col(2).data() + begin;
+        const kernels::CylinderCoefficients c{float(point_.x()), float(point_.y()), float(point_.z()), float(axis_.x()), float(axis_.y()),
+                                              float(axis_.z()),  float(radius_),    bounded_,          float(t_min_),    float(t_max_)};
+        if constexpr (NormalTerm::kEnabled) {
+            const auto& nrm = view.normals();
+            const float cos_max = float(std::cos(NormalTerm::kMaxAngleRad));
+            kernels::cylinder_residuals_facing(x, y, z, nrm.col(0).data() + begin, nrm.col(1).data() + begin, nrm.col(2).data() + begin,
+                                               count, c, cos_max * cos_max, out);
+        } else {
+            kernels::cylinder_residuals(x, y, z, count, c, out);
+        }
     }
 
 private:
-    static constexpr Index kResidualChunk = 256;
     static constexpr Eigen::Index kFirstSolvePoints = 2048;  ///< refit(): points of the first solve
     /// fit_unbounded() stops after a step that lowers the cost by at most
     /// this fraction. Gauss-Newton converges linearly on a noisy surface (each
@@ -235,76 +247,6 @@ private:
     /// the generic loop would add evaluations that change nothing a user can
     /// see.
     static constexpr double kRefitRelativeDecrease = 1e-6;
-
-    /// One chunk in two sweeps. The first is a plain loop over the columns
-    /// (pointers with signed offsets: g++ vectorises it, where a single
-    /// Eigen expression of the normal term evaluates its operands lane by
-    /// lane): the squared distance to the axis, from the cross
-    /// product's components (no cancellation of |q|^2 - t^2), and the normal
-    /// test. The second takes the square roots (Eigen's packed sqrt:
-    /// std::sqrt in a loop stays scalar for errno).
-    ///
-    /// The normal test without a square root or a division: the cosine of the
-    /// angle between n and the radial direction w = q - (q.a) a is
-    /// |n.w| / (|n| d) with n.w = n.q - (q.a)(n.a), so the normal passes when
-    /// (n.w)^2 >= cos_max^2 d^2 (|n| = 1). A failing or non-finite normal
-    /// gets a penalty of +inf, applied as a max after the square roots (not
-    /// stored as the squared distance: Eigen's fast packed sqrt of +inf is
-    /// NaN, which MSAC's truncation would not remove).
-    template <class View>
-    void residuals_chunk(const View& view, Index begin, Index count, float* out) const {
-        const auto& pts = view.points();
-        const std::ptrdiff_t n = std::ptrdiff_t(count);
-        const float* x = pts.col(0).data() + begin;
-        const float* y = pts.col(1).data() + begin;
-        const float* z = pts.col(2).data() + begin;
-        const float px = float(point_.x()), py = float(point_.y()), pz = float(point_.z());
-        const float ax = float(axis_.x()), ay = float(axis_.y()), az = float(axis_.z()), r = float(radius_);
-        alignas(16) float along[kResidualChunk];   // q . a, for the bounded surface
-        alignas(16) float penalty[kResidualChunk];  // 0 where the normal passes, +inf where not
-        if constexpr (NormalTerm::kEnabled) {
-            const auto& nrm = view.normals();
-            const float* nx = nrm.col(0).data() + begin;
-            const float* ny = nrm.col(1).data() + begin;
-            const float* nz = nrm.col(2).data() + begin;
-            const float cos_max = float(std::cos(NormalTerm::kMaxAngleRad));
-            const float cos2 = cos_max * cos_max;
-            constexpr float inf = std::numeric_limits<float>::infinity();
-            for (std::ptrdiff_t k = 0; k < n; ++k) {
-                const float qx = x[k] - px, qy = y[k] - py, qz = z[k] - pz;
-                const float cx = qy * az - qz * ay, cy = qz * ax - qx * az, cz = qx * ay - qy * ax;
-                const float d2 = cx * cx + cy * cy + cz * cz;
-                const float t = qx * ax + qy * ay + qz * az;
-                const float nw = nx[k] * qx + ny[k] * qy + nz[k] * qz - t * (nx[k] * ax + ny[k] * ay + nz[k] * az);
-                out[k] = d2;
-                along[k] = t;
-                penalty[k] = nw * nw >= cos2 * d2 ? 0.f : inf;
-            }
-        } else {
-            for (std::ptrdiff_t k = 0; k < n; ++k) {
-                const float qx = x[k] - px, qy = y[k] - py, qz = z[k] - pz;
-                const float cx = qy * az - qz * ay, cy = qz * ax - qx * az, cz = qx * ay - qy * ax;
-                out[k] = cx * cx + cy * cy + cz * cz;
-            }
-            if (bounded_)
-                for (std::ptrdiff_t k = 0; k < n; ++k) along[k] = (x[k] - px) * ax + (y[k] - py) * ay + (z[k] - pz) * az;
-        }
-        Eigen::Map<Eigen::ArrayXf> o(out, Eigen::Index(count));
-        const Eigen::Map<const Eigen::ArrayXf> t(along, Eigen::Index(count)), p(penalty, Eigen::Index(count));
-        // Past the ends of a bounded cylinder: the distance to its rim.
-        const float lo = float(t_min_), hi = float(t_max_);
-        if constexpr (NormalTerm::kEnabled) {
-            if (bounded_)
-                o = ((o.sqrt() - r).square() + (lo - t).max(t - hi).max(0.f).square()).sqrt().max(p);
-            else
-                o = (o.sqrt() - r).abs().max(p);
-        } else {
-            if (bounded_)
-                o = ((o.sqrt() - r).square() + (lo - t).max(t - hi).max(0.f).square()).sqrt();
-            else
-                o = (o.sqrt() - r).abs();
-        }
-    }
 
 public:
     SHAPESAC_FUSED_SCORING_FROM_RESIDUALS
