@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include <shapesac/kernels/height_band.hpp>
+#include <shapesac/kernels/plane_band.hpp>
 #include <shapesac/kernels/plane_batch.hpp>
 #include <shapesac/kernels/plane_distance.hpp>
 
@@ -333,5 +334,58 @@ void BM_KernelHeightBand(benchmark::State& state) {
     });
 }
 BENCHMARK(BM_KernelHeightBand)->Apply(target_args);
+
+}  // namespace
+
+namespace {
+
+// ---- the table plane's full-resolution band test: pixel runs against a plane ----
+
+constexpr int kBandRun = 160;  // pixels per run: a quarter of a VGA row, as a table's blocks give
+
+/// A point per pixel over the columns' points, a hole (-1) in one pixel of 50
+/// (as on a Kinect frame's table), or none.
+const std::vector<std::int32_t>& band_map(bool holes) {
+    static const auto make = [](bool with_holes) {
+        std::mt19937 rng(4);
+        std::vector<std::int32_t> map(columns().x.size());
+        std::int32_t next = 0;
+        for (std::int32_t& j : map) j = with_holes && rng() % 50 == 0 ? -1 : next++;
+        return map;
+    };
+    static const std::vector<std::int32_t> with_holes = make(true), without = make(false);
+    return holes ? with_holes : without;
+}
+
+/// Runs of kBandRun pixels over n pixels; Map: the pixel map's runs, or the dense ones.
+template <bool Map>
+void run_band(benchmark::State& state) {
+    on_target(state, [&] {
+        const Columns& c = columns();
+        const int n = int(state.range(1));
+        const std::vector<std::int32_t>& map = band_map(true);
+        const k::PlaneBandTest band{kNx, kNy, kNz, kD, kT};
+        std::vector<Index> to(static_cast<std::size_t>(n));
+        for (auto _ : state) {
+            std::size_t kept = 0;
+            for (int p = 0; p < n; p += kBandRun) {
+                const int end = std::min(n, p + kBandRun);
+                kept += Map ? k::append_near_mapped(c.x.data(), c.y.data(), c.z.data(), map.data(), p, end, band, to.data() + kept)
+                            : k::append_near_dense(c.x.data(), c.y.data(), c.z.data(), 0, p, end, band, to.data() + kept);
+            }
+            benchmark::DoNotOptimize(kept);
+            benchmark::ClobberMemory();
+        }
+        state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(n));
+    });
+}
+
+/// Args: target, pixels. Items are pixels; about a fifth of the points pass.
+/// A cloud with a pixel map (a hole in one pixel of 50), and one without.
+void BM_KernelPlaneBandMapped(benchmark::State& state) { run_band<true>(state); }
+BENCHMARK(BM_KernelPlaneBandMapped)->Apply(target_args);
+
+void BM_KernelPlaneBandDense(benchmark::State& state) { run_band<false>(state); }
+BENCHMARK(BM_KernelPlaneBandDense)->Apply(target_args);
 
 }  // namespace

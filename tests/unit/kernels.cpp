@@ -313,3 +313,83 @@ TEST_CASE("kernels: voxel indices, runs and ranges match the scalar references o
     }
     CHECK(k::scalar::count_runs(keys.data(), n, 10) > 100);
 }
+
+// ---- the plane band over pixel runs (the table plane's full-resolution test) ----
+
+namespace {
+
+/// Pixel maps of `cols` pixels over the points from `first`: without holes,
+/// with a few and with many holes (-1), and with the points out of pixel order.
+std::vector<std::vector<std::int32_t>> band_maps(int cols, std::int32_t first, std::uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> u(0.f, 1.f);
+    std::vector<std::vector<std::int32_t>> maps;
+    for (const float holes : {0.f, 0.03f, 0.3f}) {
+        std::vector<std::int32_t> m(std::size_t(cols), -1);
+        std::int32_t next = first;
+        for (std::int32_t& j : m) j = u(rng) < holes ? -1 : next++;
+        maps.push_back(m);
+    }
+    maps.push_back(maps[1]);
+    std::reverse(maps.back().begin(), maps.back().end());
+    return maps;
+}
+
+/// Tallies of one target's runs against the points the plain test keeps.
+struct BandTally {
+    std::size_t runs = 0, wrong = 0, overrun = 0, kept = 0, tested = 0;
+};
+
+/// Run [c_begin, c_begin + len) of `map`, and the dense run from `first`, on
+/// the active target: `to` holds exactly one index per pixel, then a guard.
+void check_band_run(const Columns& c, const k::PlaneBandTest& band, const std::vector<std::int32_t>& map, Index first, int c_begin,
+                    int len, BandTally& tally) {
+    constexpr Index kGuard = 0xDEADBEEFu;
+    const int c_end = c_begin + len;
+    std::vector<Index> want, want_dense;
+    for (int p = c_begin; p < c_end; ++p) {
+        const std::int32_t j = map[std::size_t(p)];
+        if (j >= 0 && k::scalar::near_plane(c.x.data(), c.y.data(), c.z.data(), Index(j), band)) want.push_back(Index(j));
+        if (k::scalar::near_plane(c.x.data(), c.y.data(), c.z.data(), first + Index(p), band)) want_dense.push_back(first + Index(p));
+        tally.tested += std::size_t(j >= 0);
+    }
+    tally.kept += want.size();
+    std::vector<Index> got(std::size_t(len) + 16, kGuard), got_dense(std::size_t(len) + 16, kGuard);
+    const std::size_t n = k::append_near_mapped(c.x.data(), c.y.data(), c.z.data(), map.data(), c_begin, c_end, band, got.data());
+    const std::size_t n_dense = k::append_near_dense(c.x.data(), c.y.data(), c.z.data(), first, c_begin, c_end, band, got_dense.data());
+    for (std::size_t q = std::size_t(len); q < got.size(); ++q) tally.overrun += std::size_t(got[q] != kGuard || got_dense[q] != kGuard);
+    got.resize(std::min(n, got.size()));
+    got_dense.resize(std::min(n_dense, got_dense.size()));
+    tally.wrong += std::size_t(got != want) + std::size_t(got_dense != want_dense);
+    tally.runs += 2;
+}
+
+}  // namespace
+
+TEST_CASE("kernels: the plane band over pixel runs keeps the points the plain test keeps, on every target") {
+    // Points within an ulp or two of the threshold (a fused or reordered
+    // distance flips some), NaN and infinite coordinates inside 16-point
+    // steps, and points exactly on and just inside the edge of an axis plane's band.
+    const float t = 0.02f;
+    Columns c = near_threshold_columns(700, t, 13);
+    c.y[101] = std::numeric_limits<float>::quiet_NaN();
+    c.x[205] = -std::numeric_limits<float>::infinity();
+    for (std::size_t i = 400; i < 700; i += 3) c.z[i] = (i % 2 ? t : std::nextafter(t, 0.f)) * (i % 4 < 2 ? 1.f : -1.f);
+    const k::PlaneBandTest bands[] = {{kNx, kNy, kNz, kD, t}, {0.f, 0.f, 1.f, 0.f, t}};
+    const TargetGuard guard;
+    for (const k::Target target : targets()) {
+        CAPTURE(k::name(target));
+        REQUIRE(k::force_target(target));
+        BandTally tally;
+        for (const k::PlaneBandTest& band : bands)
+            for (const std::int32_t first : {30, 450})
+                for (const std::vector<std::int32_t>& map : band_maps(90, first, std::uint32_t(first)))
+                    for (const int c_begin : {0, 1, 3, 6, 13})
+                        for (int len = 0; c_begin + len <= 90; ++len) check_band_run(c, band, map, Index(first), c_begin, len, tally);
+        CHECK(tally.wrong == 0);
+        CHECK(tally.overrun == 0);
+        // Both outcomes occur, or the comparison proves nothing.
+        CHECK(tally.kept > tally.tested / 10);
+        CHECK(tally.kept < tally.tested - tally.tested / 10);
+    }
+}
