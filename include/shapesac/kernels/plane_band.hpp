@@ -5,9 +5,9 @@
 // plane_band.hpp) runs over pixel runs. Points ascend with their pixels, so
 // where neighbouring pixels hold consecutive points, their coordinates are
 // contiguous floats per column and are tested together: four at a time with
-// SSE2, eight with AVX2, sixteen with AVX-512 (chosen at run time,
-// kernels/target.hpp; a whole run is one call, so the dispatch is paid once
-// per run). The passing lanes are written as the first point's index plus
+// SSE2, eight with AVX2 and AVX-512, and sixteen with AVX-512 in a run
+// without a pixel map (chosen at run time, kernels/target.hpp; a whole run
+// is one call, so the dispatch is paid once per run). The passing lanes are written as the first point's index plus
 // their offsets: SSE2 and AVX2 look the offsets up by the lane mask (16
 // entries of four, 256 of eight packed in nibbles), AVX-512 compresses them.
 // A group of four with a hole in the pixel map (or points not in pixel order)
@@ -319,37 +319,6 @@ SHAPESAC_KERNEL_AVX512 inline std::size_t append_near_partial(const float* x, co
     return count;
 }
 
-/// Do map[0 .. n) hold n consecutive points map[0] .. map[0] + n - 1 (n <= 16)?
-SHAPESAC_KERNEL_AVX512 inline bool consecutive(const std::int32_t* map, int n) noexcept {
-    const std::int32_t j0 = map[0];
-    const __mmask16 valid = __mmask16((1u << n) - 1u);
-    const __m512i want = _mm512_add_epi32(_mm512_set1_epi32(j0), _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
-    return j0 >= 0 && _mm512_mask_cmpeq_epi32_mask(valid, _mm512_maskz_loadu_epi32(valid, map), want) == valid;
-}
-
-/// scalar::append_near_mapped(), up to sixteen pixels a step where they hold
-/// consecutive points, else four (sse2::append_near_group4).
-SHAPESAC_KERNEL_AVX512 inline std::size_t append_near_mapped(const float* x, const float* y, const float* z, const std::int32_t* map,
-                                                             int c_begin, int c_end, const PlaneBandTest& b, Index* to) noexcept {
-    const Band16 v = broadcast(b);
-    std::size_t found = 0;
-    int c = c_begin;
-    while (c < c_end) {
-        const int n = std::min(16, c_end - c);
-        if (consecutive(map + c, n)) {
-            const Index j0 = Index(map[c]);
-            found += n == 16 ? append_near16(x, y, z, j0, v, to + found) : append_near_partial(x, y, z, j0, n, v, to + found);
-            c += n;
-        } else if (n >= 4) {
-            found += sse2::append_near_group4(x, y, z, map + c, b, to + found);
-            c += 4;
-        } else {
-            for (; c < c_end; ++c) found += sse2::append_near_one(x, y, z, map[c], b, to + found);
-        }
-    }
-    return found;
-}
-
 /// scalar::append_near_dense(), sixteen pixels a step and the rest in one.
 SHAPESAC_KERNEL_AVX512 inline std::size_t append_near_dense(const float* x, const float* y, const float* z, Index first, int c_begin,
                                                             int c_end, const PlaneBandTest& b, Index* to) noexcept {
@@ -372,7 +341,9 @@ inline std::size_t append_near_mapped(const float* x, const float* y, const floa
                                       const PlaneBandTest& b, Index* to) noexcept {
 #if SHAPESAC_KERNELS_X86
     switch (active_target()) {
-        case Target::Avx512: return avx512::append_near_mapped(x, y, z, map, c_begin, c_end, b, to);
+        // Eight lanes on AVX-512 too: sixteen-pixel steps over a pixel map
+        // with holes ran no faster (bench_kernels.cpp, BM_KernelPlaneBandMapped).
+        case Target::Avx512:
         case Target::Avx2: return avx2::append_near_mapped(x, y, z, map, c_begin, c_end, b, to);
         case Target::Scalar: return scalar::append_near_mapped(x, y, z, map, c_begin, c_end, b, to);
         default: break;
