@@ -10,7 +10,11 @@
 #include <shapesac/core/cloud_view.hpp>
 #include <shapesac/kernels/cylinder_distance.hpp>
 #include <shapesac/kernels/target.hpp>
+#include <shapesac/models/circle2.hpp>
+#include <shapesac/models/cuboid.hpp>
 #include <shapesac/models/cylinder.hpp>
+#include <shapesac/models/sphere.hpp>
+#include <shapesac/models/upright_cylinder.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -242,4 +246,60 @@ TEST_CASE("kernels: cylinder residuals are the scalar reference's bits on every 
         REQUIRE(k::force_target(target));
         CHECK(std::isinf(kernel_residuals(p, 0, 40, c, true, cos_max * cos_max)[30]));
     }
+}
+
+namespace {
+
+/// The residuals of `model` over `points` written at `offset` floats past a
+/// 64-byte boundary.
+template <class Model>
+std::vector<float> residuals_at(const Model& model, const shapesac::PointMatrix& points, std::size_t offset) {
+    const Index n = points.rows();
+    std::vector<float> buffer(std::size_t(n) + 32);
+    float* base = buffer.data();
+    while (reinterpret_cast<std::uintptr_t>(base) % 64 != 0) ++base;
+    model.residuals(shapesac::view_of(points), 0, n, base + offset);
+    return std::vector<float>(base + offset, base + offset + n);
+}
+
+/// Bitwise equality of two residual lists; counts the residuals that differ.
+std::size_t bits_differ(const std::vector<float>& a, const std::vector<float>& b) {
+    std::size_t differ = 0;
+    for (std::size_t k = 0; k < a.size(); ++k) differ += std::memcmp(&a[k], &b[k], sizeof(float)) != 0;
+    return differ;
+}
+
+template <class Model>
+void check_offsets(const Model& model, const shapesac::PointMatrix& points) {
+    const std::vector<float> at0 = residuals_at(model, points, 0);
+    for (std::size_t offset = 1; offset < 8; ++offset) {
+        CAPTURE(offset);
+        CHECK(bits_differ(at0, residuals_at(model, points, offset)) == 0);
+    }
+}
+
+}  // namespace
+
+TEST_CASE("sphere, circle, upright cylinder and box residuals: the same bits at every output offset, exact square roots") {
+    // The same approximate-sqrt defect as the cylinder's: these models took
+    // Eigen's packed sqrt over their residual blocks.
+    const CylinderCloud cloud = cylinder_cloud(1000, 23);
+    const auto& p = cloud.points;
+    const shapesac::Sphere<float> sphere(Eigen::Vector3f(0.05f, 0.09f, 0.79f), 0.06f);
+    check_offsets(sphere, p);
+    // And the sphere's residual is |q| rounded once from the float sum of squares.
+    const std::vector<float> r = residuals_at(sphere, p, 3);
+    std::size_t off = 0;
+    for (Index i = 0; i < p.rows(); ++i) {
+        const float qx = p(i, 0) - 0.05f, qy = p(i, 1) - 0.09f, qz = p(i, 2) - 0.79f;
+        const float want = std::sqrt(qx * qx + qy * qy + qz * qz);
+        off += std::memcmp(&want, &r[std::size_t(i)], sizeof(float)) != 0;
+    }
+    CHECK(off == 0);
+    const shapesac::Circle2<float> circle(Eigen::Vector2f(0.04f, 0.1f), 0.05f);
+    check_offsets(circle, p);
+    check_offsets(shapesac::UprightCylinder<float>(circle), p);
+    check_offsets(shapesac::UprightCylinder<float>(circle, 0.75f, 0.82f), p);
+    const Eigen::Matrix3f turn = Eigen::AngleAxisf(0.4f, Eigen::Vector3f(0.3f, 0.5f, 0.8f).normalized()).toRotationMatrix();
+    check_offsets(shapesac::Cuboid<float>(Eigen::Vector3f(0.05f, 0.09f, 0.79f), turn, Eigen::Vector3f(0.06f, 0.04f, 0.09f)), p);
 }

@@ -15,6 +15,7 @@
 #include <shapesac/core/cloud_view.hpp>
 #include <shapesac/core/error.hpp>
 #include <shapesac/core/types.hpp>
+#include <shapesac/kernels/exact_sqrt.hpp>
 #include <shapesac/models/detail/fused_scoring.hpp>
 #include <shapesac/models/detail/levenberg_marquardt.hpp>
 
@@ -110,10 +111,9 @@ public:
         const auto& pts = view.points();
         const float cx = float(center_.x()), cy = float(center_.y()), r = float(radius_);
         Eigen::Map<Eigen::ArrayXf> o(out, Eigen::Index(count));
-        o = (((pts.col(0).segment(begin, count).array() - cx).square() + (pts.col(1).segment(begin, count).array() - cy).square())
-                 .sqrt() -
-             r)
-                .abs();
+        o = (pts.col(0).segment(begin, count).array() - cx).square() + (pts.col(1).segment(begin, count).array() - cy).square();
+        kernels::sqrt_in_place(out, count);  // exact: the same bits wherever `out` lies
+        o = (o - r).abs();
     }
 
     SHAPESAC_FUSED_SCORING_FROM_RESIDUALS

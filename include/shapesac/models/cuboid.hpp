@@ -32,6 +32,7 @@
 #include <shapesac/core/cloud_view.hpp>
 #include <shapesac/core/error.hpp>
 #include <shapesac/core/types.hpp>
+#include <shapesac/kernels/exact_sqrt.hpp>
 #include <shapesac/models/cuboid/box_from_faces.hpp>    // detail::min_area_rectangle_angle, the refit's later steps
 #include <shapesac/models/cuboid/face_assignment.hpp>  // the refit's first steps
 #include <shapesac/models/cylinder.hpp>  // Points3d, detail::complete_basis, detail::float_resolution
@@ -302,7 +303,9 @@ public:
         const auto a1 = q1.abs() - h1;
         const auto a2 = q2.abs() - h2;
         // Signed distance to the solid box: outside part + inside part.
-        o = ((a0.max(0.f).square() + a1.max(0.f).square() + a2.max(0.f).square()).sqrt() + a0.max(a1).max(a2).min(0.f)).abs();
+        o = a0.max(0.f).square() + a1.max(0.f).square() + a2.max(0.f).square();
+        kernels::sqrt_in_place(out, count);  // exact: the same bits wherever `out` lies
+        o = (o + a0.max(a1).max(a2).min(0.f)).abs();
     }
 
     SHAPESAC_FUSED_SCORING_FROM_RESIDUALS

@@ -19,6 +19,7 @@
 #include <shapesac/core/cloud_view.hpp>
 #include <shapesac/core/error.hpp>
 #include <shapesac/core/types.hpp>
+#include <shapesac/kernels/exact_sqrt.hpp>
 #include <shapesac/models/cylinder.hpp>  // IgnoreNormals, NormalAngleWithinDeg, Points3d, detail::float_resolution
 #include <shapesac/models/detail/fused_scoring.hpp>
 #include <shapesac/models/detail/gather_points.hpp>
@@ -196,7 +197,8 @@ public:
         const auto qx = pts.col(0).segment(begin, count).array() - cx;
         const auto qy = pts.col(1).segment(begin, count).array() - cy;
         const auto qz = pts.col(2).segment(begin, count).array() - cz;
-        o = (qx.square() + qy.square() + qz.square()).sqrt();
+        o = qx.square() + qy.square() + qz.square();
+        kernels::sqrt_in_place(out, count);  // exact: the same bits wherever `out` lies
         if constexpr (NormalTerm::kEnabled) {
             const auto& nrm = view.normals();
             const float cos_max = float(std::cos(NormalTerm::kMaxAngleRad));

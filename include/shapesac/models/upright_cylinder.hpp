@@ -14,6 +14,7 @@
 
 #include <shapesac/models/circle2.hpp>
 #include <shapesac/models/cylinder.hpp>
+#include <shapesac/kernels/exact_sqrt.hpp>
 
 #include <Eigen/Geometry>
 
@@ -77,7 +78,8 @@ public:
         Eigen::Map<Eigen::ArrayXf> o(out, Eigen::Index(count));
         const auto z = view.points().col(2).segment(begin, count).array();
         const auto beyond = (float(z_min_) - z).max(z - float(z_max_)).max(0.f);
-        o = (o.square() + beyond.square()).sqrt();
+        o = o.square() + beyond.square();
+        kernels::sqrt_in_place(out, count);  // exact: the same bits wherever `out` lies
     }
 
     SHAPESAC_FUSED_SCORING_FROM_RESIDUALS

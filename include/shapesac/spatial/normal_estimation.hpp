@@ -20,6 +20,7 @@
 #include <shapesac/core/error.hpp>
 #include <shapesac/core/point_cloud.hpp>
 #include <shapesac/core/types.hpp>
+#include <shapesac/kernels/exact_sqrt.hpp>
 #include <shapesac/spatial/kd_tree.hpp>
 
 #include <Eigen/Eigenvalues>
@@ -240,9 +241,11 @@ public:
             for (int c = 0; c < c0; ++c) normal_kernel(rows, t, w, c, std::max(c - s, 0), std::min(c + s, W - 1), f, vspan, vp);
             normals_interior(rows, t, w, c0, c1, s, f, vspan, vp);
             for (int c = c1; c < W; ++c) normal_kernel(rows, t, w, c, std::max(c - s, 0), std::min(c + s, W - 1), f, vspan, vp);
-            // 1 / |n| for the whole row with Eigen's packet sqrt, then scale.
+            // 1 / |n| for the whole row (exact square roots: the same bits on
+            // every CPU, kernels/exact_sqrt.hpp), then scale.
+            kernels::sqrt_in_place(t + 3 * w, W);
             Eigen::Map<Eigen::ArrayXf> inv_len(t + 3 * w, W);
-            inv_len = inv_len.sqrt().inverse();
+            inv_len = inv_len.inverse();
             if (pixel_order) {
                 const std::uint32_t end = std::uint32_t(row + w);
                 for (; next < n && pixel_of_[next] < end; ++next) {
