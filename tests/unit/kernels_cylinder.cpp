@@ -287,12 +287,13 @@ TEST_CASE("sphere, circle, upright cylinder and box residuals: the same bits at 
     const auto& p = cloud.points;
     const shapesac::Sphere<float> sphere(Eigen::Vector3f(0.05f, 0.09f, 0.79f), 0.06f);
     check_offsets(sphere, p);
-    // And the sphere's residual is |q| rounded once from the float sum of squares.
+    // And the sphere's residual is ||q| - r| with |q| rounded once from the
+    // float sum of squares.
     const std::vector<float> r = residuals_at(sphere, p, 3);
     std::size_t off = 0;
     for (Index i = 0; i < p.rows(); ++i) {
         const float qx = p(i, 0) - 0.05f, qy = p(i, 1) - 0.09f, qz = p(i, 2) - 0.79f;
-        const float want = std::sqrt(qx * qx + qy * qy + qz * qz);
+        const float want = std::abs(std::sqrt(qx * qx + qy * qy + qz * qz) - 0.06f);
         off += std::memcmp(&want, &r[std::size_t(i)], sizeof(float)) != 0;
     }
     CHECK(off == 0);
