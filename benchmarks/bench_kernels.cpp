@@ -8,6 +8,8 @@
 // hypotheses) and 1 M points (from memory).
 #include <benchmark/benchmark.h>
 
+#include "kernel_columns.hpp"
+
 #include <Eigen/Core>
 
 #include <shapesac/kernels/cylinder_distance.hpp>
@@ -32,29 +34,16 @@ namespace {
 using shapesac::Index;
 namespace k = shapesac::kernels;
 
-struct Columns {
-    std::vector<float> x, y, z;
-};
+using shapesac_bench::Columns;
+using shapesac_bench::kD;
+using shapesac_bench::kNx;
+using shapesac_bench::kNy;
+using shapesac_bench::kNz;
+using shapesac_bench::kT;
 
-const Columns& columns() {
-    static Columns c = [] {
-        const std::size_t n = 1000000;
-        std::mt19937 rng(1);
-        std::uniform_real_distribution<float> u(-2.f, 2.f), noise(-0.05f, 0.05f);
-        Columns out;
-        for (std::size_t i = 0; i < n; ++i) {
-            const float x = u(rng), y = u(rng);
-            out.x.push_back(x);
-            out.y.push_back(y);
-            out.z.push_back(i % 2 ? 0.1f * x + 1.f + noise(rng) : u(rng));
-        }
-        return out;
-    }();
-    return c;
-}
+const Columns& columns() { return shapesac_bench::kernel_columns(); }
 
-constexpr Index kBlock = 2048;
-constexpr float kNx = 0.0995037f, kNy = 0.f, kNz = -0.995037f, kD = 0.995037f, kT = 0.02f;
+constexpr Index kBlock = Index(shapesac_bench::kKernelBlock);
 
 /// The loop the count kernel replaced, as the including build compiles it.
 std::size_t plain_count(const float* x, const float* y, const float* z, Index count, float nx, float ny, float nz, float d, float t) {

@@ -52,8 +52,9 @@ HWY_AFTER_NAMESPACE();
 #if HWY_ONCE
 #include <benchmark/benchmark.h>
 
+#include "kernel_columns.hpp"
+
 #include <algorithm>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -62,34 +63,11 @@ HWY_EXPORT(CountNearPlane);
 
 namespace {
 
-struct Columns {
-    std::vector<float> x, y, z;
-};
-
-/// The same cloud as bench_kernels.cpp's: half on a tilted plane, half spread.
-const Columns& columns() {
-    static Columns c = [] {
-        const std::size_t n = 1000000;
-        std::mt19937 rng(1);
-        std::uniform_real_distribution<float> u(-2.f, 2.f), noise(-0.05f, 0.05f);
-        Columns out;
-        for (std::size_t i = 0; i < n; ++i) {
-            const float x = u(rng), y = u(rng);
-            out.x.push_back(x);
-            out.y.push_back(y);
-            out.z.push_back(i % 2 ? 0.1f * x + 1.f + noise(rng) : u(rng));
-        }
-        return out;
-    }();
-    return c;
-}
-
-constexpr std::size_t kBlock = 2048;
-constexpr float kNx = 0.0995037f, kNy = 0.f, kNz = -0.995037f, kD = 0.995037f, kT = 0.02f;
+constexpr std::size_t kBlock = kKernelBlock;
 
 template <class Count>
 void run_count(benchmark::State& state, Count count) {
-    const Columns& c = columns();
+    const Columns& c = kernel_columns();
     const std::size_t n = std::size_t(state.range(0));
     for (auto _ : state) {
         std::size_t total = 0;
