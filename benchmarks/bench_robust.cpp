@@ -13,7 +13,8 @@
 //    points in which the wanted plane (1.5 m x 1.5 m) holds 2, 5 or 10 % of
 //    the points, four smaller planes half as many each, uniform clutter in a
 //    4 m cube the rest; 5 mm noise, threshold 2 cm, the default iteration
-//    cap of 10,000; 10 scenes per case. Local samplers are paired with LO-RANSAC's
+//    cap of 10,000; 10 scenes per case, and for the 2 % case also 10 seeds
+//    of each (100 fits). Local samplers are paired with LO-RANSAC's
 //    local optimisation (a sample from one cell tilts within the band).
 // Counters: success (share of seeds), angle_deg and offset_mm (medians over
 // the seeds), cpu_ms_per_fit (mean CPU time of one fit on this thread: the
@@ -24,63 +25,23 @@
 #include <shapesac/models/plane.hpp>
 #include <shapesac/testing/plane_scene.hpp>
 
+#include "robust_scenes.hpp"
+
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cmath>
-#include <ctime>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 using namespace shapesac;
+using shapesac::bench::Scene;
+using shapesac::bench::clutter_scene;
+using shapesac::bench::noise_scene;
 
 namespace {
-
-struct Scene {
-    PointCloud cloud;
-    Plane<double> truth;
-    Eigen::Vector3d centre;
-};
-
-/// The noise case: one plane patch in its own cube of outliers.
-Scene noise_scene(std::uint64_t seed, double sigma, double outliers) {
-    Random rng(seed);
-    testing::PlaneSceneSpec spec;
-    spec.points = 10000;
-    spec.inlier_share = 1.0 - outliers;
-    spec.noise_sigma = sigma;
-    spec.extent = 0.5;
-    spec.outlier_extent = 1.0;
-    const auto s = testing::make_random_plane_scene(rng, spec);
-    return Scene{PointCloud(s.points), s.truth, s.center};
-}
-
-/// The clutter case (see the file comment).
-Scene clutter_scene(std::uint64_t seed, double share) {
-    Random rng(seed);
-    const std::size_t n = 300000, wanted = std::size_t(double(n) * share), other = wanted / 2;
-    PointMatrix all(Eigen::Index(n), 3);
-    Eigen::Index row = 0;
-    const auto add_plane = [&](std::size_t count, double half) {
-        const Eigen::Vector3d normal = testing::random_unit_vector(rng);
-        const Eigen::Vector3d point(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
-        const auto p = Plane<double>::through(point, normal);
-        const auto s = testing::make_plane_scene(rng, p, point, testing::PlaneSceneSpec{count, 1.0, 0.005, half, half});
-        all.middleRows(row, s.points.rows()) = s.points;
-        row += s.points.rows();
-        return s;
-    };
-    const auto target = add_plane(wanted, 0.75);
-    for (int k = 0; k < 4; ++k) add_plane(other, 0.5);
-    while (row < Eigen::Index(n)) {
-        all.row(row++) << float(rng.uniform(-2, 2)), float(rng.uniform(-2, 2)), float(rng.uniform(-2, 2));
-    }
-    // Shuffle rows so no estimator sees the planes in blocks (Fisher-Yates, our generator).
-    for (Eigen::Index i = all.rows(); i > 1; --i) all.row(i - 1).swap(all.row(Eigen::Index(rng.uniform_index(std::uint32_t(i)))));
-    return Scene{PointCloud(all), target.truth, target.center};
-}
 
 const std::vector<Scene>& noise_scenes(int sigma_mm, int outlier_pct) {
     static std::map<std::pair<int, int>, std::unique_ptr<std::vector<Scene>>> cache;
@@ -102,21 +63,10 @@ const std::vector<Scene>& clutter_scenes(int share_pct) {
     return *slot;
 }
 
-double median(std::vector<double> v) {
-    if (v.empty()) return 0.0;
-    std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
-    return v[v.size() / 2];
-}
-
-double thread_cpu_ms() {
-    timespec t{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-    return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
-}
-
-/// Fits every scene once per benchmark iteration and reports the counters.
+/// Fits every scene `seeds` times per benchmark iteration (seed k + 1 + 1000 j
+/// for scene k, j < seeds) and reports the counters.
 template <class Fit>
-void run_rows(benchmark::State& state, const std::vector<Scene>& scenes, Fit&& fit) {
+void run_rows(benchmark::State& state, const std::vector<Scene>& scenes, Fit&& fit, int seeds = 1) {
     std::vector<double> angle, offset;
     double ms = 0.0, iterations = 0.0;
     int ok = 0, fits = 0;
@@ -126,28 +76,25 @@ void run_rows(benchmark::State& state, const std::vector<Scene>& scenes, Fit&& f
         ok = 0;
         fits = 0;
         ms = iterations = 0.0;
-        for (std::size_t k = 0; k < scenes.size(); ++k) {
-            const Scene& s = scenes[k];
-            const double start = thread_cpu_ms();
-            const Result<Plane<float>> r = fit(s.cloud, std::uint64_t(k + 1));
-            ms += thread_cpu_ms() - start;
-            iterations += double(r.iterations);
-            ++fits;
-            double a = 180.0, d = 1e3;
-            if (r.found()) {
-                const Eigen::Vector3d n = r.model->normal().cast<double>();
-                a = std::atan2(n.cross(s.truth.normal()).norm(), std::abs(n.dot(s.truth.normal()))) * 180.0 / 3.14159265358979323846;
-                d = std::abs(double(r.model->signed_distance(s.centre.cast<float>()))) * 1e3;
+        for (int j = 0; j < seeds; ++j)
+            for (std::size_t k = 0; k < scenes.size(); ++k) {
+                const Scene& s = scenes[k];
+                const double start = bench::thread_cpu_ms();
+                const Result<Plane<float>> r = fit(s.cloud, std::uint64_t(k + 1) + 1000u * std::uint64_t(j));
+                ms += bench::thread_cpu_ms() - start;
+                iterations += double(r.iterations);
+                ++fits;
+                bench::PlaneError e;
+                if (r.found()) e = bench::plane_error(s, r.model->normal().cast<double>(), double(r.model->offset()));
+                angle.push_back(e.angle_deg);
+                offset.push_back(e.offset_mm);
+                ok += e.success() ? 1 : 0;
+                benchmark::DoNotOptimize(r.model);
             }
-            angle.push_back(a);
-            offset.push_back(d);
-            ok += (a < 1.0 && d < 10.0) ? 1 : 0;
-            benchmark::DoNotOptimize(r.model);
-        }
     }
     state.counters["success"] = double(ok) / double(std::max(fits, 1));
-    state.counters["angle_deg"] = median(angle);
-    state.counters["offset_mm"] = median(offset);
+    state.counters["angle_deg"] = bench::median(angle);
+    state.counters["offset_mm"] = bench::median(offset);
     state.counters["cpu_ms_per_fit"] = ms / double(std::max(fits, 1));
     state.counters["iterations"] = iterations / double(std::max(fits, 1));
 }
@@ -185,10 +132,12 @@ void BM_RobustNoise(benchmark::State& state) {
              [&](const PointCloud& c, std::uint64_t seed) { return fit_row(R, c, seed, 0.02, sigma_mm * 1e-3); });
 }
 
-/// Arg: the wanted plane's share in %.
+/// Args: the wanted plane's share in %, seeds per scene.
 template <Row R>
 void BM_RobustClutter(benchmark::State& state) {
-    run_rows(state, clutter_scenes(int(state.range(0))), [&](const PointCloud& c, std::uint64_t seed) { return fit_row(R, c, seed, 0.02, 0.005); });
+    run_rows(
+        state, clutter_scenes(int(state.range(0))), [&](const PointCloud& c, std::uint64_t seed) { return fit_row(R, c, seed, 0.02, 0.005); },
+        int(state.range(1)));
 }
 
 void noise_args(benchmark::internal::Benchmark* b) {
@@ -197,7 +146,12 @@ void noise_args(benchmark::internal::Benchmark* b) {
     b->ArgNames({"noise_mm", "outliers_pct"})->Iterations(1)->Unit(benchmark::kMillisecond);
 }
 void clutter_args(benchmark::internal::Benchmark* b) {
-    b->Arg(2)->Arg(5)->Arg(10)->ArgName("share_pct")->Iterations(1)->Unit(benchmark::kMillisecond);
+    b->Args({2, 1})->Args({5, 1})->Args({10, 1})->ArgNames({"share_pct", "seeds"})->Iterations(1)->Unit(benchmark::kMillisecond);
+}
+/// The 2 % case over 10 seeds of each of the 10 scenes: 100 fits, enough to
+/// tell 99 % from 90 %.
+void clutter_seed_args(benchmark::internal::Benchmark* b) {
+    b->Args({2, 10})->ArgNames({"share_pct", "seeds"})->Iterations(1)->Unit(benchmark::kMillisecond);
 }
 
 BENCHMARK_TEMPLATE(BM_RobustNoise, Row::Ransac)->Name("BM_RobustNoise/ransac")->Apply(noise_args);
@@ -209,11 +163,14 @@ BENCHMARK_TEMPLATE(BM_RobustNoise, Row::Magsac5cm)->Name("BM_RobustNoise/magsac_
 BENCHMARK_TEMPLATE(BM_RobustNoise, Row::MsacBest)->Name("BM_RobustNoise/msac_best")->Apply(noise_args);
 
 BENCHMARK_TEMPLATE(BM_RobustClutter, Row::Ransac)->Name("BM_RobustClutter/ransac")->Apply(clutter_args);
+BENCHMARK_TEMPLATE(BM_RobustClutter, Row::Ransac)->Name("BM_RobustClutter/ransac")->Apply(clutter_seed_args);
 BENCHMARK_TEMPLATE(BM_RobustClutter, Row::Magsac)->Name("BM_RobustClutter/magsac")->Apply(clutter_args);
 BENCHMARK_TEMPLATE(BM_RobustClutter, Row::RansacSprt)->Name("BM_RobustClutter/ransac_sprt")->Apply(clutter_args);
 BENCHMARK_TEMPLATE(BM_RobustClutter, Row::MsacNapsac)->Name("BM_RobustClutter/msac_napsac")->Apply(clutter_args);
 BENCHMARK_TEMPLATE(BM_RobustClutter, Row::MsacPnapsac)->Name("BM_RobustClutter/msac_pnapsac")->Apply(clutter_args);
 BENCHMARK_TEMPLATE(BM_RobustClutter, Row::RansacPnapsacSprt)->Name("BM_RobustClutter/ransac_pnapsac_sprt")->Apply(clutter_args);
+BENCHMARK_TEMPLATE(BM_RobustClutter, Row::RansacPnapsacSprt)->Name("BM_RobustClutter/ransac_pnapsac_sprt")->Apply(clutter_seed_args);
 BENCHMARK_TEMPLATE(BM_RobustClutter, Row::MagsacPnapsacSprt)->Name("BM_RobustClutter/magsac_pnapsac_sprt")->Apply(clutter_args);
+BENCHMARK_TEMPLATE(BM_RobustClutter, Row::MagsacPnapsacSprt)->Name("BM_RobustClutter/magsac_pnapsac_sprt")->Apply(clutter_seed_args);
 
 }  // namespace

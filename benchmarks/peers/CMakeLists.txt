@@ -72,3 +72,18 @@ if(PCL_FOUND)
 endif()
 target_compile_definitions(shapesac_peer_bench PRIVATE SHAPESAC_DATA_DIR="${SHAPESAC_DATA_DIR}")
 target_link_libraries(shapesac_peer_bench PRIVATE shapesac::io shapesac_dev_flags benchmark::benchmark_main Threads::Threads ${_peer_libs})
+
+# The small plane in a large cloud (bench_robust.cpp's clutter scenes) for
+# PCL's and Open3D's plane RANSAC beside ours: its own program, so that it
+# builds without the frames' peers (clutter_peer.cpp).
+add_executable(shapesac_clutter_peer_bench ${CMAKE_CURRENT_SOURCE_DIR}/clutter_peer.cpp)
+target_include_directories(shapesac_clutter_peer_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+if(PCL_FOUND)
+  target_include_directories(shapesac_clutter_peer_bench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_compile_definitions(shapesac_clutter_peer_bench PRIVATE ${PCL_DEFINITIONS} SHAPESAC_PEER_PCL=1)
+endif()
+if(Open3D_FOUND)
+  target_compile_definitions(shapesac_clutter_peer_bench PRIVATE SHAPESAC_PEER_OPEN3D=1)
+endif()
+target_link_libraries(shapesac_clutter_peer_bench PRIVATE shapesac::shapesac shapesac_dev_flags benchmark::benchmark_main Threads::Threads
+                      ${_peer_libs})

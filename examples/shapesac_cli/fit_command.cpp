@@ -147,6 +147,14 @@ std::optional<Cylinder<double>> least_squares_cylinder(const PointCloud& cloud) 
 
 }  // namespace
 
+double threshold_for(const FitOptions& o, const std::string& engine) {
+    // The generic 2 cm is 3 sigma of a Kinect at 1.5 m; MAGSAC++ reads the
+    // threshold as an upper bound on the noise, and its default bound covers
+    // the noisiest depth sensors at range (magsac_score.hpp).
+    if (o.threshold) return *o.threshold;
+    return engine == "magsac" ? MagsacScore::kDefaultMaxSigma : 0.02;
+}
+
 CLI::App* FitCommand::attach(CLI::App& parent) {
     CLI::App* app = parent.add_subcommand(
         "fit",
@@ -177,7 +185,10 @@ CLI::App* FitCommand::attach(CLI::App& parent) {
                     "sample-consensus planes: local_optimization (LO-RANSAC, default), least_squares (one refit on the final inliers, "
                     "the library's default) or none")
         ->check(CLI::IsMember({"local_optimization", "least_squares", "none"}));
-    app->add_option("--threshold", options.threshold, "inlier distance, metres (default 0.02)")->check(CLI::PositiveNumber);
+    app->add_option("--threshold", options.threshold,
+                    "inlier distance, metres (default 0.02); for --engine magsac the largest noise sigma expected, sigma_max "
+                    "(default 0.05)")
+        ->check(CLI::PositiveNumber);
     app->add_option("--confidence", options.confidence, "stopping confidence in (0, 1) (default 0.99)")->check(CLI::Range(1e-9, 1.0 - 1e-12));
     app->add_option("--max-iterations", options.max_iterations, "hypotheses at most (default 10000)")
         ->check(CLI::Range(std::size_t(1), std::size_t(100000000)));
@@ -246,7 +257,9 @@ CommandOutput FitCommand::run(const LoadedInput& input) const {
         doc["normals"] = "from the input";
     }
     const PointCloud& cloud = with_normals ? *with_normals : input.cloud();
-    const ConsensusOptions consensus(o.threshold, o.confidence, o.max_iterations);
+    const double threshold = threshold_for(o, engine);
+    doc["threshold"] = threshold;  // the flag's value, or the engine's default (magsac: sigma_max)
+    const ConsensusOptions consensus(threshold, o.confidence, o.max_iterations);
     const bool axis = !o.axis_text.empty();
     const Eigen::Vector3d axis_dir = axis ? parse_direction(o.axis_text, "--axis") : Eigen::Vector3d::UnitZ();
     const double max_angle = axis ? deg_to_rad(*o.max_angle_deg) : 0.0;
@@ -300,7 +313,7 @@ CommandOutput FitCommand::run(const LoadedInput& input) const {
     const Stopwatch fit_clock;  // from here to the result: "time_ms"
     if (engine == "rht") {
         hough::RhtOptions rho;
-        rho.threshold = o.threshold;
+        rho.threshold = threshold;
         rho.max_iterations = o.max_iterations;
         // The accumulator counts planes up to rho_max from the origin: cover the whole cloud.
         double reach = 0;
@@ -317,7 +330,7 @@ CommandOutput FitCommand::run(const LoadedInput& input) const {
             r.iterations = 1;
             if (const auto f = Plane<float>::fit_all(cloud.view())) {
                 r.model = f->plane;
-                r.inliers = within(cloud, o.threshold, f->plane);
+                r.inliers = within(cloud, threshold, f->plane);
                 r.stop_reason = StopReason::Converged;
             } else {
                 r.stop_reason = cloud.size() < 3 ? StopReason::TooFewPoints : StopReason::NoValidModel;
@@ -331,7 +344,7 @@ CommandOutput FitCommand::run(const LoadedInput& input) const {
             const auto c = cloud.has_normals() ? least_squares_cylinder(cloud) : std::nullopt;
             if (c) {
                 r.model = c->cast<float, NormalAngleWithinDeg<20>>();
-                r.inliers = within(cloud, o.threshold, c->cast<float>());
+                r.inliers = within(cloud, threshold, c->cast<float>());
                 r.stop_reason = StopReason::Converged;
             } else {
                 r.stop_reason = cloud.size() < 5 ? StopReason::TooFewPoints : StopReason::NoValidModel;

@@ -26,7 +26,9 @@ struct FitOptions {
     /// best minimal sample tilts within the inlier band, and local
     /// optimisation returns the inlier set the threshold allows.
     std::string refiner = "local_optimization";  ///< local_optimization, least_squares, none
-    double threshold = 0.02;         ///< inlier distance, metres
+    /// Inlier distance, metres; for magsac the largest noise sigma (sigma_max).
+    /// Unset: 0.02, and for magsac MagsacScore::kDefaultMaxSigma (threshold_for).
+    std::optional<double> threshold;
     double confidence = 0.99;
     std::size_t max_iterations = 10000;
     std::uint64_t seed = 1;
@@ -35,6 +37,9 @@ struct FitOptions {
     std::optional<double> radius_min, radius_max;
     int normal_neighbours = 16;      ///< k of the k-nearest PCA normals (cylinder, when the input has none)
 };
+
+/// The threshold a fit runs at: the flag's, or the engine's default.
+double threshold_for(const FitOptions& o, const std::string& engine);
 
 class FitCommand : public Command {
 public:

@@ -8,14 +8,18 @@
 #include <support/rapidcheck_doctest.hpp>
 
 #include <shapesac/consensus/estimators.hpp>
+#include <shapesac/constraints/axis_angle.hpp>
 #include <shapesac/models/cuboid.hpp>
 #include <shapesac/models/cylinder.hpp>
 #include <shapesac/models/plane.hpp>
 #include <shapesac/testing/generators.hpp>
 #include <shapesac/testing/shape_generators.hpp>
 
+#include <Eigen/Geometry>
+
 #include <cmath>
 #include <string>
+#include <utility>
 #include <type_traits>
 #include <vector>
 
@@ -184,6 +188,115 @@ TEST_CASE("MAGSAC++ with a loose threshold: the plane, and sigma within 25 % of 
     // Other estimators report no sigma.
     const auto s = plane_scene(8, 2000, 0.5, 0.003);
     CHECK_FALSE(Msac<Plane<float>>(ConsensusOptions(0.01)).fit(view_of(s.points), 1).sigma);
+}
+
+/// The robust-estimation benchmark's noise scene (bench_robust.cpp): a 1 m
+/// patch, 10,000 points, uniform outliers in the 2 m cube around it.
+testing::PlaneScene noise_scene(std::uint64_t seed, double share, double sigma) {
+    Random rng(seed);
+    testing::PlaneSceneSpec spec;
+    spec.points = 10000;
+    spec.inlier_share = share;
+    spec.noise_sigma = sigma;
+    spec.extent = 0.5;
+    spec.outlier_extent = 1.0;
+    return testing::make_random_plane_scene(rng, spec);
+}
+
+TEST_CASE("MAGSAC++ under its default 5 cm bound: accurate at 1 mm of noise, the plane at 20 and 50 mm") {
+    const auto angle_deg = [](const Plane<float>& p, const testing::PlaneScene& s) {
+        return line_angle(p.normal().cast<double>(), s.truth.normal()) * 180.0 / 3.14159265358979323846;
+    };
+    // 1 mm, 90 % outliers: the EM refit works at the estimated noise, so the
+    // loose bound costs no accuracy; without it (em_steps = 0) the same fits
+    // are several times worse (measured: median 0.008 against 0.08 degrees).
+    double with_em = 0.0, without_em = 0.0;
+    for (std::uint64_t seed = 500; seed < 506; ++seed) {
+        CAPTURE(seed);
+        const auto s = noise_scene(seed, 0.1, 0.001);
+        Magsac<Plane<float>> m(ConsensusOptions(MagsacScore::kDefaultMaxSigma));
+        const auto r = m.fit(view_of(s.points), seed);
+        REQUIRE(r.found());
+        REQUIRE(r.sigma);
+        CHECK(*r.sigma == doctest::Approx(0.001).epsilon(0.15));
+        CHECK(angle_deg(*r.model, s) < 0.05);
+        with_em += angle_deg(*r.model, s);
+        m.refiner().em_steps = 0;
+        const auto q = m.fit(view_of(s.points), seed);
+        REQUIRE(q.found());
+        without_em += angle_deg(*q.model, s);
+    }
+    CHECK(without_em > 3.0 * with_em);
+    // 20 mm with 90 % outliers and 50 mm with 50 %: within 1 degree and 1 cm.
+    for (const auto& [share, sigma] : {std::pair{0.1, 0.02}, std::pair{0.5, 0.05}}) {
+        for (std::uint64_t seed = 510; seed < 514; ++seed) {
+            CAPTURE(sigma);
+            CAPTURE(seed);
+            const auto s = noise_scene(seed, share, sigma);
+            const auto r = Magsac<Plane<float>>(ConsensusOptions(MagsacScore::kDefaultMaxSigma)).fit(view_of(s.points), seed);
+            REQUIRE(r.found());
+            CHECK(plane_ok(*r.model, s, 1.0 * 3.14159265358979323846 / 180.0, 0.01));
+            CHECK(*r.sigma == doctest::Approx(sigma).epsilon(0.25));
+        }
+    }
+}
+
+TEST_CASE("the mixture EM: from a tilted start to the plane, its noise and its share") {
+    const auto s = noise_scene(41, 0.3, 0.01);
+    // 2 degrees off the truth about the patch centre.
+    const Eigen::Vector3d axis = s.truth.normal().unitOrthogonal();
+    const Eigen::Vector3d tilted = Eigen::AngleAxisd(2.0 * 3.14159265358979323846 / 180.0, axis) * s.truth.normal();
+    const Plane<float> start = Plane<float>::through(s.center.cast<float>(), tilted.cast<float>());
+    std::vector<float> buffer(4096);
+    const auto em = mixture_em_plane(view_of(s.points), start, 0.1, 0.03, 200, 4096, buffer.data());
+    CHECK(em.steps > 1);
+    CHECK(plane_ok(em.plane, s, 0.15 * 3.14159265358979323846 / 180.0, 0.003));
+    CHECK(em.sigma == doctest::Approx(0.01).epsilon(0.1));
+    // The band's share of inliers: 3,000 of the points within 10 cm.
+    std::size_t in_band = 0;
+    for (Eigen::Index i = 0; i < s.points.rows(); ++i)
+        in_band += std::abs(s.truth.signed_distance(s.points.row(i).transpose().cast<double>())) < 0.1 ? 1 : 0;
+    CHECK(em.gamma == doctest::Approx(double(s.inlier_count) / double(in_band)).epsilon(0.1));
+    // No steps: the start back.
+    const auto none = mixture_em_plane(view_of(s.points), start, 0.1, 0.03, 0, 4096, buffer.data());
+    CHECK(none.steps == 0);
+    CHECK(none.plane.normal().isApprox(start.normal()));
+}
+
+/// A refiner whose local refinement returns a fixed plane: the engine must
+/// keep it when it scores better and meets the constraints.
+struct FixedLocalRefiner {
+    static constexpr const char* kName = "fixed_local";
+    static constexpr bool kFinalRefit = false;
+    static constexpr std::size_t kLocalIterations = 0;
+    Plane<float> target;
+    std::size_t* calls = nullptr;
+    template <class View>
+    RefinedFit<Plane<float>> refine_locally(const View&, const Plane<float>&, double, Index, float*) const {
+        ++*calls;
+        RefinedFit<Plane<float>> out;
+        out.model = target;
+        return out;
+    }
+};
+
+TEST_CASE("the engine's local-refinement hook: called on each new best, kept when it scores better and meets the constraints") {
+    const auto s = plane_scene(51, 3000, 0.5, 0.002);
+    const Plane<float> truth = Plane<float>::through(s.center.cast<float>(), s.truth.normal().cast<float>());
+    std::size_t calls = 0;
+    SampleConsensus<Plane<float>, UniformSampler, TruncatedQuadratic, AdaptiveStopping, FixedLocalRefiner> e(ConsensusOptions(0.01));
+    e.refiner().target = truth;
+    e.refiner().calls = &calls;
+    const auto r = e.fit(view_of(s.points), 3);
+    REQUIRE(r.found());
+    CHECK(calls >= 1);
+    CHECK(r.model->normal().isApprox(truth.normal(), 1e-6f));
+    // A target the constraint refuses is never taken.
+    calls = 0;
+    const Eigen::Vector3f away = s.truth.normal().cast<float>().unitOrthogonal();
+    const auto c = e.fit(view_of(s.points), 3, DirectionNearAxis(away.cast<double>(), 80.0 * 3.14159265358979323846 / 180.0));
+    CHECK(calls >= 1);
+    if (c.found()) CHECK_FALSE(c.model->normal().isApprox(truth.normal(), 1e-3f));
 }
 
 TEST_CASE("the new policies give the same result for every thread count") {

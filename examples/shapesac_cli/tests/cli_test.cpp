@@ -151,6 +151,16 @@ TEST_CASE("fit: --engine offers the registry's estimators, and --sampler and --v
         CAPTURE(verify);
         check_plane(shapesac_run(std::string("fit --model plane --engine ransac --verify ") + verify + " --threshold 0.01 --seed 3 --json " + q(file)));
     }
+    // The threshold a fit ran at is in the JSON: the flag's, else 0.02, and
+    // for magsac its default bound on the noise, 5 cm.
+    CHECK(shapesac_run("fit --model plane --engine msac --seed 5 --json " + q(file)).doc()["threshold"].get<double>() == 0.02);
+    CHECK(shapesac_run("fit --model plane --engine msac --threshold 0.01 --seed 5 --json " + q(file)).doc()["threshold"].get<double>() == 0.01);
+    {
+        const json d = check_plane(shapesac_run("fit --model plane --engine magsac --seed 5 --json " + q(file)));
+        CHECK(d["threshold"].get<double>() == MagsacScore::kDefaultMaxSigma);
+        CHECK(d["sigma"].get<double>() > 0.0005);
+        CHECK(d["sigma"].get<double>() < 0.01);
+    }
     // The defaults are the named defaults: the same result, bit for bit.
     const json plain = shapesac_run("fit --model plane --engine msac --seed 5 --json " + q(file)).doc();
     const json named = shapesac_run("fit --model plane --engine msac --verify bailout --seed 5 --json " + q(file)).doc();

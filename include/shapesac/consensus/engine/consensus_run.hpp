@@ -96,6 +96,7 @@ private:
     /// SPRT (sprt_verification.hpp) works with every scorer: it only asks whether a point is within the band.
     static constexpr bool kSprt = Verification::kMaySprt;
     static constexpr bool kRefineHook = refiner_refines<Refiner, Model, View>::value;
+    static constexpr bool kLocalRefineHook = refiner_refines_locally<Refiner, Model, View>::value;
     /// Whether the constraint can refuse a hypothesis after it is scored. One
     /// with sample and hypothesis stages only (a radius range, an axis angle)
     /// has judged every scored hypothesis already: the batch draw checks each
@@ -317,6 +318,7 @@ private:
         if constexpr (!kInliersOnNewBest) {
             best_ = h;
             best_score_ = s;
+            refine_new_best(*best_, best_score_);
             inliers_stale_ = true;
             update_required(iteration);
             return;
@@ -329,6 +331,17 @@ private:
         Model model = h;
         Score model_score = s;
         optimise_locally(model, model_score);
+        if (refine_new_best(model, model_score)) {
+            collect(model, model_score.inlier_threshold, scratch_inliers_);
+            if (accepts(constraint_, model, Consensus<View>{view_, scratch_inliers_})) {
+                std::swap(candidate_inliers_, scratch_inliers_);
+            } else {
+                // The refinement's consensus is refused: the unrefined winner stands.
+                model = h;
+                model_score = s;
+                optimise_locally(model, model_score);
+            }
+        }
         best_ = model;
         best_score_ = model_score;
         std::swap(best_inliers_, candidate_inliers_);
@@ -366,6 +379,28 @@ private:
             model = *refined;
             model_score = rs;
             std::swap(candidate_inliers_, scratch_inliers_);
+        }
+    }
+
+    /// The refiner's local refinement of a new best (its refine_locally hook),
+    /// kept when it meets the hypothesis constraints and scores better.
+    /// Returns whether `model` changed.
+    bool refine_new_best(Model& model, Score& model_score) {
+        if constexpr (kLocalRefineHook) {
+            double sigma_max = options_.threshold;
+            if constexpr (scorer_has_band<Scorer>::value) sigma_max = scorer_.sigma_max();
+            const auto refined = refiner_.refine_locally(view_, model, sigma_max, block_, buffers_[0].data());
+            stats_.refits += refined.refits;
+            if (!refined.model || !check_hypothesis(constraint_, *refined.model)) return false;
+            const Score rs = full_score(*refined.model);
+            if (!rs.better_than(model_score)) return false;
+            model = *refined.model;
+            model_score = rs;
+            return true;
+        } else {
+            (void)model;
+            (void)model_score;
+            return false;
         }
     }
 
@@ -518,7 +553,8 @@ private:
     }
 
     /// A refiner's own refinement (sigma-consensus++) in place of the final
-    /// refit: kept when every constraint holds and it scores no worse; the
+    /// refit: kept when every constraint holds and it scores no worse (or it
+    /// maximises the refiner's own objective: RefinedFit::own_objective); the
     /// inliers are then those within the refiner's distance.
     void finalize_refined() {
         double sigma_max = options_.threshold;
@@ -528,7 +564,7 @@ private:
         sigma_ = refined.sigma;
         if (refined.model && check_hypothesis(constraint_, *refined.model)) {
             const Score rs = full_score(*refined.model);
-            if (!best_score_.better_than(rs)) {
+            if (refined.own_objective || !best_score_.better_than(rs)) {
                 std::vector<Index>().swap(best_inliers_);
                 collect(*refined.model, refined.inlier_threshold, scratch_inliers_);
                 if (!scratch_inliers_.empty() && accepts(constraint_, *refined.model, Consensus<View>{view_, scratch_inliers_})) {

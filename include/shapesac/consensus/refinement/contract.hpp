@@ -9,8 +9,11 @@
 //       one least-squares refit (Model::refit) of the final inliers.
 // Optional: refine(view, model, sigma_max, block, buffer) returning a
 // RefinedFit (refinement/sigma_consensus_refiner.hpp) replaces the final refit
-// by the refiner's own (MAGSAC++'s sigma-consensus++). Every refined model
-// meets the constraints again or is dropped. Optional: kName.
+// by the refiner's own (MAGSAC++'s sigma-consensus++). Optional:
+// refine_locally(view, model, sigma_max, block, buffer), the same shape, runs
+// on every new best before it is compared again (local optimisation by the
+// refiner's own steps). Every refined model meets the constraints again or is
+// dropped. Optional: kName.
 #pragma once
 
 #include <shapesac/core/types.hpp>
@@ -29,6 +32,10 @@ struct RefinedFit {
     double sigma = 0.0;             ///< the estimated noise scale, metres
     double inlier_threshold = 0.0;  ///< distance of the final inliers
     std::size_t refits = 0;
+    /// The model maximises the refiner's own objective, not the scorer's
+    /// (the EM's likelihood at the estimated noise, mixture_em.hpp): the
+    /// engine keeps it when the constraints hold, without comparing scores.
+    bool own_objective = false;
 };
 
 namespace detail {
@@ -45,6 +52,15 @@ template <class Refiner, class Model, class View>
 struct refiner_refines<Refiner, Model, View,
                        std::void_t<decltype(std::declval<const Refiner&>().refine(std::declval<const View&>(), std::declval<const Model&>(),
                                                                                   0.0, Index{}, std::declval<float*>()))>> : std::true_type {};
+
+/// Optional hook: refiner.refine_locally(view, model, sigma_max, block, buffer).
+template <class Refiner, class Model, class View, class = void>
+struct refiner_refines_locally : std::false_type {};
+template <class Refiner, class Model, class View>
+struct refiner_refines_locally<
+    Refiner, Model, View,
+    std::void_t<decltype(std::declval<const Refiner&>().refine_locally(std::declval<const View&>(), std::declval<const Model&>(), 0.0,
+                                                                       Index{}, std::declval<float*>()))>> : std::true_type {};
 
 }  // namespace detail
 

@@ -22,17 +22,20 @@
 // are the points within k sigma_hat (99 % of the inliers at that sigma),
 // capped at the band.
 //
+// Planes then take the maximum-likelihood plane of that mixture at the
+// estimated sigma, by EM jointly in plane, sigma and share (mixture_em.hpp,
+// which says why), and report its sigma.
+//
 // Used by the engine through its optional refine() hook (sample_consensus.hpp):
 // instead of the final least-squares refit, after the loop.
 #pragma once
 
 #include <shapesac/consensus/refinement/contract.hpp>
+#include <shapesac/consensus/refinement/mixture_em.hpp>
 #include <shapesac/consensus/scoring/magsac_score.hpp>
 #include <shapesac/core/cloud_view.hpp>
 #include <shapesac/core/types.hpp>
 #include <shapesac/models/plane.hpp>
-
-#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <cmath>
@@ -74,31 +77,6 @@ inline double mixture_sigma(const std::vector<float>& r, double band, double sig
     return sigma;
 }
 
-/// Weighted PCA plane through the weighted centroid (double sums).
-template <class T, class View>
-std::optional<Plane<T>> weighted_plane(const View& view, const std::vector<Index>& idx, const std::vector<double>& w, const Plane<T>& hint) {
-    double sw = 0.0;
-    Eigen::Vector3d ref = view.point(idx.empty() ? 0 : idx[0]).template cast<double>(), mean = Eigen::Vector3d::Zero();
-    for (std::size_t k = 0; k < idx.size(); ++k) {
-        sw += w[k];
-        mean += w[k] * (view.point(idx[k]).template cast<double>() - ref);
-    }
-    if (idx.size() < 3 || !(sw > 0.0)) return std::nullopt;
-    mean /= sw;
-    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-    for (std::size_t k = 0; k < idx.size(); ++k) {
-        const Eigen::Vector3d d = view.point(idx[k]).template cast<double>() - ref - mean;
-        scatter.noalias() += w[k] * d * d.transpose();
-    }
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(scatter);
-    if (es.info() != Eigen::Success) return std::nullopt;
-    const Eigen::Vector3d ev = es.eigenvalues();
-    if (!(ev(1) > 1e-12 * ev(2))) return std::nullopt;  // the weighted points lie on a line
-    Eigen::Vector3d n = es.eigenvectors().col(0);
-    if (n.dot(hint.normal().template cast<double>()) < 0.0) n = -n;
-    return Plane<T>::through((ref + mean).template cast<T>(), n.template cast<T>());
-}
-
 }  // namespace detail
 
 template <std::size_t Iterations = 100>
@@ -113,14 +91,71 @@ struct SigmaConsensusT {
     /// nearly constant factor per step (a linearly converging fixed point),
     /// which takes tens of steps; 100 bounds the cost at 100 passes.
     std::size_t iterations = Iterations;
+    /// EM steps at most of the final maximum-likelihood plane (planes only,
+    /// mixture_em.hpp; 0 leaves sigma-consensus++'s plane). One pass over the
+    /// cloud each; from sigma-consensus++'s plane EM settles in 5-50 steps.
+    std::size_t em_steps = 100;
 
-    /// sigma-consensus++ from `start`; `sigma_max` is the scorer's (magsac_score.hpp).
+    /// IRLS steps at most when a plane hypothesis becomes the best so far
+    /// (refine_locally): local optimisation, as LO-RANSAC's, with MAGSAC++'s
+    /// weights. A minimal sample from one cell of a local sampler tilts by
+    /// degrees (3 points within ~10 cm, 5 mm of noise), so on a 1.5 m plane
+    /// its band holds only a strip of the surface and ranks no higher than a
+    /// smaller plane hit squarely; a few steps pull it onto the whole surface
+    /// before it is compared. The first steps move the most.
+    std::size_t local_iterations = 10;
+
+    /// sigma-consensus++ from `start`, then for planes the EM refit;
+    /// `sigma_max` is the scorer's (magsac_score.hpp).
     template <class Model, class View>
     RefinedFit<Model> refine(const View& view, const Model& start, double sigma_max, Index block, float* buffer) const {
-        using C = detail::MagsacConstants;
+        RefinedFit<Model> out = irls(view, start, sigma_max, block, buffer, iterations);
+        if constexpr (detail::is_plane_model<Model>::value) {
+            // The maximum-likelihood plane at the estimated noise (mixture_em.hpp: why).
+            if (em_steps > 0) {
+                const MagsacScore loss = prepared_loss<Model>(view, sigma_max);
+                const auto em = mixture_em_plane(view, out.model ? *out.model : start, loss.band(), out.sigma, em_steps, block, buffer);
+                out.refits += em.steps;
+                if (em.steps > 0) {
+                    out.model = em.plane;
+                    out.own_objective = true;
+                }
+                out.sigma = em.sigma;
+                out.inlier_threshold = std::min(loss.band(), detail::MagsacConstants::kQuantile * em.sigma);
+            }
+        }
+        return out;
+    }
+
+    /// sigma-consensus++ for at most local_iterations steps: the engine's
+    /// local optimisation of each new best (its optional refine_locally hook).
+    /// Planes only: a cuboid seen on three faces refitted to its band drifts
+    /// along its unseen extents while its score rises (4 of 16 generated
+    /// boxes ended 2-6 cm off centre), and cylinders need no help here.
+    template <class Model, class View>
+    RefinedFit<Model> refine_locally(const View& view, const Model& start, double sigma_max, Index block, float* buffer) const {
+        if constexpr (detail::is_plane_model<Model>::value) {
+            return irls(view, start, sigma_max, block, buffer, local_iterations);
+        } else {
+            (void)view, (void)start, (void)sigma_max, (void)block, (void)buffer;
+            return RefinedFit<Model>{};
+        }
+    }
+
+private:
+    template <class Model, class View>
+    static MagsacScore prepared_loss(const View& view, double sigma_max) {
         MagsacScore loss;
         loss.max_sigma = sigma_max;
         loss.prepare(ScoringContext{std::size_t(view.size()), Model::kSampleSize, sigma_max, 0.0});
+        return loss;
+    }
+
+    /// The IRLS of sigma-consensus++, at most `steps` steps.
+    template <class Model, class View>
+    RefinedFit<Model> irls(const View& view, const Model& start, double sigma_max, Index block, float* buffer, std::size_t steps) const {
+        using C = detail::MagsacConstants;
+        const MagsacScore loss = prepared_loss<Model>(view, sigma_max);
         const double band = loss.band(), inv2s2 = 0.5 / (sigma_max * sigma_max);
         RefinedFit<Model> out;
         std::vector<Index> idx;
@@ -148,7 +183,7 @@ struct SigmaConsensusT {
         double cost = pass(current);
         double sigma = detail::mixture_sigma(r, band, sigma_max);
         bool moved = false;
-        for (std::size_t it = 0; it < iterations; ++it) {
+        for (std::size_t it = 0; it < steps; ++it) {
             std::optional<Model> next;
             if constexpr (detail::is_plane_model<Model>::value) {
                 w.resize(idx.size());

@@ -6,10 +6,17 @@
 // Two growths, as in the paper:
 //  * each point's neighbourhood grows with the number of times it was the
 //    first point of a sample: overlapping grids of ever coarser cells (here
-//    32, 16, 8 and 4 cells along the longest side of the cloud), the h-th
+//    16, 8, 4 and 2 cells along the longest side of the cloud), the h-th
 //    time a point is drawn first its sample comes from its cell in layer h
 //    (the last layer from then on; a cell with fewer than m points is
-//    skipped for the next coarser one). The paper grows the neighbourhood by
+//    skipped for the next coarser one). The layers follow the paper's
+//    implementation; the finest is NAPSAC's (napsac_sampler.hpp). On a
+//    cloud of 10^5 points or more few points are drawn first twice in 10^4
+//    samples, so nearly every local sample comes from the finest layer, and
+//    its cell size sets how far a minimal sample tilts: in bench_robust.cpp's
+//    clutter scenes (a 1.5 m plane of 2 % of the points in a 4 m room, 5 mm
+//    of noise), 12 cm cells (32 across) gave a sample within 3 degrees of the
+//    plane half as often as 25 cm cells (16 across). The paper grows the neighbourhood by
 //    PROSAC's growth function over the distance-ordered neighbours; on a grid
 //    the neighbourhood can only take the cells' sizes, so it steps a layer;
 //  * the sampling blends into global (uniform, RANSAC's) sampling: sample t
@@ -31,7 +38,7 @@ struct ProgressiveNapsacSampler {
     static constexpr const char* kName = "pnapsac";
 
     /// Cells along the longest side per layer, finest first.
-    std::vector<int> layers{32, 16, 8, 4};
+    std::vector<int> layers{16, 8, 4, 2};
     /// Samples after which every sample is global: the default iteration cap
     /// (ConsensusOptions::max_iterations), so a fit that runs to the cap has
     /// spent its later half mostly on RANSAC's samples.

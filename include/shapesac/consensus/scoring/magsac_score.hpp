@@ -95,6 +95,13 @@ struct MagsacScore {
 
     /// sigma_max in metres; 0 takes ConsensusOptions::threshold (the default).
     double max_sigma = 0.0;
+    /// A bound for depth sensors when the noise is not known: 5 cm, the depth
+    /// noise of a Kinect-class camera near the end of its range (sigma_z =
+    /// 1.43e-3 z^2 m gives 3.6 cm at 5 m; Khoshelham & Elberink 2012), and of
+    /// time-of-flight and stereo cameras at range. The command line's default
+    /// for --engine magsac. The final EM refit works at the estimated sigma,
+    /// so a loose bound costs time, not accuracy (mixture_em.hpp).
+    static constexpr double kDefaultMaxSigma = 0.05;
 
     struct Accumulator {
         double cost = 0.0;
