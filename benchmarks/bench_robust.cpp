@@ -5,8 +5,8 @@
 //    a cloud of 10,000 points, Gaussian noise sigma = 1, 5, 20, 50 mm along its normal,
 //    50 % or 90 % uniform outliers in the 2 m cube around it, every
 //    estimator at the command line's default threshold of 2 cm (MAGSAC++
-//    reads it as sigma_max); magsac_5cm is MAGSAC++ with sigma_max = 5 cm,
-//    the largest noise of the sensors in docs/estimators.md, and msac_best is
+//    reads it as sigma_max); magsac_5cm is MAGSAC++ at its own default bound,
+//    sigma_max = 5 cm (MagsacScore::kDefaultMaxSigma), and msac_best is
 //    MSAC at 2.5 sigma (the band that holds 99 % of the inliers: a threshold
 //    chosen knowing the noise); 20 scenes per case;
 //  * BM_RobustClutter/<estimator>/<share %>: a room-sized cloud of 300,000
@@ -111,7 +111,7 @@ Result<Plane<float>> fit_row(Row row, const PointCloud& cloud, std::uint64_t see
         case Row::Mlesac: return Mlesac<P>(o).fit(cloud, seed);
         case Row::Lmeds: return Lmeds<P>(o).fit(cloud, seed);
         case Row::Magsac: return Magsac<P>(o).fit(cloud, seed);
-        case Row::Magsac5cm: return Magsac<P>(ConsensusOptions(0.05)).fit(cloud, seed);
+        case Row::Magsac5cm: return Magsac<P>(ConsensusOptions(MagsacScore::kDefaultMaxSigma)).fit(cloud, seed);
         case Row::MsacBest: return Msac<P>(ConsensusOptions(2.5 * sigma)).fit(cloud, seed);
         case Row::RansacSprt: return SprtRansac<P>(o).fit(cloud, seed);
         case Row::MsacNapsac: return Napsac<P, LocalOptimization>(o).fit(cloud, seed);

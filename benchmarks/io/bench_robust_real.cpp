@@ -1,8 +1,8 @@
 // The robust estimators on real frames recorded by others (../shared/data/real,
 // MANIFEST.md there), beside the synthetic rows of bench_robust.cpp: the
 // dominant plane of each frame by every estimator at the command line's
-// default threshold (2 cm), against MSAC at a threshold chosen by hand for
-// the sensor (the reference). A row whose file is absent skips naming it.
+// default threshold (2 cm; MAGSAC++ at its default bound, 5 cm), against MSAC
+// at a threshold chosen by hand for the sensor (the reference). A row whose file is absent skips naming it.
 //
 //   frame             sensor                         reference threshold
 //   mosd0, mosd20,    Kinect, table at about 1 m     1 cm (sigma about 1.5 mm at 1 m,
@@ -52,14 +52,15 @@ enum class Row { Ransac, Msac, Magsac, RansacSprt, MsacPnapsac, MagsacPnapsacSpr
 
 Result<Plane<float>> fit_row(Row row, const PointCloud& cloud) {
     using P = Plane<float>;
-    const ConsensusOptions o(0.02);
+    // MAGSAC++ at its own default bound on the noise (the command line's for --engine magsac).
+    const ConsensusOptions o(0.02), bound(MagsacScore::kDefaultMaxSigma);
     switch (row) {
         case Row::Ransac: return Ransac<P>(o).fit(cloud, 1);
         case Row::Msac: return Msac<P>(o).fit(cloud, 1);
-        case Row::Magsac: return Magsac<P>(o).fit(cloud, 1);
+        case Row::Magsac: return Magsac<P>(bound).fit(cloud, 1);
         case Row::RansacSprt: return SprtRansac<P>(o).fit(cloud, 1);
         case Row::MsacPnapsac: return ProgressiveNapsac<P, LocalOptimization>(o).fit(cloud, 1);
-        case Row::MagsacPnapsacSprt: return MagsacPlusPlus<P>(o).fit(cloud, 1);
+        case Row::MagsacPnapsacSprt: return MagsacPlusPlus<P>(bound).fit(cloud, 1);
     }
     return {};
 }
