@@ -214,7 +214,7 @@ TEST_CASE("MAGSAC++ under its default 5 cm bound: accurate at 1 mm of noise, the
     for (std::uint64_t seed = 500; seed < 506; ++seed) {
         CAPTURE(seed);
         const auto s = noise_scene(seed, 0.1, 0.001);
-        Magsac<Plane<float>> m(ConsensusOptions(MagsacScore::kDefaultMaxSigma));
+        Magsac<Plane<float>> m{ConsensusOptions(MagsacScore::kDefaultMaxSigma)};
         const auto r = m.fit(view_of(s.points), seed);
         REQUIRE(r.found());
         REQUIRE(r.sigma);
@@ -228,7 +228,8 @@ TEST_CASE("MAGSAC++ under its default 5 cm bound: accurate at 1 mm of noise, the
     }
     CHECK(without_em > 3.0 * with_em);
     // 20 mm with 90 % outliers and 50 mm with 50 %: within 1 degree and 1 cm.
-    for (const auto& [share, sigma] : {std::pair{0.1, 0.02}, std::pair{0.5, 0.05}}) {
+    for (const std::pair<double, double>& c : {std::pair{0.1, 0.02}, std::pair{0.5, 0.05}}) {
+        const double share = c.first, sigma = c.second;
         for (std::uint64_t seed = 510; seed < 514; ++seed) {
             CAPTURE(sigma);
             CAPTURE(seed);
