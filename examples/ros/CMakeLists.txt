@@ -37,6 +37,11 @@ endif()
 
 if(SHAPESAC_BUILD_TESTS)
   find_program(SHAPESAC_ROSMASTER rosmaster)
+  # Optional: with roslaunch (python3-roslaunch) the test starts one node from the launch file.
+  find_program(SHAPESAC_ROSLAUNCH roslaunch)
+  if(NOT SHAPESAC_ROSLAUNCH)
+    set(SHAPESAC_ROSLAUNCH "")
+  endif()
   find_program(SHAPESAC_ROSBAG_PLAY play PATHS /usr/lib/rosbag /opt/ros/noetic/lib/rosbag NO_DEFAULT_PATH)
   find_program(SHAPESAC_ROSBAG_RECORD record PATHS /usr/lib/rosbag /opt/ros/noetic/lib/rosbag NO_DEFAULT_PATH)
   if(NOT _ros_skip AND (NOT SHAPESAC_ROSMASTER OR NOT SHAPESAC_ROSBAG_PLAY OR NOT SHAPESAC_ROSBAG_RECORD))
@@ -48,7 +53,8 @@ if(SHAPESAC_BUILD_TESTS)
                           Threads::Threads shapesac_dev_flags)
     add_test(NAME ros_integration
              COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_integration_test.sh $<TARGET_FILE:shapesac_node> $<TARGET_FILE:shapesac_ros_integration>
-                     ${SHAPESAC_ROSMASTER} ${SHAPESAC_ROSBAG_RECORD} ${SHAPESAC_ROSBAG_PLAY} ${CMAKE_CURRENT_BINARY_DIR}/ros_integration)
+                     ${SHAPESAC_ROSMASTER} ${SHAPESAC_ROSBAG_RECORD} ${SHAPESAC_ROSBAG_PLAY} ${CMAKE_CURRENT_BINARY_DIR}/ros_integration
+                     "${SHAPESAC_ROSLAUNCH}" ${CMAKE_CURRENT_SOURCE_DIR}/shapesac.launch)
   else()
     add_test(NAME ros_integration COMMAND sh -c "echo 'ros_integration skipped: ${_ros_skip}'; exit 77")
   endif()

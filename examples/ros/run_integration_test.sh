@@ -4,16 +4,18 @@
 #   1. a rosmaster on a free loopback port, private ROS_HOME and log folder;
 #   2. rosbag record of the simulator's frames (shapesac_ros_integration publish:
 #      tabletop Kinect frames, rolling-sphere LiDAR frames with their Imu);
-#   3. two nodes (pipeline objects on the camera topic, ground on the LiDAR
-#      and Imu topics) and the checker (shapesac_ros_integration check);
+#   3. two nodes (pipeline objects on the camera topic, started by roslaunch
+#      from examples/ros/shapesac.launch where ROSLAUNCH is given, so the launch
+#      file is tested too; ground on the LiDAR and Imu topics) and the checker
+#      (shapesac_ros_integration check);
 #   4. rosbag play at 3x the recording's 10 Hz: the frames arrive at 30 Hz;
 #   5. the checker compares every result with the truth, checks that no frame
 #      was dropped, sends bad messages, and draws the first frame's markers.
-# usage: run_integration_test.sh NODE TOOL ROSMASTER RECORD PLAY WORKDIR
+# usage: run_integration_test.sh NODE TOOL ROSMASTER RECORD PLAY WORKDIR [ROSLAUNCH LAUNCHFILE]
 # Exit 0 passed, 1 failed, 77 skipped. The work folder keeps the logs, the
 # truth and markers.png (the bag is removed after a pass).
 set -u
-NODE=$1 TOOL=$2 MASTER=$3 RECORD=$4 PLAY=$5 WORK=$6
+NODE=$1 TOOL=$2 MASTER=$3 RECORD=$4 PLAY=$5 WORK=$6 LAUNCH=${7:-} LAUNCHFILE=${8:-}
 rm -rf "$WORK" && mkdir -p "$WORK/ros_home" "$WORK/log" || exit 1
 
 PORT=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])') || exit 1
@@ -51,7 +53,14 @@ kill -INT "$REC"
 wait "$REC"
 [ -f "$WORK/sim.bag" ] || fail "rosbag record wrote no bag"
 
-"$NODE" __name:=objects _pipeline:=objects cloud:=/camera/depth/points >"$WORK/objects.log" 2>&1 &
+if [ -n "$LAUNCH" ] && [ -x "$LAUNCH" ] && [ -f "$LAUNCHFILE" ]; then
+    # roslaunch finds the node through the package.xml configured beside it.
+    ROS_PACKAGE_PATH="$(dirname "$NODE")${ROS_PACKAGE_PATH:+:$ROS_PACKAGE_PATH}" \
+        "$LAUNCH" "$LAUNCHFILE" name:=objects pipeline:=objects cloud:=/camera/depth/points >"$WORK/objects.log" 2>&1 &
+    echo "ros_integration: the objects node started by roslaunch $LAUNCHFILE"
+else
+    "$NODE" __name:=objects _pipeline:=objects cloud:=/camera/depth/points >"$WORK/objects.log" 2>&1 &
+fi
 PIDS="$PIDS $!"
 "$NODE" __name:=ground _pipeline:=ground cloud:=/lidar/points imu:=/imu >"$WORK/ground.log" 2>&1 &
 PIDS="$PIDS $!"
