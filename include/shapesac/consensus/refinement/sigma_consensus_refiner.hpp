@@ -130,7 +130,7 @@ struct SigmaConsensusT {
     /// sigma-consensus++ for at most local_iterations steps: the engine's
     /// local optimisation of each new best (its optional refine_locally hook).
     /// Planes only: a cuboid seen on three faces refitted to its band drifts
-    /// along its unseen extents while its score rises (4 of 16 generated
+    /// along its unseen extents while its score rises (5 of 16 generated
     /// boxes ended 2-6 cm off centre), and cylinders need no help here.
     template <class Model, class View>
     RefinedFit<Model> refine_locally(const View& view, const Model& start, double sigma_max, Index block, float* buffer) const {
