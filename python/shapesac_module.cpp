@@ -603,6 +603,7 @@ PyFitResult fit_model(const Input& in, Estimator e, const ConsensusOptions& o, s
     out.doc = io::fit_result_json(r);
     out.doc["engine"] = out.engine;
     out.doc["refiner"] = out.refiner;
+    out.doc["threshold"] = o.threshold;  // as the tool's "threshold": the value the fit ran at
     out.doc["time_ms"] = ms;
     if (in.dropped) out.doc["dropped_non_finite"] = in.dropped;
     return out;

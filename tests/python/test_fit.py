@@ -34,7 +34,8 @@ def test_same_seed_same_result_any_order_dtype_and_threads():
 
 def test_to_dict_has_the_tools_keys():
     d = shapesac.fit(plane_scene()).to_dict()
-    assert set(d) == {"model", "inliers", "iterations", "stop_reason", "engine", "refiner", "time_ms"}
+    assert set(d) == {"model", "inliers", "iterations", "stop_reason", "engine", "refiner", "threshold", "time_ms"}
+    assert d["threshold"] == 0.02
     assert set(d["model"]) == {"type", "normal", "offset"}
 
 

@@ -342,6 +342,7 @@ private:
         nlohmann::json doc = io::fit_result_json(r);
         doc["engine"] = to_string(p.estimator);
         doc["refiner"] = p.refiner;
+        doc["threshold"] = p.threshold;  // the tool's key: the value the fit ran at
         out.diagnostics.stop_reason = to_string(r.stop_reason);
         if (r.found()) {
             Plane<float> pl = *r.model;
