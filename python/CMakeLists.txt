@@ -22,12 +22,13 @@ if(NOT pybind11_FOUND OR NOT TARGET nlohmann_json::nlohmann_json)
 endif()
 
 # One translation unit, no link-time optimisation (NO_EXTRAS: it would compile
-# the module twice); -O2 whatever the build type (the engine is the hot
-# part and is inlined from the headers), no -march=native: the module must run
-# on the machine that imports it.
+# the module twice); -O3 whatever the build type, as the library's Release
+# builds: the engine is the hot part and is inlined from the headers, and g++'s
+# -O2 leaves the refit's lane loops scalar. No -march=native: the module must
+# run on the machine that imports it (the kernels choose AVX2/AVX-512 at run time).
 pybind11_add_module(shapesac_python MODULE NO_EXTRAS shapesac_module.cpp)
 target_link_libraries(shapesac_python PRIVATE shapesac::shapesac shapesac::io nlohmann_json::nlohmann_json)
-target_compile_options(shapesac_python PRIVATE -Wall -Wextra -Wpedantic $<$<BOOL:${SHAPESAC_WARNINGS_AS_ERRORS}>:-Werror> -O2)
+target_compile_options(shapesac_python PRIVATE -Wall -Wextra -Wpedantic $<$<BOOL:${SHAPESAC_WARNINGS_AS_ERRORS}>:-Werror> -O3)
 target_compile_definitions(shapesac_python PRIVATE SHAPESAC_VERSION="${PROJECT_VERSION}")
 set(SHAPESAC_PYTHON_DIR ${CMAKE_BINARY_DIR}/python CACHE INTERNAL "Where the built module and its stubs are (PYTHONPATH)")
 set_target_properties(shapesac_python PROPERTIES OUTPUT_NAME shapesac LIBRARY_OUTPUT_DIRECTORY ${SHAPESAC_PYTHON_DIR})

@@ -31,7 +31,9 @@
 #include <pybind11/stl.h>
 
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -168,6 +170,47 @@ void add_columns(Input& in) {
     if (in.cloud) in.columns.emplace(in.cloud->view());
 }
 
+/// A float64 coordinate as float32, by IEEE 754's conversion: a value beyond
+/// float's range becomes +-inf (as NumPy's cast makes it), so that its row is
+/// dropped as non-finite, and NaN stays NaN. A plain cast, so the loop vectorises.
+static_assert(std::numeric_limits<float>::is_iec559 && std::numeric_limits<double>::is_iec559,
+              "the float64 -> float32 conversion relies on IEEE 754 semantics");
+inline float narrow(double v) noexcept { return static_cast<float>(v); }
+
+/// An N x 3 float64 array as a new float32 one with contiguous x, y, z
+/// columns (Fortran order): one pass, and C order (NumPy's default) read
+/// without strides so that the loop vectorises.
+py::array columns_of_doubles(const py::array& a) {
+    const py::ssize_t n = a.shape(0);
+    py::array_t<float, py::array::f_style> out({n, py::ssize_t(3)});
+    float* x = out.mutable_data();
+    float* y = x + n;
+    float* z = y + n;
+    if (a.strides(1) == py::ssize_t(sizeof(double)) && a.strides(0) == py::ssize_t(3 * sizeof(double)) &&
+        reinterpret_cast<std::uintptr_t>(a.data()) % alignof(double) == 0) {
+        const double* src = static_cast<const double*>(a.data());
+        for (py::ssize_t i = 0; i < n; ++i) {
+            x[i] = narrow(src[3 * i]);
+            y[i] = narrow(src[3 * i + 1]);
+            z[i] = narrow(src[3 * i + 2]);
+        }
+    } else {
+        const auto* base = static_cast<const char*>(a.data());
+        const py::ssize_t s0 = a.strides(0), s1 = a.strides(1);
+        const auto at = [&](py::ssize_t i, int k) {
+            double v;
+            std::memcpy(&v, base + i * s0 + k * s1, sizeof v);
+            return narrow(v);
+        };
+        for (py::ssize_t i = 0; i < n; ++i) {
+            x[i] = at(i, 0);
+            y[i] = at(i, 1);
+            z[i] = at(i, 2);
+        }
+    }
+    return std::move(out);
+}
+
 /// The float32 array `obj` as (rows, 3) with its strides in floats, or a
 /// float32 copy when its layout cannot be seen in place.
 py::array float_points(py::handle obj, const char* what, int& width, int& height) {
@@ -188,8 +231,16 @@ py::array float_points(py::handle obj, const char* what, int& width, int& height
             throw py::value_error(std::string("shapesac: ") + what + " is too large an image (shape " + shape_text(a) + ")");
     }
     if (a.dtype().itemsize() != sizeof(float) || kind != 'f') {
-        // float64 (or float16): one conversion to float32, C order.
-        a = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(a);
+        // float64 (or float16): one conversion to float32. An N x 3 array is
+        // written as contiguous x, y, z columns (Fortran order), the layout the
+        // vectorised plane kernels read; an image keeps C order, so that its two
+        // pixel axes collapse into one stride.
+        if (a.ndim() == 2 && a.dtype().is(py::dtype::of<double>()))
+            a = columns_of_doubles(a);
+        else if (a.ndim() == 2)
+            a = py::array_t<float, py::array::f_style | py::array::forcecast>::ensure(a);
+        else
+            a = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(a);
         if (!a) throw py::error_already_set();
     }
     // The engine sees (rows, 3) with strides in whole floats; an H x W x 3
@@ -551,6 +602,19 @@ Result<Model> run_on_input(const Input& in, Estimator e, const ConsensusOptions&
     return run_engine<Model>(e, *in.view, o, seed, constraint);
 }
 
+/// The least-squares Fit of a plane's final inliers (its covariance). Over
+/// contiguous columns, from their streamed moments within t (one vectorised
+/// pass) when that set is the inlier list (same count: RANSAC's and MSAC's
+/// inliers are exactly the points within t); else from the list.
+std::optional<Plane<float>::Fit> plane_fit_of_inliers(const Input& in, const Plane<float>& model, const std::vector<Index>& inliers,
+                                                      float t) {
+    if (in.columns) {
+        const auto moments = model.inlier_moments(*in.columns, 0, in.columns->size(), t);
+        if (moments.count == inliers.size()) return Plane<float>::fit_from_moments(moments, model);
+    }
+    return Plane<float>::fit(*in.view, inliers);
+}
+
 template <class Model>
 PyFitResult fit_model(const Input& in, Estimator e, const ConsensusOptions& o, std::uint64_t seed, const Node* root, const std::string& type) {
     Result<Model> r;
@@ -570,7 +634,7 @@ PyFitResult fit_model(const Input& in, Estimator e, const ConsensusOptions& o, s
         // C++ models' Fit): planes (n, d), cylinders (tilt u, v, shift u, v, radius).
         if (r.found()) {
             if constexpr (std::is_same_v<Model, Plane<float>>) {
-                if (const auto f = Plane<float>::fit(*in.view, r.inliers)) {
+                if (const auto f = plane_fit_of_inliers(in, *r.model, r.inliers, float(o.threshold))) {
                     cov = f->covariance;
                     have_cov = true;
                 }
@@ -590,7 +654,10 @@ PyFitResult fit_model(const Input& in, Estimator e, const ConsensusOptions& o, s
     else out.box = r.model;
     out.inliers = py::array_t<std::int64_t>(py::ssize_t(r.inliers.size()));
     std::int64_t* dst = out.inliers.mutable_data();
-    for (std::size_t k = 0; k < r.inliers.size(); ++k) dst[k] = in.row_of(r.inliers[k]);
+    if (in.map_rows)
+        for (std::size_t k = 0; k < r.inliers.size(); ++k) dst[k] = in.row_of(r.inliers[k]);
+    else
+        std::copy(r.inliers.begin(), r.inliers.end(), dst);  // engine point i is the caller's row i
     out.stop_reason = to_string(r.stop_reason);
     out.message = r.message;
     out.iterations = r.iterations;
@@ -901,7 +968,8 @@ constexpr const char* kFitDoc = R"doc(fit(points, model="plane", engine="msac", 
 Fit one plane, cylinder or cuboid by sample consensus.
 
 points: an N x 3 array (float32 is used in place, C- or Fortran-ordered;
-float64 is converted to float32 once), an H x W x 3 organized image (pixel
+float64 is converted to float32 once, into x, y, z columns, the layout the
+plane kernels read fastest), an H x W x 3 organized image (pixel
 (r, c) is row r * W + c), or a Cloud from read() / simulate(). Rows with a
 NaN or infinite coordinate are dropped and counted (result.dropped_non_finite);
 result.inliers are always indices into the rows you passed.

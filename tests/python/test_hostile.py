@@ -49,6 +49,22 @@ def test_non_contiguous_views_are_seen_in_place_with_the_same_result():
     assert r.found and len(r.inliers) > 0.6 * 6000
 
 
+def test_float64_is_converted_once_to_the_same_fit_and_out_of_range_rows_are_dropped():
+    p = plane_scene(6000)
+    ref = shapesac.fit(p, seed=4)  # float32, C order: read in place through strides
+    p64 = p.astype(np.float64)
+    for view in (p64, np.asfortranarray(p64), p64[::-1][::-1], np.repeat(p64, 2, axis=0)[::2]):
+        r = shapesac.fit(view, seed=4)
+        assert np.array_equal(r.normal, ref.normal) and np.array_equal(r.inliers, ref.inliers)
+        # Columns (moments) and strided rows (the inlier list) give the same covariance.
+        assert np.allclose(r.covariance, ref.covariance, rtol=1e-3, atol=1e-3 * np.abs(ref.covariance).max())
+    far = p64.copy()
+    far[5] = (1e300, 0.0, 0.0)  # beyond float32's range: +inf, dropped as non-finite
+    far[9, 2] = -1e39
+    r = shapesac.fit(far, seed=4)
+    assert r.found and r.dropped_non_finite == 2 and 5 not in r.inliers and 9 not in r.inliers
+
+
 def test_organized_image_input():
     p = plane_scene(4800).reshape(60, 80, 3)
     p[0, :] = np.nan

@@ -9,7 +9,9 @@
 #include <shapesac/kernels/plane_batch.hpp>
 #include <shapesac/kernels/plane_band.hpp>
 #include <shapesac/kernels/plane_distance.hpp>
+#include <shapesac/kernels/plane_moments.hpp>
 #include <shapesac/kernels/surface_facing.hpp>
+#include <shapesac/kernels/truncated_square.hpp>
 #include <shapesac/kernels/voxel_keys.hpp>
 
 #include <algorithm>
@@ -110,6 +112,67 @@ TEST_CASE("kernels: plane count and residuals are identical on every target") {
             CHECK(same_bits(r, reference));
             CHECK(k::count_near_plane(c.x.data(), c.y.data(), c.z.data(), Index(n), kNx, kNy, kNz, kD, t) == below);
         }
+    }
+}
+
+TEST_CASE("kernels: MSAC's truncated squares are the same sum on every target, from the buffer and fused") {
+    const TargetGuard guard;
+    const float t = 0.02f, t2 = t * t;
+    for (const std::size_t n : {std::size_t(0), std::size_t(1), std::size_t(15), std::size_t(16), std::size_t(33), std::size_t(2053)}) {
+        const Columns c = near_threshold_columns(n, t, std::uint32_t(n) + 7u);
+        std::vector<float> r(n);
+        k::scalar::plane_residuals(c.x.data(), c.y.data(), c.z.data(), Index(n), kNx, kNy, kNz, kD, r.data());
+        // The definition, in double: every term min(r^2, t^2), NaN and inf at t^2.
+        double exact = 0;
+        std::size_t below = 0;
+        for (const float v : r) {
+            const float q = v * v;
+            exact += double(q < t2 ? q : t2);
+            below += v < t ? 1u : 0u;
+        }
+        const k::TruncatedSquares reference = k::scalar::truncated_squares(r.data(), Index(n), t, t2);
+        CAPTURE(n);
+        CHECK(reference.inliers == below);
+        CHECK(double(reference.cost) == doctest::Approx(exact).epsilon(1e-5));
+        for (const k::Target target : targets()) {
+            CAPTURE(k::name(target));
+            REQUIRE(k::force_target(target));
+            const auto buffered = k::truncated_squares(r.data(), Index(n), t, t2);
+            const auto fused = k::plane_truncated_squares(c.x.data(), c.y.data(), c.z.data(), Index(n), kNx, kNy, kNz, kD, t, t2);
+            // Bit for bit: the fixed lane order is the point of the kernel.
+            CHECK(std::memcmp(&buffered.cost, &reference.cost, sizeof(float)) == 0);
+            CHECK(std::memcmp(&fused.cost, &reference.cost, sizeof(float)) == 0);
+            CHECK(buffered.inliers == below);
+            CHECK(fused.inliers == below);
+        }
+    }
+}
+
+TEST_CASE("kernels: the plane refit's moment lanes are the scalar reference's bit for bit, on every target") {
+    const TargetGuard guard;
+    const float t = 0.02f;
+    const std::size_t n = 2048;
+    Columns c = near_threshold_columns(n, t, 11u);
+    c.x[3] = 0.5f;  // the refit sees finite clouds only
+    c.z[7] = 0.5f;
+    std::vector<float> r(n);
+    k::scalar::plane_residuals(c.x.data(), c.y.data(), c.z.data(), Index(n), kNx, kNy, kNz, kD, r.data());
+    // A frame whose third row is the plane's normal, about the first point.
+    const k::MomentFrame f{{0.9f, 0.1f, 0.2f, -0.1f, 0.95f, 0.05f, kNx, kNy, kNz}, c.x[0], c.y[0], c.z[0], 0.001f};
+    float reference[k::kMomentSums][k::kMomentLanes] = {};
+    k::scalar::moment_lanes(c.x.data(), c.y.data(), c.z.data(), 1, r.data(), std::ptrdiff_t(n), t, f, reference);
+    std::size_t below = 0;
+    for (std::size_t i = 0; i < n; ++i) below += r[i] < t ? 1u : 0u;
+    float count = 0;
+    for (int lane = 0; lane < k::kMomentLanes; ++lane) count += reference[9][lane];
+    CHECK(std::size_t(count) == below);
+    CHECK(below > n / 4);
+    for (const k::Target target : targets()) {
+        CAPTURE(k::name(target));
+        REQUIRE(k::force_target(target));
+        float acc[k::kMomentSums][k::kMomentLanes] = {};
+        k::moment_lanes(c.x.data(), c.y.data(), c.z.data(), r.data(), std::ptrdiff_t(n), t, f, acc);
+        CHECK(std::memcmp(acc, reference, sizeof acc) == 0);
     }
 }
 

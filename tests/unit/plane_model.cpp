@@ -219,7 +219,24 @@ TEST_CASE("the streamed refit (block moments in the hypothesis frame) equals the
         CHECK(streamed->normal().dot(hypothesis.normal()) > 0.f);  // oriented like the hypothesis
         CHECK(double(streamed->angle_to(truth.cast<float>())) * 180.0 / M_PI < 0.1);
     }
+    // The whole Fit from the moments: the covariance and rms of fit() over the list.
+    const auto listed = Plane<float>::fit(view, inliers);
+    const auto streamed = Plane<float>::fit_from_moments(hypothesis.inlier_moments(view, 0, view.size(), t), hypothesis);
+    REQUIRE(listed);
+    REQUIRE(streamed);
+    CHECK(streamed->points == listed->points);
+    CHECK(streamed->rms == doctest::Approx(listed->rms).epsilon(1e-4));
+    // The plane's sign may differ (fit() does not orient): compare the normal block and Var(d).
+    for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) {
+            CAPTURE(a);
+            CAPTURE(b);
+            CHECK(streamed->covariance(a, b) == doctest::Approx(listed->covariance(a, b)).epsilon(1e-3).scale(listed->covariance.norm()));
+        }
+    CHECK(streamed->covariance(3, 3) == doctest::Approx(listed->covariance(3, 3)).epsilon(1e-3));
+    CHECK(listed->covariance(3, 3) > 0.0);
     // Nothing inside, or a line: no plane.
+    CHECK_FALSE(Plane<float>::fit_from_moments(Plane<float>::InlierMoments{}, hypothesis));
     Plane<float>::InlierMoments none;
     CHECK_FALSE(Plane<float>::refit_from_moments(none, hypothesis));
     PointMatrix line(50, 3);

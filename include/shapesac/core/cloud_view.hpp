@@ -12,6 +12,8 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <optional>
 #include <string>
@@ -101,15 +103,29 @@ inline StridedCloudView view_of_structs(const void* base, std::size_t count, std
     return StridedCloudView(points, StridedPointsMap(reinterpret_cast<const float*>(bytes + *normal_offset_bytes), n, 3, stride));
 }
 
+namespace detail {
+/// A float is NaN or +-inf exactly when its exponent bits are all set; as an
+/// integer test it is branch-free, so the counting loop vectorises.
+inline std::uint32_t non_finite_bit(float v) noexcept {
+    std::uint32_t b;
+    std::memcpy(&b, &v, sizeof b);
+    return (b & 0x7f800000u) == 0x7f800000u ? 1u : 0u;
+}
+}  // namespace detail
+
 /// Number of points with a non-finite coordinate, and the first such index.
 template <class Map>
 inline std::pair<std::size_t, Index> count_non_finite(const Map& points) {
     std::size_t bad = 0;
+    for (Eigen::Index i = 0; i < points.rows(); ++i)
+        bad += detail::non_finite_bit(points(i, 0)) | detail::non_finite_bit(points(i, 1)) | detail::non_finite_bit(points(i, 2));
     Index first = 0;
-    for (Eigen::Index i = 0; i < points.rows(); ++i) {
-        const bool ok = std::isfinite(points(i, 0)) && std::isfinite(points(i, 1)) && std::isfinite(points(i, 2));
-        if (!ok && bad++ == 0) first = static_cast<Index>(i);
-    }
+    if (bad)
+        for (Eigen::Index i = 0; i < points.rows(); ++i)
+            if (!(std::isfinite(points(i, 0)) && std::isfinite(points(i, 1)) && std::isfinite(points(i, 2)))) {
+                first = static_cast<Index>(i);
+                break;
+            }
     return {bad, first};
 }
 

@@ -12,6 +12,8 @@
 #include <shapesac/core/types.hpp>
 #include <shapesac/kernels/plane_batch.hpp>
 #include <shapesac/kernels/plane_distance.hpp>
+#include <shapesac/kernels/plane_moments.hpp>
+#include <shapesac/kernels/truncated_square.hpp>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -21,6 +23,7 @@
 #include <cstddef>
 #include <limits>
 #include <optional>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -184,6 +187,18 @@ public:
         }
     }
 
+    /// Fused kernel for MSAC's score over contiguous columns: the truncated
+    /// squares of points [begin, begin + count) and their inliers, equal to
+    /// kernels::truncated_squares over residuals() (kernels/truncated_square.hpp).
+    /// Strided views have no such member, and score through the buffer.
+    template <class View, std::enable_if_t<View::MapType::InnerStrideAtCompileTime == 1, int> = 0>
+    kernels::TruncatedSquares truncated_squares(const View& view, Index begin, Index count, float threshold, float threshold2) const {
+        const auto& pts = view.points();
+        const float* x = pts.data() + begin;
+        return kernels::plane_truncated_squares(x, x + pts.outerStride(), x + 2 * pts.outerStride(), count, float(normal_.x()),
+                                                float(normal_.y()), float(normal_.z()), float(offset_), threshold, threshold2);
+    }
+
     /// count_within for four planes in one pass over the points
     /// (kernels/plane_batch.hpp): out[q] is planes[q]->count_within's count.
     template <class View>
@@ -264,6 +279,11 @@ public:
     /// (by frame.inlier_moments), oriented like `frame`; nothing for fewer than
     /// 3 points or a line-like set.
     static std::optional<Plane> refit_from_moments(const InlierMoments& moments, const Plane& frame);
+
+    /// The least-squares Fit (plane, covariance, rms) of the points whose
+    /// moments were taken in `frame`'s frame: the same as fit() over those
+    /// points, from one streamed pass instead of an index list.
+    static std::optional<Fit> fit_from_moments(const InlierMoments& moments, const Plane& frame);
 
 private:
     static T angle_between_lines(const Vector3<T>& a, const Vector3<T>& b) noexcept {
@@ -398,46 +418,27 @@ typename Plane<T>::InlierMoments Plane<T>::inlier_moments(const View& view, Inde
     alignas(64) float r[kChunk];
     std::size_t inside = 0;
     double s[3] = {0, 0, 0}, ss[6] = {0, 0, 0, 0, 0, 0};  // a b u; aa ab au bb bu uu
-    // One fused pass per chunk, kLanes independent partial sums per moment:
-    // the lane loop is what g++ and clang turn into vector code without
-    // reassociating a float sum (which they may not do on their own), and it
-    // reads each point once instead of once per moment.
-    constexpr std::ptrdiff_t kLanes = 8;
-    const float r00 = rf(0, 0), r01 = rf(0, 1), r02 = rf(0, 2), r10 = rf(1, 0), r11 = rf(1, 1), r12 = rf(1, 2), r20 = rf(2, 0),
-                r21 = rf(2, 1), r22 = rf(2, 2);
+    // One fused pass per chunk into kernels::kMomentLanes independent partial
+    // sums per moment (kernels/plane_moments.hpp): the lanes are what lets it
+    // vectorise without reassociating a float sum, and each point is read once.
+    constexpr std::ptrdiff_t kLanes = kernels::kMomentLanes;
+    kernels::MomentFrame frame{{rf(0, 0), rf(0, 1), rf(0, 2), rf(1, 0), rf(1, 1), rf(1, 2), rf(2, 0), rf(2, 1), rf(2, 2)}, rx, ry, rz, ru};
     for (Index off = 0; off < count; off += kChunk) {
         const Index c = std::min(kChunk, count - off);
         residuals(view, begin + off, c, r);
-        float acc[10][kLanes] = {};  // a b u aa ab au bb bu uu, and the count
+        float acc[kernels::kMomentSums][kLanes] = {};  // a b u aa ab au bb bu uu, and the count
         // Column pointers and signed offsets: with Index (32-bit unsigned)
         // arithmetic g++ loads each lane on its own.
-        const std::ptrdiff_t step = pts.innerStride();  // 1 at compile time for our clouds
+        const std::ptrdiff_t step = pts.innerStride();
         const float* px = pts.data() + std::ptrdiff_t(begin + off) * step;
         const float* py = px + pts.outerStride();
         const float* pz = py + pts.outerStride();
-        const auto add_point = [&](std::ptrdiff_t i, std::ptrdiff_t lane) {
-            const std::ptrdiff_t at = i * step;
-            const float w = r[i] < threshold ? 1.f : 0.f;
-            const float qx = px[at] - rx, qy = py[at] - ry, qz = pz[at] - rz;
-            const float a = (qx * r00 + qy * r01 + qz * r02) * w;
-            const float b = (qx * r10 + qy * r11 + qz * r12) * w;
-            const float u = (qx * r20 + qy * r21 + qz * r22 + ru) * w;
-            acc[0][lane] += a;
-            acc[1][lane] += b;
-            acc[2][lane] += u;
-            acc[3][lane] += a * a;
-            acc[4][lane] += a * b;
-            acc[5][lane] += a * u;
-            acc[6][lane] += b * b;
-            acc[7][lane] += b * u;
-            acc[8][lane] += u * u;
-            acc[9][lane] += w;
-        };
-        const std::ptrdiff_t n_chunk = std::ptrdiff_t(c);
-        std::ptrdiff_t i = 0;
-        for (; i + kLanes <= n_chunk; i += kLanes)
-            for (std::ptrdiff_t lane = 0; lane < kLanes; ++lane) add_point(i + lane, lane);
-        for (; i < n_chunk; ++i) add_point(i, 0);
+        const std::ptrdiff_t n_chunk = std::ptrdiff_t(c), whole = n_chunk - n_chunk % kLanes;
+        if constexpr (View::MapType::InnerStrideAtCompileTime == 1)
+            kernels::moment_lanes(px, py, pz, r, whole, threshold, frame, acc);
+        else
+            kernels::scalar::moment_lanes(px, py, pz, step, r, whole, threshold, frame, acc);
+        for (std::ptrdiff_t i = whole; i < n_chunk; ++i) kernels::scalar::add_moment_point(px, py, pz, i * step, r[i], threshold, frame, acc, 0);
         double chunk[10];
         for (int k = 0; k < 10; ++k) {
             float total = 0.f;
@@ -461,7 +462,7 @@ typename Plane<T>::InlierMoments Plane<T>::inlier_moments(const View& view, Inde
 }
 
 template <class T>
-std::optional<Plane<T>> Plane<T>::refit_from_moments(const InlierMoments& moments, const Plane& frame) {
+std::optional<typename Plane<T>::Fit> Plane<T>::fit_from_moments(const InlierMoments& moments, const Plane& frame) {
     if (moments.count < 3) return std::nullopt;
     const Eigen::Matrix3d rows = frame.frame_rows();
     // Frame coordinates (a, b, u) -> world: p = R^T (a, b, 0) + u n - d n.
@@ -469,7 +470,12 @@ std::optional<Plane<T>> Plane<T>::refit_from_moments(const InlierMoments& moment
     const Eigen::Vector3d centroid = rows.transpose() * Eigen::Vector3d(moments.mean.x(), moments.mean.y(), 0.0) +
                                      (moments.mean.z() - double(frame.offset())) * n;
     const Eigen::Matrix3d scatter = rows.transpose() * moments.scatter * rows;
-    const auto f = fit_from_scatter(moments.count, centroid, scatter);
+    return fit_from_scatter(moments.count, centroid, scatter);
+}
+
+template <class T>
+std::optional<Plane<T>> Plane<T>::refit_from_moments(const InlierMoments& moments, const Plane& frame) {
+    const auto f = fit_from_moments(moments, frame);
     if (!f) return std::nullopt;
     return f->plane.normal().dot(frame.normal()) < T(0) ? f->plane.flipped() : f->plane;
 }

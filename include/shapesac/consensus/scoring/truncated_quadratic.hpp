@@ -6,8 +6,7 @@
 #include <shapesac/consensus/scoring/contract.hpp>
 
 #include <shapesac/core/types.hpp>
-
-#include <Eigen/Core>
+#include <shapesac/kernels/truncated_square.hpp>
 
 namespace shapesac {
 
@@ -28,12 +27,24 @@ struct TruncatedQuadratic {
     }
 
     /// Costs only grow, so a partial sum at or above the best cost cannot win.
-    /// (Deliberately no fused kernel: Eigen's vectorised reduction over the
-    /// residual block beats a scalar float sum, which compilers may not reorder.)
+    /// The block's float sum has one fixed order on every target
+    /// (kernels/truncated_square.hpp), the same as the fused path's below.
     bool accumulate(Accumulator& acc, const float* residuals, std::size_t count, std::size_t /*remaining*/, const Score& best) const {
-        const Eigen::Map<const Eigen::ArrayXf> r(residuals, Eigen::Index(count));
-        acc.cost += double(r.square().min(threshold2_).sum());
-        acc.inliers += std::size_t((r < threshold_).count());
+        const auto block = kernels::truncated_squares(residuals, Index(count), threshold_, threshold2_);
+        acc.cost += double(block.cost);
+        acc.inliers += block.inliers;
+        return acc.cost < best.cost;
+    }
+
+    /// Fused path, used when the model offers truncated_squares (planes over
+    /// contiguous columns): the same sums as accumulate over its residuals,
+    /// in one pass without the buffer.
+    template <class Model, class View>
+    auto accumulate_model(Accumulator& acc, const Model& h, const View& view, Index begin, Index count, std::size_t /*remaining*/,
+                          const Score& best) const -> decltype(h.truncated_squares(view, begin, count, 0.f, 0.f), bool()) {
+        const auto block = h.truncated_squares(view, begin, count, threshold_, threshold2_);
+        acc.cost += double(block.cost);
+        acc.inliers += block.inliers;
         return acc.cost < best.cost;
     }
 
