@@ -74,8 +74,11 @@ def fit(
     threads: int = 1,
     time_budget_ms: Optional[float] = None,
     normals: Optional[npt.NDArray[np.floating]] = None,
+    refiner: Optional[str] = None,
 ) -> FitResult:
-    """Fit one plane, cylinder or cuboid by sample consensus (GIL released)."""
+    """Fit one plane, cylinder or cuboid by sample consensus (GIL released).
+
+    refiner (planes): None or "least_squares", "local_optimization", "none"."""
 
 class PipelineResult:
     """A pipeline's result: the tool's JSON keys as attributes, and .to_dict()."""

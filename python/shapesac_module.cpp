@@ -578,28 +578,42 @@ std::vector<float> range_quality(const StridedCloudView& v) {
     return q;
 }
 
-/// Every model refined as the library refines it by default (LeastSquares:
-/// one least-squares refit of the final inliers), as `Msac<Plane<float>>(o)`
-/// and `shapesac fit --refiner least_squares` do.
-template <class Model, class View, class C>
+/// Every model refined by `Refiner`: by default as the library refines it
+/// (LeastSquares: one least-squares refit of the final inliers), as
+/// `Msac<Plane<float>>(o)` and `shapesac fit --refiner least_squares` do.
+template <class Model, class Refiner, class View, class C>
 Result<Model> run_engine(Estimator e, const View& view, const ConsensusOptions& o, std::uint64_t seed, const C& constraint) {
     if constexpr (std::is_same_v<View, CloudView>) {
         // Contiguous columns (planes): RANSAC and MSAC only, the engines whose
         // fused kernels vectorise there; the caller sends the others the strided view.
-        if (e == Estimator::Ransac) return Ransac<Model>(o).fit(view, seed, constraint);
-        return Msac<Model>(o).fit(view, seed, constraint);
+        if (e == Estimator::Ransac) return Ransac<Model, Refiner>(o).fit(view, seed, constraint);
+        return Msac<Model, Refiner>(o).fit(view, seed, constraint);
     } else {
         const std::vector<float> quality = e == Estimator::Prosac ? range_quality(view) : std::vector<float>{};
-        return fit_with<Model>(e, view, o, seed, constraint, EstimatorInputs{&quality});
+        return fit_with<Model, Refiner>(e, view, o, seed, constraint, EstimatorInputs{&quality});
     }
 }
 
 /// The engine on the fastest view the input offers; the result is the same on either.
-template <class Model, class C>
+template <class Model, class Refiner, class C>
 Result<Model> run_on_input(const Input& in, Estimator e, const ConsensusOptions& o, std::uint64_t seed, const C& constraint) {
     if constexpr (std::is_same_v<Model, Plane<float>>)
-        if (in.columns && (e == Estimator::Ransac || e == Estimator::Msac)) return run_engine<Model>(e, *in.columns, o, seed, constraint);
-    return run_engine<Model>(e, *in.view, o, seed, constraint);
+        if (in.columns && (e == Estimator::Ransac || e == Estimator::Msac))
+            return run_engine<Model, Refiner>(e, *in.columns, o, seed, constraint);
+    return run_engine<Model, Refiner>(e, *in.view, o, seed, constraint);
+}
+
+/// The engine with the refiner named by `refiner` (planes: "least_squares",
+/// "local_optimization" or "none", as `shapesac fit --refiner`; the other
+/// models are refined by least squares, as the tool refines them).
+template <class Model, class C>
+Result<Model> run_refined(const Input& in, Estimator e, const std::string& refiner, const ConsensusOptions& o, std::uint64_t seed,
+                          const C& constraint) {
+    if constexpr (std::is_same_v<Model, Plane<float>>) {
+        if (refiner == LocalOptimization::kName) return run_on_input<Model, LocalOptimization>(in, e, o, seed, constraint);
+        if (refiner == NoRefit::kName) return run_on_input<Model, NoRefit>(in, e, o, seed, constraint);
+    }
+    return run_on_input<Model, LeastSquares>(in, e, o, seed, constraint);
 }
 
 /// The least-squares Fit of a plane's final inliers (its covariance). Over
@@ -616,7 +630,8 @@ std::optional<Plane<float>::Fit> plane_fit_of_inliers(const Input& in, const Pla
 }
 
 template <class Model>
-PyFitResult fit_model(const Input& in, Estimator e, const ConsensusOptions& o, std::uint64_t seed, const Node* root, const std::string& type) {
+PyFitResult fit_model(const Input& in, Estimator e, const std::string& refiner, const ConsensusOptions& o, std::uint64_t seed, const Node* root,
+                      const std::string& type) {
     Result<Model> r;
     std::optional<py::object> covariance;
     Eigen::MatrixXd cov;
@@ -626,9 +641,9 @@ PyFitResult fit_model(const Input& in, Estimator e, const ConsensusOptions& o, s
         py::gil_scoped_release unlocked;
         const Stopwatch clock;
         if (root && has_consensus_leaf(*root))
-            r = run_on_input<Model>(in, e, o, seed, TreeConsensus{{}, root});
+            r = run_refined<Model>(in, e, refiner, o, seed, TreeConsensus{{}, root});
         else
-            r = run_on_input<Model>(in, e, o, seed, TreeHypothesis{{}, root});
+            r = run_refined<Model>(in, e, refiner, o, seed, TreeHypothesis{{}, root});
         ms = clock.elapsed_ms();
         // The covariance of the least-squares fit of the final inliers (the
         // C++ models' Fit): planes (n, d), cylinders (tilt u, v, shift u, v, radius).
@@ -665,7 +680,7 @@ PyFitResult fit_model(const Input& in, Estimator e, const ConsensusOptions& o, s
     out.time_ms = ms;
     out.dropped_non_finite = in.dropped;
     out.engine = to_string(e);
-    out.refiner = LeastSquares::kName;
+    out.refiner = refiner;
     if (have_cov) out.covariance = matrix(cov);
     out.doc = io::fit_result_json(r);
     out.doc["engine"] = out.engine;
@@ -678,9 +693,15 @@ PyFitResult fit_model(const Input& in, Estimator e, const ConsensusOptions& o, s
 
 PyFitResult fit(py::handle points, const std::string& model, const std::string& engine, double threshold, double confidence,
                 std::size_t max_iterations, std::uint64_t seed, std::optional<PyConstraint> constraint, unsigned threads,
-                std::optional<double> time_budget_ms, py::handle normals) {
+                std::optional<double> time_budget_ms, py::handle normals, std::optional<std::string> refiner_name) {
     if (model != "plane" && model != "cylinder" && model != "cuboid")
         throw py::value_error("shapesac: unknown model '" + model + "' (choose plane, cylinder or cuboid)");
+    // The library's default refiner unless one is named (planes only, as the tool's --refiner).
+    const std::string refiner = refiner_name.value_or(LeastSquares::kName);
+    if (refiner != LeastSquares::kName && refiner != LocalOptimization::kName && refiner != NoRefit::kName)
+        throw py::value_error("shapesac: unknown refiner '" + refiner + "' (choose least_squares, local_optimization or none)");
+    if (refiner != LeastSquares::kName && model != "plane")
+        throw py::value_error("shapesac: refiner='" + refiner + "' applies to planes; cylinders and cuboids are refined by least squares");
     const Estimator e = estimator_from_string(engine);
     ConsensusOptions o(threshold, confidence, max_iterations);
     o.threads = threads;
@@ -690,8 +711,8 @@ PyFitResult fit(py::handle points, const std::string& model, const std::string& 
     const std::unique_ptr<Input> holder = make_input(points, normals);
     const Input& in = *holder;
     const Node* root = constraint ? constraint->node.get() : nullptr;
-    if (model == "plane") return fit_model<Plane<float>>(in, e, o, seed, root, model);
-    if (model == "cuboid") return fit_model<BoxModel>(in, e, o, seed, root, model);
+    if (model == "plane") return fit_model<Plane<float>>(in, e, refiner, o, seed, root, model);
+    if (model == "cuboid") return fit_model<BoxModel>(in, e, refiner, o, seed, root, model);
     // Cylinders need normals: estimated as `shapesac fit` does when none are given
     // (k = 16 nearest neighbours, PCA, facing the sensor at the origin). Fewer
     // than 3 points have none (NaN), and the engine says there are too few.
@@ -716,9 +737,9 @@ PyFitResult fit(py::handle points, const std::string& model, const std::string& 
         with.cloud = &*with.owned;
         with.view.emplace(view_over(*with.owned));
         add_columns(with);
-        return fit_model<CylinderModel>(with, e, o, seed, root, model);
+        return fit_model<CylinderModel>(with, e, refiner, o, seed, root, model);
     }
-    return fit_model<CylinderModel>(in, e, o, seed, root, model);
+    return fit_model<CylinderModel>(in, e, refiner, o, seed, root, model);
 }
 
 std::string fmt(double v, int decimals = 4) {
@@ -963,7 +984,7 @@ PyCloud simulate(const std::string& kind, std::uint64_t seed, std::uint64_t inde
 
 // Docstrings ----------------------------------------------------------------
 
-constexpr const char* kFitDoc = R"doc(fit(points, model="plane", engine="msac", threshold=0.02, confidence=0.99, max_iterations=10000, seed=1, constraint=None, threads=1, time_budget_ms=None, normals=None) -> FitResult
+constexpr const char* kFitDoc = R"doc(fit(points, model="plane", engine="msac", threshold=0.02, confidence=0.99, max_iterations=10000, seed=1, constraint=None, threads=1, time_budget_ms=None, normals=None, refiner=None) -> FitResult
 
 Fit one plane, cylinder or cuboid by sample consensus.
 
@@ -980,6 +1001,10 @@ engine: "ransac", "msac", "mlesac", "lmeds" or "prosac" (PROSAC ranks points
 by 1/range^2). The winner is refined by one least-squares refit of its
 inliers, the library's default: the same array and seed give the C++
 engine's result (`shapesac fit --refiner least_squares` for planes).
+refiner (planes): None or "least_squares" (that default), "local_optimization"
+(LO-RANSAC: every new best reselected and refitted, then the final refit;
+the `shapesac fit` tool's default for planes) or "none" (the minimal-sample
+plane as drawn). Cylinders and cuboids are always refined by least squares.
 threshold: inlier distance in metres (> 0). confidence: in (0, 1).
 max_iterations: the hypothesis cap. seed: the same seed gives the same result
 on any machine and with any number of threads. constraint: a Constraint
@@ -1098,7 +1123,8 @@ PYBIND11_MODULE(shapesac, m) {
 
     m.def("fit", &fit, kFitDoc, py::arg("points"), py::arg("model") = "plane", py::arg("engine") = "msac", py::arg("threshold") = 0.02,
           py::arg("confidence") = 0.99, py::arg("max_iterations") = std::size_t(10000), py::arg("seed") = std::uint64_t(1),
-          py::arg("constraint") = py::none(), py::arg("threads") = 1u, py::arg("time_budget_ms") = py::none(), py::arg("normals") = py::none());
+          py::arg("constraint") = py::none(), py::arg("threads") = 1u, py::arg("time_budget_ms") = py::none(), py::arg("normals") = py::none(),
+          py::arg("refiner") = py::none());
 
     // --- pipelines ----------------------------------------------------------
     py::class_<PyDoc>(m, "PipelineResult",

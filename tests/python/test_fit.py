@@ -70,6 +70,28 @@ def test_cylinder_and_cuboid():
     assert r.to_dict()["model"]["type"] == "cuboid"
 
 
+@pytest.mark.parametrize("refiner", ["local_optimization", "none"])
+@pytest.mark.parametrize("engine", ["msac", "ransac", "lmeds"])
+def test_plane_refiners_equal_the_tools(tmp_path, cli, refiner, engine):
+    p = floor_and_wall(seed=3)
+    f = tmp_path / "scene.ply"
+    write_ply(f, p)
+    doc = cli("fit", "--model", "plane", "--refiner", refiner, "--threshold", "0.01", "--seed", 3, "--engine", engine, f)
+    for view in (p, np.asfortranarray(p)):  # strided rows and contiguous columns
+        r = shapesac.fit(view, threshold=0.01, seed=3, engine=engine, refiner=refiner)
+        assert r.refiner == refiner
+        same_document(r.to_dict(), doc)
+
+
+def test_refiner_is_checked():
+    p = plane_scene()
+    with pytest.raises(ValueError, match="unknown refiner 'lo'"):
+        shapesac.fit(p, refiner="lo")
+    with pytest.raises(ValueError, match="applies to planes"):
+        shapesac.fit(p, model="cuboid", refiner="local_optimization")
+    assert shapesac.fit(p, refiner="least_squares").to_dict() | {"time_ms": 0} == shapesac.fit(p).to_dict() | {"time_ms": 0}
+
+
 @pytest.mark.parametrize("seed", [1, 9])
 @pytest.mark.parametrize("engine", ["msac", "ransac", "prosac"])
 def test_plane_equals_the_tool(tmp_path, cli, seed, engine):
