@@ -54,18 +54,24 @@ SHAPESAC_KERNEL_SCALAR inline std::uint32_t add_tail(const float* r, Index from,
     return inside;
 }
 
+/// One whole step of 16 residuals into the 16 lanes; the count of r < t returned.
+SHAPESAC_KERNEL_SCALAR inline std::uint32_t add_step(const float* r, float t, float t2, float* lane) noexcept {
+    SHAPESAC_NO_CONTRACT
+    std::uint32_t inside = 0;
+    for (int l = 0; l < kTruncatedLanes; ++l) {
+        const float q = r[l] * r[l];
+        lane[l] += q < t2 ? q : t2;
+        inside += r[l] < t ? 1u : 0u;
+    }
+    return inside;
+}
+
 /// sum of min(r_i^2, t2) and #(r_i < t) over residuals r[0, count).
 SHAPESAC_KERNEL_SCALAR inline TruncatedSquares truncated_squares(const float* r, Index count, float t, float t2) noexcept {
-    SHAPESAC_NO_CONTRACT
     float lane[kTruncatedLanes] = {};
     std::uint32_t inside = 0;
     Index i = 0;
-    for (; i + kTruncatedLanes <= count; i += kTruncatedLanes)
-        for (int l = 0; l < kTruncatedLanes; ++l) {
-            const float q = r[i + l] * r[i + l];
-            lane[l] += q < t2 ? q : t2;
-            inside += r[i + l] < t ? 1u : 0u;
-        }
+    for (; i + kTruncatedLanes <= count; i += kTruncatedLanes) inside += add_step(r + i, t, t2, lane);
     inside += add_tail(r, i, count, t, t2, lane);
     return {fold_lanes(lane), inside};
 }
@@ -74,18 +80,13 @@ SHAPESAC_KERNEL_SCALAR inline TruncatedSquares truncated_squares(const float* r,
 /// [0, count) of the columns, without storing them.
 SHAPESAC_KERNEL_SCALAR inline TruncatedSquares plane_truncated_squares(const float* x, const float* y, const float* z, Index count,
                                                                        float nx, float ny, float nz, float d, float t, float t2) noexcept {
-    SHAPESAC_NO_CONTRACT
     float lane[kTruncatedLanes] = {};
     std::uint32_t inside = 0;
     float r[kTruncatedLanes];
     Index i = 0;
     for (; i + kTruncatedLanes <= count; i += kTruncatedLanes) {
         plane_residuals(x + i, y + i, z + i, kTruncatedLanes, nx, ny, nz, d, r);
-        for (int l = 0; l < kTruncatedLanes; ++l) {
-            const float q = r[l] * r[l];
-            lane[l] += q < t2 ? q : t2;
-            inside += r[l] < t ? 1u : 0u;
-        }
+        inside += add_step(r, t, t2, lane);
     }
     const Index rest = count - i;
     plane_residuals(x + i, y + i, z + i, rest, nx, ny, nz, d, r);
