@@ -177,10 +177,17 @@ static_assert(std::numeric_limits<float>::is_iec559 && std::numeric_limits<doubl
               "the float64 -> float32 conversion relies on IEEE 754 semantics");
 inline float narrow(double v) noexcept { return static_cast<float>(v); }
 
+/// One converted row's non-finite flag (NaN or +-inf after narrowing, the
+/// engine's rule), branch-free so that the conversion loop stays vectorised.
+inline std::size_t non_finite_row(float x, float y, float z) noexcept {
+    return detail::non_finite_bit(x) | detail::non_finite_bit(y) | detail::non_finite_bit(z);
+}
+
 /// An N x 3 float64 array as a new float32 one with contiguous x, y, z
 /// columns (Fortran order): one pass, and C order (NumPy's default) read
-/// without strides so that the loop vectorises.
-py::array columns_of_doubles(const py::array& a) {
+/// without strides so that the loop vectorises. The rows that are not finite
+/// as float32 are counted on the way into `non_finite`.
+py::array columns_of_doubles(const py::array& a, std::size_t& non_finite) {
     const py::ssize_t n = a.shape(0);
     py::array_t<float, py::array::f_style> out({n, py::ssize_t(3)});
     float* x = out.mutable_data();
@@ -189,11 +196,14 @@ py::array columns_of_doubles(const py::array& a) {
     if (a.strides(1) == py::ssize_t(sizeof(double)) && a.strides(0) == py::ssize_t(3 * sizeof(double)) &&
         reinterpret_cast<std::uintptr_t>(a.data()) % alignof(double) == 0) {
         const double* src = static_cast<const double*>(a.data());
+        std::size_t bad = 0;
         for (py::ssize_t i = 0; i < n; ++i) {
             x[i] = narrow(src[3 * i]);
             y[i] = narrow(src[3 * i + 1]);
             z[i] = narrow(src[3 * i + 2]);
+            bad += non_finite_row(x[i], y[i], z[i]);
         }
+        non_finite = bad;
     } else {
         const auto* base = static_cast<const char*>(a.data());
         const py::ssize_t s0 = a.strides(0), s1 = a.strides(1);
@@ -202,18 +212,22 @@ py::array columns_of_doubles(const py::array& a) {
             std::memcpy(&v, base + i * s0 + k * s1, sizeof v);
             return narrow(v);
         };
+        std::size_t bad = 0;
         for (py::ssize_t i = 0; i < n; ++i) {
             x[i] = at(i, 0);
             y[i] = at(i, 1);
             z[i] = at(i, 2);
+            bad += non_finite_row(x[i], y[i], z[i]);
         }
+        non_finite = bad;
     }
     return std::move(out);
 }
 
 /// The float32 array `obj` as (rows, 3) with its strides in floats, or a
-/// float32 copy when its layout cannot be seen in place.
-py::array float_points(py::handle obj, const char* what, int& width, int& height) {
+/// float32 copy when its layout cannot be seen in place. Where the copy
+/// already counted the rows that are not finite, `non_finite` holds the count.
+py::array float_points(py::handle obj, const char* what, int& width, int& height, std::optional<std::size_t>* non_finite = nullptr) {
     if (!py::isinstance<py::array>(obj))
         throw py::value_error(std::string("shapesac: ") + what + " must be a NumPy array (N x 3 or H x W x 3), got " +
                               py::str(py::type::of(obj).attr("__name__")).cast<std::string>());
@@ -235,9 +249,11 @@ py::array float_points(py::handle obj, const char* what, int& width, int& height
         // written as contiguous x, y, z columns (Fortran order), the layout the
         // vectorised plane kernels read; an image keeps C order, so that its two
         // pixel axes collapse into one stride.
-        if (a.ndim() == 2 && a.dtype().is(py::dtype::of<double>()))
-            a = columns_of_doubles(a);
-        else if (a.ndim() == 2)
+        if (a.ndim() == 2 && a.dtype().is(py::dtype::of<double>())) {
+            std::size_t bad = 0;
+            a = columns_of_doubles(a, bad);
+            if (non_finite) *non_finite = bad;
+        } else if (a.ndim() == 2)
             a = py::array_t<float, py::array::f_style | py::array::forcecast>::ensure(a);
         else
             a = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(a);
@@ -288,7 +304,8 @@ std::unique_ptr<Input> make_input(py::handle points, py::handle normals) {
         add_columns(in);
         return holder;
     }
-    py::array a = float_points(points, "points", in.width, in.height);
+    std::optional<std::size_t> counted;
+    py::array a = float_points(points, "points", in.width, in.height, &counted);
     in.keep = a;
     const py::ssize_t n = a.size() / 3;
     in.rows = std::size_t(n);
@@ -307,8 +324,7 @@ std::unique_ptr<Input> make_input(py::handle points, py::handle normals) {
         if (na->size() / 3 != n)
             throw py::value_error("shapesac: normals have " + std::to_string(na->size() / 3) + " rows but points have " + std::to_string(n));
     }
-    const auto [bad, first] = count_non_finite(pm);
-    (void)first;
+    const std::size_t bad = counted ? *counted : count_non_finite(pm).first;
     if (bad == 0) {
         if (na) {
             const Eigen::Stride<Eigen::Dynamic, Eigen::Dynamic> ns(na->strides(na->ndim() - 1) / py::ssize_t(sizeof(float)),

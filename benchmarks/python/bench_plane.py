@@ -2,11 +2,13 @@
 """One plane in a 300,000-point cloud: shapesac beside Open3D and python-pcl.
 
     PYTHONPATH=build/ci/python OMP_NUM_THREADS=1 python3 benchmarks/python/bench_plane.py [--runs 20] [--markdown]
+        [--scene camera|synthetic|mosd] [--cloud PATH]
 
 Every library gets the same float64 N x 3 NumPy array (NumPy's default
 dtype), the same inlier threshold, confidence and iteration cap, and its
 conversion from that array is inside the timed call: Open3D's Vector3dVector,
 python-pcl's float32 PointCloud, shapesac's one float64 -> float32 conversion.
+Each library's timed call follows an untimed call of its own (warm caches).
 Reported: the median wall and CPU time per call (CPU: the whole process,
 all threads, so that a machine shared with other jobs and Open3D's OpenMP
 threads are both counted fairly) and the inliers the library returned. Open3D and python-pcl are optional, not project
@@ -31,13 +33,27 @@ CONFIDENCE = 0.99     # the stopping confidence every library is given
 MAX_ITERATIONS = 1000  # the same hypothesis cap for all
 
 
-def scene(kind, n=300_000):
+def default_real_cloud():
+    """mOSD learn0 (a real Kinect v1 tabletop frame) in ../shared/data/real, or SHAPESAC_DATA."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    data = os.environ.get("SHAPESAC_DATA", os.path.join(here, "..", "..", "..", "shared", "data", "real"))
+    return os.path.join(data, "mosd-learn", "learn0.pcd")
+
+
+def scene(kind, n=300_000, cloud=None):
     """The benchmark's float64 N x 3 array (C order, NumPy's default).
 
     camera: a simulated Kinect v1 tabletop frame (shapesac.simulate, seed 1),
     its first 300,000 valid points in pixel order: table, objects, floor and
     walls, as a depth camera sees them. synthetic: a tilted 2 x 2 m plane with
-    3 mm noise holding 60 % of the points, uniform outliers in a 2 m cube."""
+    3 mm noise holding 60 % of the points, uniform outliers in a 2 m cube.
+    mosd: a real frame read from `cloud` (default mOSD learn0), all its
+    finite points in file order."""
+    if kind == "mosd":
+        path = cloud or default_real_cloud()
+        if not os.path.exists(path):
+            raise SystemExit(f"bench_plane.py: {path} is missing (give --cloud PATH, or set SHAPESAC_DATA)")
+        return np.ascontiguousarray(shapesac.read(path).points, dtype=np.float64)
     if kind == "camera":
         return np.ascontiguousarray(shapesac.simulate(kind="tabletop", seed=1).points[:n], dtype=np.float64)
     rng = np.random.default_rng(0)
@@ -122,18 +138,20 @@ def machine():
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--runs", type=int, default=20, help="rounds (median reported); the peers run every 4th round; default 20")
+    ap.add_argument("--runs", type=int, default=20, help="rounds (median reported), each calling every library once; default 20")
     ap.add_argument("--markdown", action="store_true", help="print the table as Markdown")
-    ap.add_argument("--scene", choices=("camera", "synthetic"), default="camera", help="the 300k-point array (default camera)")
+    ap.add_argument("--scene", choices=("camera", "synthetic", "mosd"), default="camera",
+                    help="the array: a simulated 300k-point camera frame, the synthetic plane, or a real frame (default camera)")
+    ap.add_argument("--cloud", help="with --scene mosd: the PCD/PLY to read (default ../shared/data/real/mosd-learn/learn0.pcd)")
     args = ap.parse_args()
-    points = scene(args.scene)
+    points = scene(args.scene, cloud=args.cloud)
     f32 = points.astype(np.float32)
     f32_columns = np.asfortranarray(f32)
     rows = [
-        ("shapesac `fit` MSAC, float64 array (converted once)", lambda: run_shapesac(points), 1),
-        ("shapesac `fit` MSAC, float32 array in place (C order)", lambda: run_shapesac(f32), 1),
-        ("shapesac `fit` MSAC, float32 array in place (Fortran order)", lambda: run_shapesac(f32_columns), 1),
-        ("shapesac `fit` RANSAC, float64 array (converted once)", lambda: run_shapesac(points, "ransac"), 1),
+        ("shapesac `fit` MSAC, float64 array (converted once)", lambda: run_shapesac(points)),
+        ("shapesac `fit` MSAC, float32 array in place (C order)", lambda: run_shapesac(f32)),
+        ("shapesac `fit` MSAC, float32 array in place (Fortran order)", lambda: run_shapesac(f32_columns)),
+        ("shapesac `fit` RANSAC, float64 array (converted once)", lambda: run_shapesac(points, "ransac")),
     ]
     missing = []
     for make in (open3d_runner, pcl_runner):
@@ -141,22 +159,26 @@ def main():
         if run is None:
             missing.append(name)
         else:
-            rows.append((name, (lambda r: lambda: r(points))(run), 4))
+            rows.append((name, (lambda r: lambda: r(points))(run)))
     # Rounds interleave the libraries, so that a machine shared with other
-    # jobs slows them alike.
-    samples = {name: [] for name, _, _ in rows}
-    for k in range(args.runs):
-        for name, fn, every in rows:
-            if k % every == 0:
-                samples[name].append(measure(fn))
-    print(f"plane in {len(points):,} points ({args.scene} scene), threshold {THRESHOLD} m, confidence {CONFIDENCE}, "
+    # jobs slows them alike. In each round every library's timed call follows
+    # an untimed one of its own, so that each is measured warm (its array and
+    # its allocations in cache, as Google Benchmark measures), not after
+    # another library's calls have evicted them.
+    samples = {name: [] for name, _ in rows}
+    for _ in range(args.runs):
+        for name, fn in rows:
+            fn()
+            samples[name].append(measure(fn))
+    where = f"{args.scene} scene" + (f": {os.path.basename(args.cloud or default_real_cloud())}" if args.scene == "mosd" else "")
+    print(f"plane in {len(points):,} points ({where}), threshold {THRESHOLD} m, confidence {CONFIDENCE}, "
           f"at most {MAX_ITERATIONS} iterations; median over the calls, conversion from the NumPy array included; "
           f"OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', 'unset')}")
     print(f"machine: {machine()}")
     ours = statistics.median(c for _, c, _ in samples[rows[0][0]])
     if args.markdown:
         print("\n| library and call | wall ms per call | CPU ms per call | inliers | CPU time vs the first row |\n|---|---:|---:|---:|---:|")
-    for name, _, _ in rows:
+    for name, _ in rows:
         wall = statistics.median(w for w, _, _ in samples[name])
         cpu = statistics.median(c for _, c, _ in samples[name])
         n = samples[name][-1][2]

@@ -173,7 +173,15 @@ TEST_CASE("kernels: the plane refit's moment lanes are the scalar reference's bi
         float acc[k::kMomentSums][k::kMomentLanes] = {};
         k::moment_lanes(c.x.data(), c.y.data(), c.z.data(), r.data(), std::ptrdiff_t(n), t, f, acc);
         CHECK(std::memcmp(acc, reference, sizeof acc) == 0);
+        // The fused form computes the same residuals in the same pass.
+        float fused[k::kMomentSums][k::kMomentLanes] = {};
+        k::moment_lanes_fused(c.x.data(), c.y.data(), c.z.data(), std::ptrdiff_t(n), k::PlaneOfMoments{kNx, kNy, kNz, kD}, t, f, fused);
+        CHECK(std::memcmp(fused, reference, sizeof fused) == 0);
     }
+    float fused_reference[k::kMomentSums][k::kMomentLanes] = {};
+    k::scalar::moment_lanes_fused(c.x.data(), c.y.data(), c.z.data(), std::ptrdiff_t(n), k::PlaneOfMoments{kNx, kNy, kNz, kD}, t, f,
+                                  fused_reference);
+    CHECK(std::memcmp(fused_reference, reference, sizeof fused_reference) == 0);
 }
 
 TEST_CASE("kernels: four planes per pass count what the one-plane reference counts, on every target") {
@@ -233,6 +241,19 @@ TEST_CASE("kernels: bit mask and its indices match the scalar references") {
         ib.resize(ca);
         CHECK(ia == ib);
         for (const Index i : ia) CHECK(r[i - 100] < 0.4f);
+    }
+    // Dense and sparse words, and bits set beyond `count` in the last word
+    // (a caller's stale tail): those must not be expanded.
+    const std::vector<std::uint64_t> words = {~std::uint64_t(0), 0, 0x8000000000000001ull, 0x5555aaaa0000ffffull, ~std::uint64_t(0)};
+    for (const Index n : {Index(64), Index(129), Index(200), Index(256), Index(300), Index(320)}) {
+        std::vector<Index> ia(n + 16), ib(n + 16);
+        const Index ca = k::expand_mask(words.data(), n, 7, ia.data()), cb = k::scalar::expand_mask(words.data(), n, 7, ib.data());
+        CAPTURE(n);
+        REQUIRE(ca == cb);
+        ia.resize(ca);
+        ib.resize(cb);
+        CHECK(ia == ib);
+        CHECK(ia.back() < 7 + n);
     }
 }
 

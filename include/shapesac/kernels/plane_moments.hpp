@@ -9,12 +9,17 @@
 // and each lane adds a, b, u, aa, ab, au, bb, bu, uu and w in point order,
 // every operation rounded, no FMA. The scalar reference and the AVX2
 // version (chosen at run time on AVX2 and AVX-512 machines: 8 lanes, so the
-// sums are the reference's bit for bit) compute exactly that.
+// sums are the reference's bit for bit) compute exactly that. The residuals r
+// come from a buffer (moment_lanes) or, over contiguous columns, from the
+// plane computed in the same pass (moment_lanes_fused), rounded as
+// kernels/plane_distance.hpp rounds them: one read of the points, not two.
 #pragma once
 
 #include <shapesac/core/types.hpp>
+#include <shapesac/kernels/plane_distance.hpp>
 #include <shapesac/kernels/target.hpp>
 
+#include <cmath>
 #include <cstddef>
 #include <cstring>
 
@@ -28,6 +33,11 @@ inline constexpr int kMomentSums = 10;  ///< a b u aa ab au bb bu uu, and the co
 struct MomentFrame {
     float r[9];
     float rx, ry, rz, ru;
+};
+
+/// The plane whose distances select the points: r = |n . p + d| < t.
+struct PlaneOfMoments {
+    float nx, ny, nz, d;
 };
 
 namespace scalar {
@@ -66,6 +76,25 @@ SHAPESAC_KERNEL_SCALAR inline void moment_lanes(const float* px, const float* py
     std::memcpy(acc, lanes, sizeof lanes);
 }
 
+/// moment_lanes() over contiguous columns with each residual computed on the
+/// way, r = |((x nx + y ny) + z nz) + d| rounded as kernels/plane_distance.hpp
+/// rounds it: the same sums as plane_residuals() into a buffer and then
+/// moment_lanes(), with one pass over the points instead of two.
+SHAPESAC_KERNEL_SCALAR inline void moment_lanes_fused(const float* px, const float* py, const float* pz, std::ptrdiff_t count,
+                                                      const PlaneOfMoments& plane, float t, const MomentFrame& f,
+                                                      float (*acc)[kMomentLanes]) noexcept {
+    SHAPESAC_NO_CONTRACT
+    float lanes[kMomentSums][kMomentLanes];
+    std::memcpy(lanes, acc, sizeof lanes);
+    float r[kMomentLanes];
+    for (std::ptrdiff_t i = 0; i + kMomentLanes <= count; i += kMomentLanes) {
+        for (int lane = 0; lane < kMomentLanes; ++lane)
+            r[lane] = std::abs(px[i + lane] * plane.nx + py[i + lane] * plane.ny + pz[i + lane] * plane.nz + plane.d);
+        for (int lane = 0; lane < kMomentLanes; ++lane) add_moment_point(px, py, pz, i + lane, r[lane], t, f, lanes, lane);
+    }
+    std::memcpy(acc, lanes, sizeof lanes);
+}
+
 }  // namespace scalar
 
 #if SHAPESAC_KERNELS_X86
@@ -76,33 +105,64 @@ SHAPESAC_KERNEL_AVX2 inline __m256 frame_row(__m256 qx, __m256 qy, __m256 qz, co
     return _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(qx, m[0]), _mm256_mul_ps(qy, m[1])), _mm256_mul_ps(qz, m[2]));
 }
 
+/// The moment lanes' constants: the threshold, the reference and the frame rows.
+struct MomentConstants {
+    __m256 t, one, rx, ry, rz, ru, m[9];
+};
+
+SHAPESAC_KERNEL_AVX2 inline MomentConstants moment_constants(float t, const MomentFrame& f) noexcept {
+    MomentConstants c;
+    c.t = _mm256_set1_ps(t);
+    c.one = _mm256_set1_ps(1.f);
+    c.rx = _mm256_set1_ps(f.rx);
+    c.ry = _mm256_set1_ps(f.ry);
+    c.rz = _mm256_set1_ps(f.rz);
+    c.ru = _mm256_set1_ps(f.ru);
+    for (int k = 0; k < 9; ++k) c.m[k] = _mm256_set1_ps(f.r[k]);
+    return c;
+}
+
+/// Points i .. i + 7 with residuals r into the lane sums s.
+SHAPESAC_KERNEL_AVX2 inline void add_moment_points(const float* px, const float* py, const float* pz, __m256 r, const MomentConstants& c,
+                                                   __m256* s) noexcept {
+    const __m256 w = _mm256_and_ps(_mm256_cmp_ps(r, c.t, _CMP_LT_OQ), c.one);
+    const __m256 qx = _mm256_sub_ps(_mm256_loadu_ps(px), c.rx);
+    const __m256 qy = _mm256_sub_ps(_mm256_loadu_ps(py), c.ry);
+    const __m256 qz = _mm256_sub_ps(_mm256_loadu_ps(pz), c.rz);
+    const __m256 a = _mm256_mul_ps(frame_row(qx, qy, qz, c.m), w);
+    const __m256 b = _mm256_mul_ps(frame_row(qx, qy, qz, c.m + 3), w);
+    const __m256 u = _mm256_mul_ps(_mm256_add_ps(frame_row(qx, qy, qz, c.m + 6), c.ru), w);
+    s[0] = _mm256_add_ps(s[0], a);
+    s[1] = _mm256_add_ps(s[1], b);
+    s[2] = _mm256_add_ps(s[2], u);
+    s[3] = _mm256_add_ps(s[3], _mm256_mul_ps(a, a));
+    s[4] = _mm256_add_ps(s[4], _mm256_mul_ps(a, b));
+    s[5] = _mm256_add_ps(s[5], _mm256_mul_ps(a, u));
+    s[6] = _mm256_add_ps(s[6], _mm256_mul_ps(b, b));
+    s[7] = _mm256_add_ps(s[7], _mm256_mul_ps(b, u));
+    s[8] = _mm256_add_ps(s[8], _mm256_mul_ps(u, u));
+    s[9] = _mm256_add_ps(s[9], w);
+}
+
 SHAPESAC_KERNEL_AVX2 inline void moment_lanes(const float* px, const float* py, const float* pz, const float* r, std::ptrdiff_t count,
                                               float t, const MomentFrame& f, float (*acc)[kMomentLanes]) noexcept {
     __m256 s[kMomentSums];
     for (int k = 0; k < kMomentSums; ++k) s[k] = _mm256_loadu_ps(acc[k]);
-    const __m256 vt = _mm256_set1_ps(t), one = _mm256_set1_ps(1.f);
-    const __m256 rx = _mm256_set1_ps(f.rx), ry = _mm256_set1_ps(f.ry), rz = _mm256_set1_ps(f.rz), ru = _mm256_set1_ps(f.ru);
-    __m256 m[9];
-    for (int k = 0; k < 9; ++k) m[k] = _mm256_set1_ps(f.r[k]);
-    for (std::ptrdiff_t i = 0; i + kMomentLanes <= count; i += kMomentLanes) {
-        const __m256 w = _mm256_and_ps(_mm256_cmp_ps(_mm256_loadu_ps(r + i), vt, _CMP_LT_OQ), one);
-        const __m256 qx = _mm256_sub_ps(_mm256_loadu_ps(px + i), rx);
-        const __m256 qy = _mm256_sub_ps(_mm256_loadu_ps(py + i), ry);
-        const __m256 qz = _mm256_sub_ps(_mm256_loadu_ps(pz + i), rz);
-        const __m256 a = _mm256_mul_ps(frame_row(qx, qy, qz, m), w);
-        const __m256 b = _mm256_mul_ps(frame_row(qx, qy, qz, m + 3), w);
-        const __m256 u = _mm256_mul_ps(_mm256_add_ps(frame_row(qx, qy, qz, m + 6), ru), w);
-        s[0] = _mm256_add_ps(s[0], a);
-        s[1] = _mm256_add_ps(s[1], b);
-        s[2] = _mm256_add_ps(s[2], u);
-        s[3] = _mm256_add_ps(s[3], _mm256_mul_ps(a, a));
-        s[4] = _mm256_add_ps(s[4], _mm256_mul_ps(a, b));
-        s[5] = _mm256_add_ps(s[5], _mm256_mul_ps(a, u));
-        s[6] = _mm256_add_ps(s[6], _mm256_mul_ps(b, b));
-        s[7] = _mm256_add_ps(s[7], _mm256_mul_ps(b, u));
-        s[8] = _mm256_add_ps(s[8], _mm256_mul_ps(u, u));
-        s[9] = _mm256_add_ps(s[9], w);
-    }
+    const MomentConstants c = moment_constants(t, f);
+    for (std::ptrdiff_t i = 0; i + kMomentLanes <= count; i += kMomentLanes) add_moment_points(px + i, py + i, pz + i, _mm256_loadu_ps(r + i), c, s);
+    for (int k = 0; k < kMomentSums; ++k) _mm256_storeu_ps(acc[k], s[k]);
+}
+
+/// scalar::moment_lanes_fused(): the residual as avx2::plane_residuals computes it.
+SHAPESAC_KERNEL_AVX2 inline void moment_lanes_fused(const float* px, const float* py, const float* pz, std::ptrdiff_t count,
+                                                    const PlaneOfMoments& plane, float t, const MomentFrame& f,
+                                                    float (*acc)[kMomentLanes]) noexcept {
+    __m256 s[kMomentSums];
+    for (int k = 0; k < kMomentSums; ++k) s[k] = _mm256_loadu_ps(acc[k]);
+    const MomentConstants c = moment_constants(t, f);
+    const __m256 nx = _mm256_set1_ps(plane.nx), ny = _mm256_set1_ps(plane.ny), nz = _mm256_set1_ps(plane.nz), d = _mm256_set1_ps(plane.d);
+    for (std::ptrdiff_t i = 0; i + kMomentLanes <= count; i += kMomentLanes)
+        add_moment_points(px + i, py + i, pz + i, plane_distance8(px + i, py + i, pz + i, nx, ny, nz, d), c, s);
     for (int k = 0; k < kMomentSums; ++k) _mm256_storeu_ps(acc[k], s[k]);
 }
 
@@ -122,6 +182,20 @@ inline void moment_lanes(const float* px, const float* py, const float* pz, cons
     }
 #endif
     scalar::moment_lanes(px, py, pz, 1, r, count, t, f, acc);
+}
+
+/// moment_lanes() with the residuals of `plane` computed in the same pass
+/// (points [0, count), a multiple of 8, of contiguous columns).
+inline void moment_lanes_fused(const float* px, const float* py, const float* pz, std::ptrdiff_t count, const PlaneOfMoments& plane, float t,
+                               const MomentFrame& f, float (*acc)[kMomentLanes]) noexcept {
+#if SHAPESAC_KERNELS_X86
+    switch (active_target()) {
+        case Target::Avx512:
+        case Target::Avx2: return avx2::moment_lanes_fused(px, py, pz, count, plane, t, f, acc);
+        default: break;
+    }
+#endif
+    scalar::moment_lanes_fused(px, py, pz, count, plane, t, f, acc);
 }
 
 }  // namespace shapesac::kernels

@@ -423,9 +423,9 @@ typename Plane<T>::InlierMoments Plane<T>::inlier_moments(const View& view, Inde
     // vectorise without reassociating a float sum, and each point is read once.
     constexpr std::ptrdiff_t kLanes = kernels::kMomentLanes;
     kernels::MomentFrame frame{{rf(0, 0), rf(0, 1), rf(0, 2), rf(1, 0), rf(1, 1), rf(1, 2), rf(2, 0), rf(2, 1), rf(2, 2)}, rx, ry, rz, ru};
+    const kernels::PlaneOfMoments plane{float(normal_.x()), float(normal_.y()), float(normal_.z()), float(offset_)};
     for (Index off = 0; off < count; off += kChunk) {
         const Index c = std::min(kChunk, count - off);
-        residuals(view, begin + off, c, r);
         float acc[kernels::kMomentSums][kLanes] = {};  // a b u aa ab au bb bu uu, and the count
         // Column pointers and signed offsets: with Index (32-bit unsigned)
         // arithmetic g++ loads each lane on its own.
@@ -434,10 +434,15 @@ typename Plane<T>::InlierMoments Plane<T>::inlier_moments(const View& view, Inde
         const float* py = px + pts.outerStride();
         const float* pz = py + pts.outerStride();
         const std::ptrdiff_t n_chunk = std::ptrdiff_t(c), whole = n_chunk - n_chunk % kLanes;
-        if constexpr (View::MapType::InnerStrideAtCompileTime == 1)
-            kernels::moment_lanes(px, py, pz, r, whole, threshold, frame, acc);
-        else
+        if constexpr (View::MapType::InnerStrideAtCompileTime == 1) {
+            // Contiguous columns: the residuals computed in the same pass;
+            // only the chunk's tail (fewer than 8 points) goes through r.
+            kernels::moment_lanes_fused(px, py, pz, whole, plane, threshold, frame, acc);
+            if (whole < n_chunk) residuals(view, begin + off + Index(whole), Index(n_chunk - whole), r + whole);
+        } else {
+            residuals(view, begin + off, c, r);
             kernels::scalar::moment_lanes(px, py, pz, step, r, whole, threshold, frame, acc);
+        }
         for (std::ptrdiff_t i = whole; i < n_chunk; ++i) kernels::scalar::add_moment_point(px, py, pz, i * step, r[i], threshold, frame, acc, 0);
         double chunk[10];
         for (int k = 0; k < 10; ++k) {
