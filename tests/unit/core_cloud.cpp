@@ -3,10 +3,12 @@
 
 #include <shapesac/core/cloud_view.hpp>
 #include <shapesac/core/point_cloud.hpp>
+#include <shapesac/core/radix_sort.hpp>
 #include <shapesac/core/random.hpp>
 #include <shapesac/core/result.hpp>
 #include <shapesac/core/scratch_buffer.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -223,4 +225,23 @@ TEST_CASE("scratch buffers: grow without losing memory, swap, and let go only ab
     CHECK(v.capacity() >= 1000);
     detail::trim_vector(v, 3999);
     CHECK(v.capacity() == 0);
+}
+
+TEST_CASE("sort_indices: the radix sort of point indices equals std::sort") {
+    // Sizes either side of the std::sort cut-off; indices spanning all three
+    // digits, only the low ones (the top digit skipped), all equal (every
+    // digit skipped), and repeats.
+    Random rng(31);
+    for (const std::size_t n : {std::size_t(0), std::size_t(3), std::size_t(255), std::size_t(256), std::size_t(4097), std::size_t(300000)}) {
+        for (const std::uint32_t range : {std::uint32_t(0x7fffffff), std::uint32_t(307200), std::uint32_t(1)}) {
+            CAPTURE(n);
+            CAPTURE(range);
+            std::vector<Index> v(n);
+            for (std::size_t i = 0; i < n; ++i) v[i] = i % 7 == 3 && i > 0 ? v[i - 1] : Index(rng.uniform_index(range));
+            std::vector<Index> expected = v;
+            std::sort(expected.begin(), expected.end());
+            detail::sort_indices(v);
+            CHECK(v == expected);
+        }
+    }
 }

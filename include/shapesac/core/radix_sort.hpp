@@ -6,7 +6,8 @@
 // words on a bit field (key and payload packed in one word) from histograms
 // the caller made while it computed the keys; radix_sort_pairs() sorts keys
 // with a separate index array; sort_finite() sorts floats or doubles by their
-// bits; stable_order_by_key() lists indices in the order of 32-bit keys.
+// bits; sort_indices() sorts 32-bit point indices; stable_order_by_key() lists
+// indices in the order of 32-bit keys.
 #pragma once
 
 #include <shapesac/core/scratch_buffer.hpp>
@@ -183,6 +184,43 @@ inline void sort_finite(std::vector<F>& t) {
         std::memcpy(&t[i], &b, sizeof b);
     }
     key_buffer.trim(kKeptScratchBytes);
+    tmp_buffer.trim(kKeptScratchBytes);
+}
+
+/// Sorts point indices ascending: an LSD radix sort in 3 passes of 11 bits
+/// (a digit every index shares is skipped, as the top one of a VGA frame's),
+/// O(N); below 256 values std::sort is faster and is used. An object's points
+/// come in the order its surfaces grew and are listed by index, where a
+/// comparison sort was a visible share of a frame.
+inline void sort_indices(std::vector<Index>& v) {
+    static_assert(sizeof(Index) == 4, "three 11-bit digits cover a 32-bit index");
+    constexpr int kDigit = 11, kPasses = 3;
+    constexpr std::size_t kBuckets = std::size_t(1) << kDigit;
+    const std::size_t n = v.size();
+    if (n < 256) {
+        std::sort(v.begin(), v.end());
+        return;
+    }
+    thread_local ScratchBuffer<Index> tmp_buffer;
+    Index* src = v.data();
+    Index* tmp = tmp_buffer.get(n);
+    std::array<std::uint32_t, std::size_t(kPasses) * kBuckets> count{};
+    for (std::size_t i = 0; i < n; ++i)
+        for (int d = 0; d < kPasses; ++d) ++count[std::size_t(d) * kBuckets + ((src[i] >> (kDigit * d)) & (kBuckets - 1))];
+    for (int d = 0; d < kPasses; ++d) {
+        std::uint32_t* c = count.data() + std::size_t(d) * kBuckets;
+        const int shift = kDigit * d;
+        if (c[(src[0] >> shift) & (kBuckets - 1)] == n) continue;  // every index has this digit
+        std::uint32_t sum = 0;
+        for (std::size_t b = 0; b < kBuckets; ++b) {
+            const std::uint32_t k = c[b];
+            c[b] = sum;
+            sum += k;
+        }
+        for (std::size_t i = 0; i < n; ++i) tmp[c[(src[i] >> shift) & (kBuckets - 1)]++] = src[i];
+        std::swap(src, tmp);
+    }
+    if (src != v.data()) std::copy(src, src + n, v.data());
     tmp_buffer.trim(kKeptScratchBytes);
 }
 

@@ -20,6 +20,7 @@
 #pragma once
 
 #include <shapesac/core/point_cloud.hpp>
+#include <shapesac/core/radix_sort.hpp>
 #include <shapesac/core/result.hpp>
 #include <shapesac/models/table_frame.hpp>
 #include <shapesac/pipelines/table_plane.hpp>
@@ -132,7 +133,7 @@ inline DetectedObject as_detected(const SolidObject& s, const Eigen::Isometry3d&
     }
     d.indices.reserve(s.members.size());
     for (const std::int32_t i : s.members) d.indices.push_back(object_points[std::size_t(i)]);
-    std::sort(d.indices.begin(), d.indices.end());
+    shapesac::detail::sort_indices(d.indices);
     return d;
 }
 

@@ -11,6 +11,7 @@
 // it stands on: the camera sees its top and sides, never its bottom.
 #pragma once
 
+#include <shapesac/core/radix_sort.hpp>
 #include <shapesac/pipelines/tabletop/options.hpp>
 #include <shapesac/pipelines/tabletop/region.hpp>
 #include <shapesac/pipelines/tabletop/solid_fit.hpp>
@@ -165,7 +166,7 @@ inline std::size_t points_seen_through(const SolidFit& f, const std::vector<std:
     std::vector<Index> mine;
     mine.reserve(own.size());
     for (const std::int32_t m : own) mine.push_back((*frame.object_points)[std::size_t(m)]);
-    std::sort(mine.begin(), mine.end());
+    shapesac::detail::sort_indices(mine);
     std::size_t count = 0;
     frame.for_each_around(own, [&](const Eigen::Vector3d& p, Index i) {
         const Eigen::Vector3d d = f.rotation.transpose() * (p - f.center) - c;

@@ -25,6 +25,7 @@
 #pragma once
 
 #include <shapesac/core/point_cloud.hpp>
+#include <shapesac/core/radix_sort.hpp>
 #include <shapesac/pipelines/tabletop/surface_graph.hpp>
 
 #include <Eigen/Eigenvalues>
@@ -32,6 +33,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <deque>
 #include <map>
 #include <numeric>
@@ -186,16 +188,22 @@ inline std::vector<std::int32_t> seed_order(const SurfaceGraph& g, const PointMa
         g.for_each_neighbour(i, [&](std::size_t j) {
             if (normal_ok(N, j)) s += double(N.row(Eigen::Index(i)).dot(N.row(Eigen::Index(j)))), ++m;
         });
-        if (m >= 3) agree[i] = float(s / m);
+        if (m >= 3) agree[i] = float(s / m) + 0.f;  // + 0: -0 becomes +0, its equal in the sort below
     }
-    std::vector<std::int32_t> order;
-    for (std::size_t i = 0; i < n; ++i)
-        if (agree[i] > -2.f) order.push_back(std::int32_t(i));
-    std::sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) {
-        const float x = agree[std::size_t(a)], y = agree[std::size_t(b)];
-        return x > y || (x == y && a < b);  // ties by index: the same order on every platform
-    });
-    return order;
+    // Agreement descending, ties by index ascending (the same order on every
+    // platform): a stable radix sort on the agreement's bits made monotone
+    // and inverted. The points without a normal (-2, below any agreement)
+    // come last and are cut off.
+    std::vector<std::uint32_t> keys(n);
+    std::size_t seeds = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        std::uint32_t b;
+        std::memcpy(&b, &agree[i], sizeof b);
+        keys[i] = ~shapesac::detail::float_order_key(b);
+        seeds += agree[i] > -2.f ? 1u : 0u;
+    }
+    const std::vector<Index> sorted = shapesac::detail::stable_order_by_key(std::move(keys));
+    return std::vector<std::int32_t>(sorted.begin(), sorted.begin() + std::ptrdiff_t(seeds));
 }
 
 /// Step 1: one face grown from `seed` over unlabelled points; its members
