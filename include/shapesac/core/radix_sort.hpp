@@ -130,6 +130,29 @@ constexpr Key float_order_key(Key bits) noexcept {
     return (bits & kSign) ? Key(~bits) : Key(bits | kSign);
 }
 
+/// The passes of an LSD radix sort of the n unsigned keys at `src` in digits
+/// of kDigit bits, from the histograms of all passes in `count` (made by the
+/// caller while it wrote the keys); `tmp` is scratch of n keys. A digit every
+/// key shares is skipped. Returns the buffer holding the sorted keys.
+template <int kDigit, int kPasses, class Key>
+Key* radix_passes(Key* src, Key* tmp, std::size_t n, std::uint32_t* count) noexcept {
+    constexpr std::size_t kBuckets = std::size_t(1) << kDigit;
+    for (int d = 0; d < kPasses; ++d) {
+        std::uint32_t* c = count + std::size_t(d) * kBuckets;
+        const int shift = kDigit * d;
+        if (c[(src[0] >> shift) & (kBuckets - 1)] == n) continue;  // every key has this digit
+        std::uint32_t sum = 0;
+        for (std::size_t b = 0; b < kBuckets; ++b) {
+            const std::uint32_t k = c[b];
+            c[b] = sum;
+            sum += k;
+        }
+        for (std::size_t i = 0; i < n; ++i) tmp[c[(src[i] >> shift) & (kBuckets - 1)]++] = src[i];
+        std::swap(src, tmp);
+    }
+    return src;
+}
+
 /// Sorts finite floats or doubles ascending: an LSD radix sort on
 /// order-preserving unsigned keys of the same width (digits of 11 bits for
 /// float, 3 passes; of 8 bits for double, 8 passes, so every histogram stays
@@ -165,19 +188,7 @@ inline void sort_finite(std::vector<F>& t) {
     std::array<std::uint32_t, std::size_t(kPasses) * kBuckets> count{};
     for (std::size_t i = 0; i < n; ++i)
         for (int d = 0; d < kPasses; ++d) ++count[std::size_t(d) * kBuckets + ((key[i] >> (kDigit * d)) & (kBuckets - 1))];
-    for (int d = 0; d < kPasses; ++d) {
-        std::uint32_t* c = count.data() + std::size_t(d) * kBuckets;
-        const int shift = kDigit * d;
-        if (c[(key[0] >> shift) & (kBuckets - 1)] == n) continue;  // every key has this digit
-        std::uint32_t sum = 0;
-        for (std::size_t b = 0; b < kBuckets; ++b) {
-            const std::uint32_t k = c[b];
-            c[b] = sum;
-            sum += k;
-        }
-        for (std::size_t i = 0; i < n; ++i) tmp[c[(key[i] >> shift) & (kBuckets - 1)]++] = key[i];
-        std::swap(key, tmp);
-    }
+    key = radix_passes<kDigit, kPasses>(key, tmp, n, count.data());
     for (std::size_t i = 0; i < n; ++i) {
         const Key k = key[i];
         const Key b = (k & kSign) ? Key(k & ~kSign) : Key(~k);
@@ -207,19 +218,7 @@ inline void sort_indices(std::vector<Index>& v) {
     std::array<std::uint32_t, std::size_t(kPasses) * kBuckets> count{};
     for (std::size_t i = 0; i < n; ++i)
         for (int d = 0; d < kPasses; ++d) ++count[std::size_t(d) * kBuckets + ((src[i] >> (kDigit * d)) & (kBuckets - 1))];
-    for (int d = 0; d < kPasses; ++d) {
-        std::uint32_t* c = count.data() + std::size_t(d) * kBuckets;
-        const int shift = kDigit * d;
-        if (c[(src[0] >> shift) & (kBuckets - 1)] == n) continue;  // every index has this digit
-        std::uint32_t sum = 0;
-        for (std::size_t b = 0; b < kBuckets; ++b) {
-            const std::uint32_t k = c[b];
-            c[b] = sum;
-            sum += k;
-        }
-        for (std::size_t i = 0; i < n; ++i) tmp[c[(src[i] >> shift) & (kBuckets - 1)]++] = src[i];
-        std::swap(src, tmp);
-    }
+    src = radix_passes<kDigit, kPasses>(src, tmp, n, count.data());
     if (src != v.data()) std::copy(src, src + n, v.data());
     tmp_buffer.trim(kKeptScratchBytes);
 }
