@@ -177,12 +177,6 @@ static_assert(std::numeric_limits<float>::is_iec559 && std::numeric_limits<doubl
               "the float64 -> float32 conversion relies on IEEE 754 semantics");
 inline float narrow(double v) noexcept { return static_cast<float>(v); }
 
-/// One converted row's non-finite flag (NaN or +-inf after narrowing, the
-/// engine's rule), branch-free so that the conversion loop stays vectorised.
-inline std::size_t non_finite_row(float x, float y, float z) noexcept {
-    return detail::non_finite_bit(x) | detail::non_finite_bit(y) | detail::non_finite_bit(z);
-}
-
 /// An N x 3 float64 array as a new float32 one with contiguous x, y, z
 /// columns (Fortran order): one pass, and C order (NumPy's default) read
 /// without strides so that the loop vectorises. The rows that are not finite
@@ -201,7 +195,7 @@ py::array columns_of_doubles(const py::array& a, std::size_t& non_finite) {
             x[i] = narrow(src[3 * i]);
             y[i] = narrow(src[3 * i + 1]);
             z[i] = narrow(src[3 * i + 2]);
-            bad += non_finite_row(x[i], y[i], z[i]);
+            bad += detail::non_finite_row(x[i], y[i], z[i]);
         }
         non_finite = bad;
     } else {
@@ -217,7 +211,7 @@ py::array columns_of_doubles(const py::array& a, std::size_t& non_finite) {
             x[i] = at(i, 0);
             y[i] = at(i, 1);
             z[i] = at(i, 2);
-            bad += non_finite_row(x[i], y[i], z[i]);
+            bad += detail::non_finite_row(x[i], y[i], z[i]);
         }
         non_finite = bad;
     }

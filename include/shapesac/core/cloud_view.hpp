@@ -111,6 +111,11 @@ inline std::uint32_t non_finite_bit(float v) noexcept {
     std::memcpy(&b, &v, sizeof b);
     return (b & 0x7f800000u) == 0x7f800000u ? 1u : 0u;
 }
+
+/// 1 when a point has a NaN or infinite coordinate, branch-free.
+inline std::size_t non_finite_row(float x, float y, float z) noexcept {
+    return non_finite_bit(x) | non_finite_bit(y) | non_finite_bit(z);
+}
 }  // namespace detail
 
 /// Number of points with a non-finite coordinate, and the first such index.
@@ -118,7 +123,7 @@ template <class Map>
 inline std::pair<std::size_t, Index> count_non_finite(const Map& points) {
     std::size_t bad = 0;
     for (Eigen::Index i = 0; i < points.rows(); ++i)
-        bad += detail::non_finite_bit(points(i, 0)) | detail::non_finite_bit(points(i, 1)) | detail::non_finite_bit(points(i, 2));
+        bad += detail::non_finite_row(points(i, 0), points(i, 1), points(i, 2));
     Index first = 0;
     if (bad)
         for (Eigen::Index i = 0; i < points.rows(); ++i)
