@@ -37,6 +37,7 @@
 #include <shapesac/core/random.hpp>
 #include <shapesac/core/result.hpp>
 #include <shapesac/pipelines/scene_shapes/assignment.hpp>
+#include <shapesac/pipelines/scene_shapes/cell_grid.hpp>
 #include <shapesac/pipelines/scene_shapes/cells.hpp>
 #include <shapesac/pipelines/scene_shapes/search.hpp>
 #include <shapesac/pipelines/scene_shapes/types.hpp>
@@ -83,6 +84,7 @@ inline SceneShapesResult detect_scene_shapes(const PointCloud& input, const Scen
     const double cell = options.connectivity > 0 ? options.connectivity : 3.0 * sd::median_spacing(input, options.seed);
     out.connectivity = cell;
     const sd::SampleCells cells(input, working);
+    const sd::CellGrid grid(input.points(), working, cell);
     Random rng(options.seed);
     std::vector<char> assigned(std::size_t(input.size()), 0);
     std::vector<sd::AnyModel> found;
@@ -106,10 +108,11 @@ inline SceneShapesResult detect_scene_shapes(const PointCloud& input, const Scen
         const double expected = best.score * double(un.remaining.size()) / double(std::max<Eigen::Index>(sub.size(), 1));
         if (expected < 0.5 * double(options.min_points)) continue;
         // Verification on every remaining point.
-        auto support = sd::verify(*best.model, un.rem_p, un.rem_n, threshold, cell);
+        const sd::Candidates at{un.rem_p, un.rem_n, un.remaining, grid};
+        auto support = sd::verify(*best.model, at, threshold);
         if (support.size() < options.min_points) continue;
         // Cheapest type first where it explains the same support.
-        sd::prefer_simpler(*best.model, un.rem_p, un.rem_n, support, threshold, cell, options);
+        sd::prefer_simpler(*best.model, at, support, threshold, options);
         if (support.size() < options.min_points) continue;
         std::vector<Index> global;
         global.reserve(support.size());
@@ -122,7 +125,7 @@ inline SceneShapesResult detect_scene_shapes(const PointCloud& input, const Scen
         since_success = 0;
         un.rebuild(input, normals, assigned, options.score_subset, rng);
     }
-    sd::final_assignment(input, normals, working, found, found_inliers, threshold, cell, options.min_points, out);
+    sd::final_assignment(input, normals, working, found, found_inliers, threshold, grid, options.min_points, out);
     out.elapsed_ms = clock.elapsed_ms();
     if (out.shapes.empty() && out.message.empty()) out.message = "no shape with at least " + std::to_string(options.min_points) + " points";
     return out;

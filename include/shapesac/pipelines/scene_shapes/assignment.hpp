@@ -4,26 +4,34 @@
 // and the final assignment of points to shapes (see ../scene_shapes.hpp).
 #pragma once
 
-#include <shapesac/pipelines/scene_shapes/cells.hpp>
+#include <shapesac/pipelines/scene_shapes/cell_grid.hpp>
 #include <shapesac/pipelines/scene_shapes/types.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-#include <unordered_set>
 #include <vector>
 
 namespace shapesac::scene_shapes_detail {
 
+/// The points being verified: rows of P (points) and N (unit normals), row
+/// k being point global[k] of the cloud, and the connectivity grid.
+struct Candidates {
+    const PointMatrix& P;
+    const PointMatrix& N;
+    const std::vector<Index>& global;
+    const CellGrid& grid;
+};
+
 /// Refit on the inliers, then keep the largest connected component of the
 /// refitted model's inliers; twice (the second refit sees the component
 /// only). Returns the support (rows of P) and updates `m`.
-inline std::vector<Index> verify(AnyModel& m, const PointMatrix& P, const PointMatrix& N, float threshold, double cell) {
-    const CloudView v = view_of(P, N);
+inline std::vector<Index> verify(AnyModel& m, const Candidates& at, float threshold) {
+    const CloudView v = view_of(at.P, at.N);
     std::vector<Index> support = inliers_of(m, v, threshold);
     for (int pass = 0; pass < 2 && support.size() >= 8; ++pass) {
         if (auto r = refit(m, v, support)) m = *r;
-        support = largest_component(P, inliers_of(m, v, threshold), cell);
+        support = at.grid.largest_component(inliers_of(m, v, threshold), at.global);
     }
     return support;
 }
@@ -31,12 +39,12 @@ inline std::vector<Index> verify(AnyModel& m, const PointMatrix& P, const PointM
 /// Cheapest type first where it explains as much: a curved shape whose
 /// support a plane explains (90 % of its size) becomes that plane; a cone
 /// that a cylinder explains, that cylinder.
-inline void prefer_simpler(AnyModel& m, const PointMatrix& P, const PointMatrix& N, std::vector<Index>& support, float threshold,
-                           double cell, const SceneShapesOptions& options) {
-    const CloudView v = view_of(P, N);
+inline void prefer_simpler(AnyModel& m, const Candidates& at, std::vector<Index>& support, float threshold,
+                           const SceneShapesOptions& options) {
+    const CloudView v = view_of(at.P, at.N);
     const auto try_replace = [&](std::optional<AnyModel> simpler) {
         if (!simpler) return;
-        std::vector<Index> s = verify(*simpler, P, N, threshold, cell);
+        std::vector<Index> s = verify(*simpler, at, threshold);
         if (double(s.size()) >= 0.9 * double(support.size())) {
             m = *simpler;
             support = std::move(s);
@@ -66,7 +74,7 @@ inline void prefer_simpler(AnyModel& m, const PointMatrix& P, const PointMatrix&
 /// dropped and the assignment repeated without them.
 inline void final_assignment(const PointCloud& input, const PointMatrix& normals, const std::vector<Index>& working,
                              const std::vector<AnyModel>& found, const std::vector<std::vector<Index>>& found_inliers, float threshold,
-                             double cell, std::size_t min_points, SceneShapesResult& out) {
+                             const CellGrid& grid, std::size_t min_points, SceneShapesResult& out) {
     const std::size_t n = working.size(), shapes = found.size();
     if (shapes == 0) return;
     PointMatrix wp(Eigen::Index(n), 3), wn(Eigen::Index(n), 3);
@@ -75,26 +83,11 @@ inline void final_assignment(const PointCloud& input, const PointMatrix& normals
         wn.row(Eigen::Index(k)) = normals.row(working[k]).normalized();
     }
     const CloudView wv = view_of(wp, wn);
-    // Each shape's occupied cells.
-    std::vector<std::unordered_set<std::uint64_t>> cells(shapes);
-    const auto coords = [&](const Eigen::Vector3f& p, std::int64_t* c) {
-        for (int a = 0; a < 3; ++a) c[a] = std::int64_t(std::floor(double(p(a)) / cell));
-    };
-    for (std::size_t s = 0; s < shapes; ++s)
-        for (const Index i : found_inliers[s]) {
-            std::int64_t c[3];
-            coords(input.point(i), c);
-            cells[s].insert(cell_key(c[0], c[1], c[2]));
-        }
-    const auto touches = [&](std::size_t s, const Eigen::Vector3f& p) {
-        std::int64_t c[3];
-        coords(p, c);
-        for (int dx = -1; dx <= 1; ++dx)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dz = -1; dz <= 1; ++dz)
-                    if (cells[s].count(cell_key(c[0] + dx, c[1] + dy, c[2] + dz))) return true;
-        return false;
-    };
+    // Per shape, the cells its support occupies or touches.
+    std::vector<std::vector<std::uint8_t>> near(shapes);
+    for (std::size_t s = 0; s < shapes; ++s) near[s] = grid.dilated(found_inliers[s]);
+    std::vector<int> cell_of(n);
+    for (std::size_t k = 0; k < n; ++k) cell_of[k] = grid.cell_of(working[k]);
     // Residuals of every shape on every working point.
     std::vector<std::vector<float>> res(shapes, std::vector<float>(n));
     for (std::size_t s = 0; s < shapes; ++s)
@@ -108,7 +101,7 @@ inline void final_assignment(const PointCloud& input, const PointMatrix& normals
             float best_r = threshold;
             for (std::size_t s = 0; s < shapes; ++s) {
                 if (!alive[s] || !(res[s][k] < best_r)) continue;
-                if (!touches(s, wv.point(Index(k)))) continue;
+                if (!near[s][std::size_t(cell_of[k])]) continue;
                 best = int(s);
                 best_r = res[s][k];
             }

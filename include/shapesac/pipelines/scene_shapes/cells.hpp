@@ -1,8 +1,7 @@
 // shapesac/pipelines/scene_shapes/cells.hpp — the scene detector's spatial
 // helpers: the multi-level voxel cells of localised sampling (Schnabel et al.
 // 2007, Sec. 4.3, with voxel grids standing in for the octree's levels), the
-// cloud's sampling spacing, and the connected components of a support on a
-// voxel grid of the connectivity cell (Sec. 4.4).
+// cloud's sampling spacing. The connectivity cell's grid is cell_grid.hpp.
 #pragma once
 
 #include <shapesac/core/point_cloud.hpp>
@@ -16,7 +15,6 @@
 #include <cmath>
 #include <cstdint>
 #include <numeric>
-#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -107,71 +105,6 @@ inline double median_spacing(const PointCloud& cloud, std::uint64_t seed) {
     if (d.empty()) return 0.0;
     std::nth_element(d.begin(), d.begin() + std::ptrdiff_t(d.size() / 2), d.end());
     return d[d.size() / 2];
-}
-
-/// Cells of size `cell` occupied by the points and their components under
-/// 26-connectivity (union-find).
-struct CellComponents {
-    std::unordered_map<std::uint64_t, int> cell_index;  ///< key -> cell number
-    std::vector<int> component;                         ///< per cell: its component's root
-    std::vector<int> point_cell;                        ///< per point of the input list: its cell
-    Eigen::Vector3f origin = Eigen::Vector3f::Zero();
-    double cell = 1.0;
-};
-
-/// Components of `indices` (rows of `points`) on the grid of `cell` metres.
-inline CellComponents cell_components(const PointMatrix& points, const std::vector<Index>& indices, double cell) {
-    CellComponents cc;
-    cc.cell = cell;
-    cc.origin = Eigen::Vector3f::Zero();
-    std::vector<std::int64_t> coords;  // 3 per cell
-    cc.point_cell.resize(indices.size());
-    for (std::size_t k = 0; k < indices.size(); ++k) {
-        const Eigen::Vector3d q = points.row(indices[k]).transpose().cast<double>() / cell;
-        const std::int64_t x = std::int64_t(std::floor(q.x())), y = std::int64_t(std::floor(q.y())), z = std::int64_t(std::floor(q.z()));
-        const auto [it, inserted] = cc.cell_index.emplace(cell_key(x, y, z), int(coords.size() / 3));
-        if (inserted) coords.insert(coords.end(), {x, y, z});
-        cc.point_cell[k] = it->second;
-    }
-    const int cells = int(coords.size() / 3);
-    std::vector<int> parent(static_cast<std::size_t>(cells));
-    std::iota(parent.begin(), parent.end(), 0);
-    const auto find = [&](int a) {
-        while (parent[std::size_t(a)] != a) a = parent[std::size_t(a)] = parent[std::size_t(parent[std::size_t(a)])];
-        return a;
-    };
-    for (int c = 0; c < cells; ++c)
-        for (int dx = -1; dx <= 1; ++dx)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dz = -1; dz <= 1; ++dz) {
-                    const auto it = cc.cell_index.find(cell_key(coords[3 * c] + dx, coords[3 * c + 1] + dy, coords[3 * c + 2] + dz));
-                    if (it == cc.cell_index.end()) continue;
-                    const int a = find(c), b = find(it->second);
-                    if (a != b) parent[std::size_t(std::max(a, b))] = std::min(a, b);
-                }
-    cc.component.resize(std::size_t(cells));
-    for (int c = 0; c < cells; ++c) cc.component[std::size_t(c)] = find(c);
-    return cc;
-}
-
-/// The points of `indices` in their largest connected component.
-inline std::vector<Index> largest_component(const PointMatrix& points, const std::vector<Index>& indices, double cell) {
-    if (indices.empty()) return {};
-    const CellComponents cc = cell_components(points, indices, cell);
-    std::unordered_map<int, std::size_t> size;
-    for (const int c : cc.point_cell) ++size[cc.component[std::size_t(c)]];
-    int best = -1;
-    std::size_t best_size = 0;
-    for (const auto& [root, n] : size)
-        if (n > best_size || (n == best_size && root < best)) {
-            best = root;
-            best_size = n;
-        }
-    std::vector<Index> out;
-    out.reserve(best_size);
-    for (std::size_t k = 0; k < indices.size(); ++k)
-        if (cc.component[std::size_t(cc.point_cell[k])] == best) out.push_back(indices[k]);
-    return out;
 }
 
 }  // namespace shapesac::scene_shapes_detail
