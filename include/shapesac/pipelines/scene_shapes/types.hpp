@@ -94,10 +94,18 @@ using AnyModel = std::variant<PlaneM, CylinderM, SphereM, ConeM>;
 inline void residuals(const AnyModel& m, const CloudView& v, Index begin, Index count, float* out) {
     std::visit([&](const auto& model) { model.residuals(v, begin, count, out); }, m);
     if (const auto* p = std::get_if<PlaneM>(&m)) {
+        // The normal test over the normals' columns, as a select: it
+        // vectorises (the products summed in the order of Vector3f::dot).
         const Eigen::Vector3f n = p->normal();
-        const float cos_max = float(std::cos(kNormalAngleRad));
-        for (Index k = 0; k < count; ++k)
-            if (!(std::abs(v.normal(begin + k).dot(n)) >= cos_max)) out[k] = std::numeric_limits<float>::infinity();
+        const float cos_max = float(std::cos(kNormalAngleRad)), inf = std::numeric_limits<float>::infinity();
+        const auto& normals = v.normals();
+        const float* x = normals.data() + begin;  // the columns lie outerStride() apart
+        const float* y = x + normals.outerStride();
+        const float* z = y + normals.outerStride();
+        for (Index k = 0; k < count; ++k) {
+            const float c = std::abs(x[k] * n.x() + y[k] * n.y() + z[k] * n.z());
+            out[k] = c >= cos_max ? out[k] : inf;
+        }
     }
 }
 
