@@ -8,7 +8,9 @@
 #include <shapesac/pipelines/scene_shapes.hpp>
 #include <shapesac/testing/primitive_scenes.hpp>
 
+#include <array>
 #include <cmath>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -175,5 +177,90 @@ TEST_CASE("scene shapes: bad input gets a clear result") {
         o = SceneShapesOptions{};
         o.threshold = -1;
         CHECK_THROWS_WITH(detect_scene_shapes(cloud, o), doctest::Contains("threshold"));
+    }
+}
+
+namespace {
+
+/// The largest 26-connected component by breadth-first search over a map of
+/// cells: the reference for CellGrid (ties: the component reached first).
+std::vector<Index> reference_component(const PointMatrix& P, const std::vector<Index>& support, double cell) {
+    using C = std::array<std::int64_t, 3>;
+    std::map<C, std::vector<std::size_t>> cells;  // cell -> positions in support
+    std::vector<C> of(support.size());
+    for (std::size_t k = 0; k < support.size(); ++k) {
+        for (int a = 0; a < 3; ++a) of[k][std::size_t(a)] = std::int64_t(std::floor(double(P(support[k], a)) / cell));
+        cells[of[k]].push_back(k);
+    }
+    std::map<C, int> label;
+    std::vector<std::size_t> size;
+    std::vector<std::size_t> first;  // first support position of each component
+    for (std::size_t k = 0; k < support.size(); ++k) {
+        if (label.count(of[k])) continue;
+        const int id = int(size.size());
+        size.push_back(0);
+        first.push_back(k);
+        std::vector<C> queue{of[k]};
+        label[of[k]] = id;
+        while (!queue.empty()) {
+            const C c = queue.back();
+            queue.pop_back();
+            size.back() += cells[c].size();
+            for (int dx = -1; dx <= 1; ++dx)
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dz = -1; dz <= 1; ++dz) {
+                        const C d{c[0] + dx, c[1] + dy, c[2] + dz};
+                        if (cells.count(d) && !label.count(d)) {
+                            label[d] = id;
+                            queue.push_back(d);
+                        }
+                    }
+        }
+    }
+    int best = 0;
+    for (int id = 1; id < int(size.size()); ++id)
+        if (size[std::size_t(id)] > size[std::size_t(best)]) best = id;
+    std::vector<Index> out;
+    for (std::size_t k = 0; k < support.size(); ++k)
+        if (label[of[k]] == best) out.push_back(support[k]);
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("scene shapes: the connectivity grid's components and touch test equal a breadth-first search over cells") {
+    // Blobs of points at random places and spreads, so components merge,
+    // split and tie; negative coordinates included (floor, not truncation).
+    Random rng(11);
+    for (int trial = 0; trial < 20; ++trial) {
+        const int n = 200 + int(rng.uniform_index(2000));
+        PointMatrix P(n, 3);
+        for (int i = 0; i < n; ++i) {
+            const double spread = trial % 2 ? 0.02 : 0.2;
+            const Eigen::Vector3d c(double(rng.uniform_index(4)) * 0.1 - 0.15, rng.uniform(-0.1, 0.1), 0.0);
+            for (int a = 0; a < 3; ++a) P(i, a) = float(c(a) + rng.uniform(-spread, spread));
+        }
+        std::vector<Index> all(static_cast<std::size_t>(n));
+        for (int i = 0; i < n; ++i) all[std::size_t(i)] = Index(i);
+        const double cell = 0.005 + 0.01 * rng.uniform(0.0, 1.0);
+        const scene_shapes_detail::CellGrid grid(P, all, cell);
+        // A random support, in a shuffled order (rows of P are the points themselves here).
+        std::vector<Index> support;
+        for (Index i = 0; i < Index(n); ++i)
+            if (rng.uniform(0.0, 1.0) < 0.6) support.push_back(i);
+        for (std::size_t k = support.size(); k > 1; --k) std::swap(support[k - 1], support[rng.uniform_index(std::uint32_t(k))]);
+        CHECK(grid.largest_component(support, all) == reference_component(P, support, cell));
+        // The touch test: cell of i within one cell of some support point.
+        const std::vector<std::uint8_t> near = grid.dilated(support);
+        for (Index i = 0; i < Index(n); i += 7) {
+            bool touches = false;
+            for (const Index s : support) {
+                bool adjacent = true;
+                for (int a = 0; a < 3; ++a)
+                    adjacent = adjacent && std::abs(std::floor(double(P(i, a)) / cell) - std::floor(double(P(s, a)) / cell)) <= 1.0;
+                touches = touches || adjacent;
+            }
+            CHECK(bool(near[std::size_t(grid.cell_of(i))]) == touches);
+        }
     }
 }

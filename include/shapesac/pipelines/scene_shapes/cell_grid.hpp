@@ -80,13 +80,14 @@ public:
                 if (a != b) parent[std::size_t(std::max(a, b))] = std::min(a, b);
             }
         }
+        for (std::size_t l = 0; l < occupied.size(); ++l) parent[l] = find(int(l));  // every cell straight to its root
         std::vector<std::size_t> size(occupied.size(), 0);
-        for (const int l : point_local) ++size[std::size_t(find(l))];
+        for (const int l : point_local) ++size[std::size_t(parent[std::size_t(l)])];
         const int best = int(std::max_element(size.begin(), size.end()) - size.begin());  // the first of the largest
         std::vector<Index> out;
         out.reserve(size[std::size_t(best)]);
         for (std::size_t k = 0; k < support.size(); ++k)
-            if (find(point_local[k]) == best) out.push_back(support[k]);
+            if (parent[std::size_t(point_local[k])] == best) out.push_back(support[k]);
         return out;
     }
 
