@@ -5,6 +5,7 @@
 #pragma once
 
 #include <shapesac/core/point_cloud.hpp>
+#include <shapesac/core/radix_sort.hpp>
 #include <shapesac/core/random.hpp>
 #include <shapesac/core/types.hpp>
 #include <shapesac/spatial/kd_tree.hpp>
@@ -45,12 +46,20 @@ public:
         }
         origin_ = lo;
         const double diagonal = std::max(double((hi - lo).norm()), 1e-6);
+        // Sorted by (key, index): a stable radix sort of the keys of the
+        // points in ascending index order (a comparison sort of 200k pairs
+        // per level was a tenth of a frame).
+        std::vector<Index> ascending = points, idx, tmp_idx;
+        if (!std::is_sorted(ascending.begin(), ascending.end())) std::sort(ascending.begin(), ascending.end());
+        std::vector<std::uint64_t> key(points.size()), tmp;
         for (int l = 0; l < kLevels; ++l) {
             size_[l] = diagonal / double(4 << l);
+            idx = ascending;
+            for (std::size_t k = 0; k < points.size(); ++k) key[k] = cell_key(cloud.point(idx[k]), origin_, size_[l]);
+            detail::radix_sort_pairs(key, idx, tmp, tmp_idx, 63);
             auto& v = sorted_[l];
             v.resize(points.size());
-            for (std::size_t k = 0; k < points.size(); ++k) v[k] = {cell_key(cloud.point(points[k]), origin_, size_[l]), points[k]};
-            std::sort(v.begin(), v.end());
+            for (std::size_t k = 0; k < points.size(); ++k) v[k] = {key[k], idx[k]};
         }
     }
     int levels() const noexcept { return kLevels; }
