@@ -254,6 +254,14 @@ inline void raster_scene(const DepthCameraModel& m, const std::vector<PreparedPr
                 raster_primitive(m, pp, u0, u1, v0, v1, ray_x, t_buf, labels,
                                  [&](const Eigen::Vector3d& o, const Eigen::Vector3d& d) { return intersect_sphere(h, o, d, 0.0); });
                 break;
+            case Shape::Cone: {
+                const double near = pp.primitive->cone_near;
+                const bool capped = pp.primitive->capped;
+                raster_primitive(m, pp, u0, u1, v0, v1, ray_x, t_buf, labels, [&](const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+                    return intersect_cone(h, near, capped, o, d, 0.0);
+                });
+                break;
+            }
         }
     }
 }

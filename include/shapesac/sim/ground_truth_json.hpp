@@ -32,7 +32,7 @@ inline nlohmann::json mat_json(const Eigen::Matrix3d& m) {
 }
 
 inline const char* shape_name(Shape s) {
-    return s == Shape::Plane ? "plane" : s == Shape::Box ? "box" : s == Shape::Sphere ? "sphere" : "cylinder";
+    return s == Shape::Plane ? "plane" : s == Shape::Box ? "box" : s == Shape::Sphere ? "sphere" : s == Shape::Cone ? "cone" : "cylinder";
 }
 
 inline Shape shape_from_name(const std::string& s) {
@@ -40,7 +40,8 @@ inline Shape shape_from_name(const std::string& s) {
     if (s == "box") return Shape::Box;
     if (s == "cylinder") return Shape::Cylinder;
     if (s == "sphere") return Shape::Sphere;
-    throw ParseError("unknown shape '" + s + "' (expected plane, box or cylinder)");
+    if (s == "cone") return Shape::Cone;
+    throw ParseError("unknown shape '" + s + "' (expected plane, box, cylinder, sphere or cone)");
 }
 
 inline nlohmann::json plane_json(const PlaneTruth& p) {

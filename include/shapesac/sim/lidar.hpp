@@ -123,6 +123,7 @@ inline void render(const LidarModel& m, const Scene& scene, const Eigen::Isometr
                 case Shape::Plane: t = detail::intersect_plane(hx, pp.origin_local, d, 0.0); break;
                 case Shape::Box: t = detail::intersect_box(hx, pp.origin_local, d, 0.0); break;
                 case Shape::Sphere: t = detail::intersect_sphere(hx, pp.origin_local, d, 0.0); break;
+                case Shape::Cone: t = detail::intersect_cone(hx, pp.primitive->cone_near, capped, pp.origin_local, d, 0.0); break;
                 default: t = detail::intersect_cylinder(hx, capped, pp.origin_local, d, 0.0); break;
             }
             if (t < out.true_range[i]) {

@@ -74,6 +74,7 @@ enum class Shape : std::uint8_t {
     Box,
     Cylinder,
     Sphere,
+    Cone,
     // The earlier spellings, kept for existing code.
     plane [[deprecated("use Shape::Plane")]] = Plane,
     box [[deprecated("use Shape::Box")]] = Box,
@@ -93,7 +94,11 @@ constexpr std::int32_t kShellLabel = -2;
 ///  - box: |x|, |y|, |z| <= half_extents;
 ///  - cylinder: axis = local z, |z| <= half_extents.z, radius half_extents.x;
 ///  - sphere: |p| = half_extents.x (a ball, or one lobe of an irregular blob);
-///    `capped` closes it with two discs (a cup), uncapped it is a tube (a tunnel).
+///  - cone: apex at the local origin, axis = local z into the cone, the
+///    surface rho = z tan(half-angle) for cone_near <= z <= half_extents.z,
+///    base radius half_extents.x (= half_extents.y: the bounding box);
+///    `capped` closes a cylinder with two discs (a cup; uncapped it is a tube,
+///    a tunnel) and a cone with its base disc.
 struct Primitive {
     Shape shape = Shape::Plane;
     std::int32_t id = kNoLabel;  // set by Scene::add (the index in the scene)
@@ -101,6 +106,7 @@ struct Primitive {
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // world_from_local
     Eigen::Vector3d half_extents = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
     bool capped = true;
+    double cone_near = 0.0;  ///< a cone's cut below the apex, along its axis (0: pointed)
 
     /// Unbounded plane n . p + d = 0 (n need not be unit; it is normalised).
     static Primitive plane(const Eigen::Vector3d& normal, double offset, ObjectClass c) {
@@ -165,6 +171,26 @@ struct Primitive {
         return p;
     }
 
+    /// Cone with its apex at `apex` opening along `axis` (unit) with
+    /// `half_angle` radians, its surface from `near` to `far` metres along
+    /// the axis (a traffic cone: apex up, cut a few centimetres below it).
+    static Primitive cone(const Eigen::Vector3d& apex, const Eigen::Vector3d& axis, double half_angle, double near, double far, ObjectClass c,
+                          bool capped = false) {
+        require_positive(half_angle, "cone half-angle");
+        require_positive(far, "cone far extent");
+        if (!(half_angle < 1.5) || !(near >= 0.0) || !(near < far)) shapesac::detail::require(false, "cone extents", "0 <= near < far, half-angle < 1.5 rad", near);
+        Primitive p;
+        p.shape = Shape::Cone;
+        p.object_class = c;
+        p.pose = frame_with_z(axis.normalized(), apex);
+        p.half_extents = Eigen::Vector3d(far * std::tan(half_angle), far * std::tan(half_angle), far);
+        p.cone_near = near;
+        p.capped = capped;
+        return p;
+    }
+    /// A cone's half-angle (radians).
+    double half_angle() const noexcept { return std::atan2(half_extents.x(), half_extents.z()); }
+
     bool bounded() const noexcept {
         return shape != Shape::Plane || (std::isfinite(half_extents.x()) && std::isfinite(half_extents.y()));
     }
@@ -200,6 +226,15 @@ struct Primitive {
                 return std::min(lateral, cap);
             }
             case Shape::Sphere: return std::abs(q.norm() - h.x());
+            case Shape::Cone: {
+                // In the half-plane (rho, z): the lateral segment, and the base disc if capped.
+                const double rho = std::hypot(q.x(), q.y()), k = h.x() / h.z();
+                const Eigen::Vector2d a(cone_near * k, cone_near), b(h.x(), h.z()), x(rho, q.z());
+                const double t = std::clamp((x - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+                const double lateral = (x - (a + t * (b - a))).norm();
+                if (!capped) return lateral;
+                return std::min(lateral, std::hypot(std::max(rho - h.x(), 0.0), q.z() - h.z()));
+            }
         }
         return std::numeric_limits<double>::infinity();
     }
@@ -225,6 +260,13 @@ struct Primitive {
                 return Eigen::Vector3d(q.x() / rho, q.y() / rho, 0.0);
             }
             case Shape::Sphere: return q.norm() > 0 ? Eigen::Vector3d(q.normalized()) : Eigen::Vector3d::UnitZ();
+            case Shape::Cone: {
+                const double rho = std::hypot(q.x(), q.y()), alpha = half_angle();
+                const double lateral = std::abs(rho * std::cos(alpha) - q.z() * std::sin(alpha));
+                if (capped && std::abs(q.z() - h.z()) < lateral) return Eigen::Vector3d::UnitZ();
+                if (rho <= 0) return Eigen::Vector3d(std::cos(alpha), 0.0, -std::sin(alpha));
+                return Eigen::Vector3d(std::cos(alpha) * q.x() / rho, std::cos(alpha) * q.y() / rho, -std::sin(alpha));
+            }
         }
         return Eigen::Vector3d::UnitZ();
     }
@@ -324,6 +366,38 @@ inline double intersect_sphere(const Eigen::Vector3d& h, const Eigen::Vector3d& 
     return kInf;
 }
 
+/// The cone x^2 + y^2 = k^2 z^2 (k = h.x / h.z) for near <= z <= h.z, and
+/// its base disc when capped.
+inline double intersect_cone(const Eigen::Vector3d& h, double near, bool capped, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                             double t_min) noexcept {
+    const double k2 = (h.x() / h.z()) * (h.x() / h.z());
+    const double a = d.x() * d.x() + d.y() * d.y() - k2 * d.z() * d.z();
+    const double b = o.x() * d.x() + o.y() * d.y() - k2 * o.z() * d.z();
+    const double c = o.x() * o.x() + o.y() * o.y() - k2 * o.z() * o.z();
+    double best = kInf;
+    const auto consider = [&](double t) {
+        const double z = o.z() + t * d.z();
+        if (t > t_min && t < best && z >= near && z <= h.z()) best = t;
+    };
+    if (std::abs(a) > 1e-12 * (d.squaredNorm() + 1.0)) {
+        const double disc = b * b - a * c;
+        if (disc >= 0.0) {
+            const double s = std::sqrt(disc);
+            const double q = b >= 0 ? -(b + s) : -(b - s);  // numerically stable roots
+            consider(q / a);
+            if (q != 0.0) consider(c / q);
+        }
+    } else if (b != 0.0) {
+        consider(-c / (2.0 * b));  // a ray parallel to a generator: one root
+    }
+    if (capped && d.z() != 0.0) {
+        const double t = (h.z() - o.z()) / d.z();
+        const double x = o.x() + t * d.x(), y = o.y() + t * d.y();
+        if (t > t_min && t < best && x * x + y * y <= h.x() * h.x()) best = t;
+    }
+    return best;
+}
+
 /// Smallest ray parameter t > t_min where origin + t * dir (both in the
 /// primitive's local frame) meets its surface, or +inf. `dir` need not be unit;
 /// t is then in units of |dir| (a pinhole ray with dir.z = 1 gives t = depth).
@@ -333,6 +407,7 @@ inline double intersect_local(const Primitive& p, const Eigen::Vector3d& o, cons
         case Shape::Box: return intersect_box(p.half_extents, o, d, t_min);
         case Shape::Cylinder: return intersect_cylinder(p.half_extents, p.capped, o, d, t_min);
         case Shape::Sphere: return intersect_sphere(p.half_extents, o, d, t_min);
+        case Shape::Cone: return intersect_cone(p.half_extents, p.cone_near, p.capped, o, d, t_min);
     }
     return kInf;
 }
