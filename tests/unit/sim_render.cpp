@@ -14,6 +14,8 @@ using namespace shapesac::sim;
 
 namespace {
 
+constexpr double kPi = 3.14159265358979323846;
+
 Eigen::Isometry3d translation(double x, double y, double z) {
     Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
     t.translation() = Eigen::Vector3d(x, y, z);
@@ -61,6 +63,35 @@ TEST_CASE("sim: primitive intersections hit the surface at the closed-form dista
         CHECK(t == doctest::Approx(1.0));
         CHECK(tube.cast(o, {0, 0, 1}, t) == kNoLabel);  // along the open axis
     }
+    SUBCASE("cone: the lateral surface between its cut and its base, the base disc when capped") {
+        // Apex at (0, 0, 2) opening down, half-angle 30 degrees, from 0.2 to 1 m below the apex.
+        const double alpha = kPi / 6;
+        Scene s;
+        s.add(Primitive::cone({0, 0, 2}, {0, 0, -1}, alpha, 0.2, 1.0, ObjectClass::Other, true));
+        double t;
+        // A horizontal ray at height 1.5 (0.5 below the apex) meets the surface at x = -0.5 tan(alpha).
+        CHECK(s.cast({-3, 0, 1.5}, {1, 0, 0}, t) == 0);
+        CHECK(t == doctest::Approx(3.0 - 0.5 * std::tan(alpha)));
+        CHECK(s.at(0).surface_distance({-3 + t, 0, 1.5}) < 1e-12);
+        // Above the cut (0.1 below the apex) the ray passes through the missing tip.
+        CHECK(s.cast({-3, 0, 1.9}, {1, 0, 0}, t) == kNoLabel);
+        // From below onto the base disc at z = 1; uncapped, the ray goes in and meets the inside.
+        CHECK(s.cast({0.3, 0, 0}, {0, 0, 1}, t) == 0);
+        CHECK(t == doctest::Approx(1.0));
+        Scene open;
+        open.add(Primitive::cone({0, 0, 2}, {0, 0, -1}, alpha, 0.2, 1.0, ObjectClass::Other, false));
+        CHECK(open.cast({0.3, 0, 0}, {0, 0, 1}, t) == 0);
+        CHECK(t == doctest::Approx(2.0 - 0.3 / std::tan(alpha)));
+        // A vertical ray through the cut tip meets nothing.
+        CHECK(open.cast({0.1, 0, 0}, {0, 0, 1}, t) == kNoLabel);
+        // The mirror nappe above the apex is not part of the cone.
+        CHECK(open.cast({-3, 0, 2.5}, {1, 0, 0}, t) == kNoLabel);
+        // The outward normal of the lateral surface, and the half-angle back.
+        CHECK(open.at(0).half_angle() == doctest::Approx(alpha));
+        const Eigen::Vector3d n = open.at(0).local_normal({0.5 * std::tan(alpha), 0, 0.5});
+        CHECK(n.x() == doctest::Approx(std::cos(alpha)));
+        CHECK(n.z() == doctest::Approx(-std::sin(alpha)));
+    }
     SUBCASE("bounded rectangle only inside its extents") {
         Scene s;
         s.add(Primitive::rectangle(translation(0, 0, 1), 1.0, 0.5, ObjectClass::Table));
@@ -72,6 +103,8 @@ TEST_CASE("sim: primitive intersections hit the surface at the closed-form dista
 }
 
 TEST_CASE("sim: bad primitives and sensors are rejected with a named parameter") {
+    CHECK_THROWS_AS(Primitive::cone({0, 0, 0}, {0, 0, 1}, 0.3, 0.5, 0.2, ObjectClass::Other), InvalidArgument);  // near > far
+    CHECK_THROWS_AS(Primitive::cone({0, 0, 0}, {0, 0, 1}, 1.6, 0.0, 1.0, ObjectClass::Other), InvalidArgument);  // a plane, not a cone
     CHECK_THROWS_AS(Primitive::plane(Eigen::Vector3d::Zero(), 1.0, ObjectClass::Floor), InvalidArgument);
     CHECK_THROWS_AS(Primitive::plane(Eigen::Vector3d(0, 0, std::nan("")), 1.0, ObjectClass::Floor), InvalidArgument);
     CHECK_THROWS_AS(Primitive::box(kIdentity, {0.1, 0.0, 0.1}, ObjectClass::Box), InvalidArgument);

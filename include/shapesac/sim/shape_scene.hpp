@@ -1,0 +1,154 @@
+// shapesac/sim/shape_scene.hpp — random scenes of every primitive for the
+// whole-scene shape detector (pipelines/scene_shapes.hpp): a room (floor,
+// walls, balls, standing and lying pipes, traffic cones and boxes on the
+// floor) and a tabletop (a table with balls, cans, cones and boxes), seen by a
+// depth camera. Every surface is an analytic primitive, so the truth of each
+// shape is exact (eval/scene_shapes_eval.hpp turns the primitives into shape
+// truths and scores a detection against them).
+//
+// World frame: z up, floor z = 0; the camera stands at the origin's side and
+// looks along +y, pitched down. Objects stand apart (a gap of `object_gap`)
+// and inside the camera's view.
+#pragma once
+
+#include <shapesac/core/random.hpp>
+#include <shapesac/sim/primitive.hpp>
+#include <shapesac/sim/scene.hpp>
+#include <shapesac/sim/tabletop_scene.hpp>
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <optional>
+#include <vector>
+
+namespace shapesac::sim {
+
+enum class ShapeSceneKind : std::uint8_t { Room, Tabletop };
+
+struct ShapeSceneParams {
+    ShapeSceneKind kind = ShapeSceneKind::Room;
+    int objects_min = 3, objects_max = 6;
+    /// Room objects: sizes of household and workshop things on a floor.
+    double ball_radius_min = 0.08, ball_radius_max = 0.20;    ///< footballs to gym balls
+    double pipe_radius_min = 0.04, pipe_radius_max = 0.12;    ///< drain pipes to bins
+    double pipe_length_min = 0.35, pipe_length_max = 0.80;
+    double cone_half_angle_min = 0.20, cone_half_angle_max = 0.45;  ///< traffic cones: 11 - 26 degrees
+    double cone_height_min = 0.30, cone_height_max = 0.75;
+    double box_side_min = 0.20, box_side_max = 0.50;
+    /// Tabletop objects are scaled by this (cans, tennis balls, small boxes).
+    double tabletop_scale = 0.35;
+    double object_gap = 0.08;  ///< metres between objects' footprints
+    double camera_height_min = 1.0, camera_height_max = 1.4;  ///< a robot's head camera (room)
+    double camera_pitch_min_deg = 30.0, camera_pitch_max_deg = 45.0;
+};
+
+struct ShapeScene {
+    Scene scene;
+    Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
+    std::vector<std::int32_t> object_ids;  ///< the objects (not floor, walls or table)
+};
+
+namespace detail {
+
+/// Object kinds of a shape scene.
+enum class ShapeObject { Ball, StandingPipe, LyingPipe, Cone, Box };
+
+/// Adds one object of `kind` on the support plane z = `base` at `at`
+/// (scale `s` on every size); false when its footprint does not fit.
+template <class Fits>
+bool add_shape_object(ShapeScene& out, Random& rng, const ShapeSceneParams& p, ShapeObject kind, double base, double s,
+                      const Eigen::Vector2d& at, Fits&& fits) {
+    constexpr double kHalfPi = 1.5707963267948966;
+    const double yaw = rng.uniform(0.0, 4 * kHalfPi);
+    switch (kind) {
+        case ShapeObject::Ball: {
+            const double r = s * rng.uniform(p.ball_radius_min, p.ball_radius_max);
+            if (!fits(at, r)) return false;
+            out.object_ids.push_back(out.scene.add(Primitive::sphere({at.x(), at.y(), base + r}, r, ObjectClass::Other)));
+            return true;
+        }
+        case ShapeObject::StandingPipe: {
+            const double r = s * rng.uniform(p.pipe_radius_min, p.pipe_radius_max), h = s * rng.uniform(p.pipe_length_min, p.pipe_length_max);
+            if (!fits(at, r)) return false;
+            // Capped (a can, a bin with a lid): the top disc is a plane of its own.
+            out.object_ids.push_back(out.scene.add(Primitive::cylinder(yaw_pose({at.x(), at.y(), base + h / 2}, yaw), r, h, ObjectClass::Cup)));
+            return true;
+        }
+        case ShapeObject::LyingPipe: {
+            const double r = s * rng.uniform(p.pipe_radius_min, p.pipe_radius_max), len = s * rng.uniform(p.pipe_length_min, p.pipe_length_max);
+            if (!fits(at, 0.5 * std::hypot(len, 2 * r))) return false;
+            Eigen::Isometry3d pose = yaw_pose({at.x(), at.y(), base + r}, yaw);
+            pose.linear() = pose.linear() * Eigen::AngleAxisd(kHalfPi, Eigen::Vector3d::UnitX()).toRotationMatrix();
+            out.object_ids.push_back(out.scene.add(Primitive::cylinder(pose, r, len, ObjectClass::Other, false)));
+            return true;
+        }
+        case ShapeObject::Cone: {
+            // A traffic cone: apex up, its tip cut 10 % below the apex, standing on its base.
+            const double alpha = rng.uniform(p.cone_half_angle_min, p.cone_half_angle_max), h = s * rng.uniform(p.cone_height_min, p.cone_height_max);
+            if (!fits(at, h * std::tan(alpha))) return false;
+            out.object_ids.push_back(out.scene.add(
+                Primitive::cone({at.x(), at.y(), base + h}, -Eigen::Vector3d::UnitZ(), alpha, 0.1 * h, h, ObjectClass::Other)));
+            return true;
+        }
+        case ShapeObject::Box: {
+            const Eigen::Vector3d size(s * rng.uniform(p.box_side_min, p.box_side_max), s * rng.uniform(p.box_side_min, p.box_side_max),
+                                       s * rng.uniform(p.box_side_min, p.box_side_max));
+            if (!fits(at, 0.5 * std::hypot(size.x(), size.y()))) return false;
+            out.object_ids.push_back(out.scene.add(Primitive::box(yaw_pose({at.x(), at.y(), base + size.z() / 2}, yaw), size, ObjectClass::Box)));
+            return true;
+        }
+    }
+    return false;
+}
+
+}  // namespace detail
+
+/// A random scene of `params.kind`.
+inline ShapeScene make_shape_scene(Random& rng, const ShapeSceneParams& params = {}) {
+    ShapeScene out;
+    const bool room = params.kind == ShapeSceneKind::Room;
+    out.scene.add(Primitive::plane(Eigen::Vector3d::UnitZ(), 0.0, ObjectClass::Floor));
+    // The camera: looking along +y, pitched down, at a robot head's height
+    // (room) or 0.5 - 0.8 m above the table (tabletop, as paper 000).
+    double base = 0.0, scale = 1.0;
+    Eigen::Vector2d centre(0.0, 0.0), half(0.0, 0.0);
+    double eye_z = rng.uniform(params.camera_height_min, params.camera_height_max);
+    const double pitch = rng.uniform(params.camera_pitch_min_deg, params.camera_pitch_max_deg) * 3.14159265358979323846 / 180.0;
+    if (room) {
+        out.scene.add(Primitive::plane(Eigen::Vector3d(0, -1, 0), 4.0, ObjectClass::Wall));  // y = 4
+        if (rng.uniform01() < 0.5) out.scene.add(Primitive::plane(Eigen::Vector3d(1, 0, 0), 1.8, ObjectClass::Wall));  // x = -1.8
+        // The floor seen between about 1.3 and 3 m ahead.
+        centre = {0.0, eye_z / std::tan(pitch) + 0.2};
+        half = {0.8, 0.6};
+    } else {
+        base = rng.uniform(0.70, 0.80);
+        const Eigen::Vector2d size(rng.uniform(0.9, 1.4), rng.uniform(0.7, 0.9));
+        eye_z = base + rng.uniform(0.5, 0.8);
+        const double ahead = (eye_z - base) / std::tan(pitch);
+        const Eigen::Vector3d top_centre(0.0, ahead, base);
+        out.scene.add(Primitive::box(detail::yaw_pose(top_centre - Eigen::Vector3d(0, 0, 0.015), 0.0), {size.x(), size.y(), 0.03}, ObjectClass::Table));
+        centre = top_centre.head<2>();
+        half = 0.5 * size - Eigen::Vector2d::Constant(0.08);
+        scale = params.tabletop_scale;
+    }
+    out.world_from_camera =
+        detail::look_along({0.0, 0.0, eye_z}, Eigen::Vector3d(0.0, std::cos(pitch), -std::sin(pitch)), 0.0);
+    // Objects at free places of the support's rectangle.
+    std::vector<std::pair<Eigen::Vector2d, double>> placed;
+    const auto fits = [&](const Eigen::Vector2d& at, double r) {
+        for (const auto& [c, rc] : placed)
+            if ((c - at).norm() < r + rc + params.object_gap) return false;
+        placed.emplace_back(at, r);
+        return true;
+    };
+    const int n = detail::uniform_int(rng, params.objects_min, params.objects_max);
+    for (int k = 0, tries = 0; k < n && tries < 50 * n; ++tries) {
+        const auto kind = detail::ShapeObject(rng.uniform_index(5));
+        const Eigen::Vector2d at = centre + Eigen::Vector2d(rng.uniform(-half.x(), half.x()), rng.uniform(-half.y(), half.y()));
+        if (detail::add_shape_object(out, rng, params, kind, base, scale, at, fits)) ++k;
+    }
+    return out;
+}
+
+}  // namespace shapesac::sim
