@@ -2,7 +2,9 @@
 // CGAL's Efficient RANSAC (Schnabel, Wahl & Klein 2007; CGAL 5.5
 // Shape_detection), on the same points with the same normals (our kNN PCA,
 // k = 16, oriented towards the sensor, computed once per frame and given to
-// both), the same distance threshold, minimum support and normal angle.
+// both; ours keeps the frame organized, as `shapesac shapes` reads it, and
+// connects by pixels), the same distance threshold, minimum support and
+// normal angle.
 //
 // Frames: the PCL mug scene, mOSD learn0 (boxes) and learn33 (cylinders), the
 // TUM office depth frame, and, for the tabletop docs, the 45 mOSD learn
@@ -45,8 +47,11 @@ std::string data_dir() {
     return env ? env : SHAPESAC_DATA_DIR;
 }
 
-/// A frame with our normals, read once.
-const PointCloud& frame_with_normals(const std::string& file) {
+/// A frame as read (organized where the file is) with our normals attached
+/// (NaN where a point has none), read once: what `shapesac shapes` sees. Ours
+/// runs on it and connects by pixels where it is organized; the points
+/// without a normal take part in nothing.
+const PointCloud& organized_with_normals(const std::string& file) {
     static std::map<std::string, std::unique_ptr<PointCloud>> cache;
     auto& slot = cache[file];
     if (!slot) {
@@ -60,8 +65,21 @@ const PointCloud& frame_with_normals(const std::string& file) {
         }
         spatial::KnnNormalOptions kn;
         kn.k = 16;
-        PointMatrix n = spatial::estimate_normals(cloud, kn).normals;
-        // Points without a normal are dropped for both detectors.
+        cloud.set_normals(spatial::estimate_normals(cloud, kn).normals);
+        slot = std::make_unique<PointCloud>(std::move(cloud));
+    }
+    return *slot;
+}
+
+/// The points of organized_with_normals that have a normal, unorganized:
+/// what CGAL is given.
+const PointCloud& frame_with_normals(const std::string& file) {
+    static std::map<std::string, std::unique_ptr<PointCloud>> cache;
+    auto& slot = cache[file];
+    if (!slot) {
+        const PointCloud& cloud = organized_with_normals(file);
+        const PointMatrix& n = cloud.normals();
+        // Points without a normal are dropped.
         std::vector<Index> keep;
         for (Index i = 0; i < cloud.size(); ++i)
             if (n.row(i).allFinite()) keep.push_back(i);
@@ -198,7 +216,7 @@ void BM_SceneShapes_Ours(benchmark::State& state) {
     const std::string file = scene_frames()[std::size_t(state.range(0))];
     state.SetLabel(file);
     if (!present(file, state)) return;
-    const PointCloud& cloud = frame_with_normals(file);
+    const PointCloud& cloud = organized_with_normals(file);
     Found f;
     for (auto _ : state) f = run_ours(cloud, false);
     report(state, file, f);
@@ -211,7 +229,7 @@ void tabletop_rows(benchmark::State& state, Run&& run) {
     std::vector<std::string> files;
     for (int k = 0; k < 45; ++k) files.push_back("mosd-learn/learn" + std::to_string(k) + ".pcd");
     if (!present(files.front(), state)) return;
-    for (const auto& f : files) (void)frame_with_normals(f);
+    for (const auto& f : files) (void)organized_with_normals(f);
     std::size_t next = 0;
     double shapes = 0, planes = 0, cylinders = 0;
     for (auto _ : state) {
@@ -228,7 +246,7 @@ void tabletop_rows(benchmark::State& state, Run&& run) {
 }
 
 void BM_SceneShapes_Ours_TabletopMOSD(benchmark::State& state) {
-    tabletop_rows(state, [](const std::string& f) { return run_ours(frame_with_normals(f), true); });
+    tabletop_rows(state, [](const std::string& f) { return run_ours(organized_with_normals(f), true); });
 }
 BENCHMARK(BM_SceneShapes_Ours_TabletopMOSD)->Unit(benchmark::kMillisecond)->Iterations(45);
 

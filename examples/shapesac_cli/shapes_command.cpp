@@ -27,8 +27,12 @@ public:
             ->check(CLI::Range(std::size_t(3), std::size_t(1) << 40));
         app->add_option("--threshold", options.threshold, "inlier distance, metres (default 0.01)")->check(CLI::PositiveNumber);
         app->add_option("--connectivity", options.connectivity,
-                        "connectivity cell, metres (default: 3 x the median nearest-neighbour spacing)")
+                        "connectivity cell, metres (default: pixel neighbours on an organized input, 3 x the median nearest-neighbour "
+                        "spacing otherwise; a value > 0 uses this voxel cell on every input)")
             ->check(CLI::NonNegativeNumber);
+        app->add_option("--connectivity-pixels", options.connectivity_pixels,
+                        "on an organized input: points within this many pixels are neighbours (default 2; 0: the voxel cell)")
+            ->check(CLI::Range(0, 16));
         app->add_option("--seed", options.seed, "random seed (same input and seed, same result; default 1)");
         app->add_option("--normal-neighbours", options.normal_neighbours, "k of the k-nearest PCA normals when the input has none (default 16)")
             ->check(CLI::Range(3, 1000));
@@ -71,6 +75,7 @@ public:
         doc["unassigned"] = unassigned;
         doc["normals"] = r.normals_estimated ? "estimated, k-nearest PCA, k = " + std::to_string(options.normal_neighbours) : "from the input";
         doc["connectivity"] = io::number_json(r.connectivity);
+        doc["connectivity_pixels"] = r.connectivity_pixels;
         doc["samples"] = r.samples;
         doc["time_ms"] = r.elapsed_ms;
         if (!r.message.empty()) doc["message"] = r.message;

@@ -379,3 +379,62 @@ TEST_CASE("scene shapes on simulated rooms and tabletops (depth camera): every t
         }
     }
 }
+
+TEST_CASE("scene shapes: the pixel grid of an organized cloud connects points within the radius in the image") {
+    Random rng(5);
+    const int w = 40, h = 30, radius = 2;
+    for (int trial = 0; trial < 10; ++trial) {
+        PointMatrix pixels(w * h, 3);
+        for (int i = 0; i < w * h; ++i) {
+            const bool valid = rng.uniform(0.0, 1.0) < 0.8;
+            pixels.row(i) = valid ? Eigen::RowVector3f(float(i % w) * 0.01f, float(i / w) * 0.01f, 1.0f)
+                                  : Eigen::RowVector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+        }
+        const PointCloud cloud = PointCloud::organized(w, h, pixels);
+        std::vector<Index> all;
+        for (Index i = 0; i < cloud.size(); ++i)
+            if (rng.uniform(0.0, 1.0) < 0.9) all.push_back(i);  // the working points
+        const auto grid = scene_shapes_detail::CellGrid::image(cloud, all, radius);
+        // A sparse support in the working set, so it splits into components.
+        std::vector<Index> support;
+        for (std::size_t k = 0; k < all.size(); ++k)
+            if (rng.uniform(0.0, 1.0) < 0.25) support.push_back(Index(k));
+        // Reference: breadth-first search over pixels within the radius.
+        std::map<std::int64_t, std::size_t> at;  // pixel -> position in support
+        for (std::size_t k = 0; k < support.size(); ++k) at[cloud.source_index(all[support[k]])] = k;
+        std::vector<int> label(support.size(), -1);
+        std::vector<std::size_t> size;
+        for (std::size_t k = 0; k < support.size(); ++k) {
+            if (label[k] >= 0) continue;
+            const int id = int(size.size());
+            size.push_back(0);
+            std::vector<std::size_t> queue{k};
+            label[k] = id;
+            while (!queue.empty()) {
+                const std::size_t q = queue.back();
+                queue.pop_back();
+                ++size.back();
+                const std::int64_t p = cloud.source_index(all[support[q]]);
+                for (int dv = -radius; dv <= radius; ++dv)
+                    for (int du = -radius; du <= radius; ++du) {
+                        const int v = int(p / w) + dv, u = int(p % w) + du;
+                        if (v < 0 || v >= h || u < 0 || u >= w) continue;
+                        const auto it = at.find(std::int64_t(v) * w + u);
+                        if (it != at.end() && label[it->second] < 0) {
+                            label[it->second] = id;
+                            queue.push_back(it->second);
+                        }
+                    }
+            }
+        }
+        REQUIRE(size.size() > 1);
+        int best = 0;
+        for (int id = 1; id < int(size.size()); ++id)
+            if (size[std::size_t(id)] > size[std::size_t(best)]) best = id;
+        std::vector<Index> expected;
+        for (std::size_t k = 0; k < support.size(); ++k)
+            if (label[k] == best) expected.push_back(support[k]);
+        CHECK(grid.largest_component(support, all) == expected);
+    }
+    CHECK_THROWS_AS(scene_shapes_detail::CellGrid::image(PointCloud(PointMatrix::Zero(4, 3)), {0, 1}, 2), InvalidArgument);
+}

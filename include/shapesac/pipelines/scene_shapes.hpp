@@ -81,10 +81,14 @@ inline SceneShapesResult detect_scene_shapes(const PointCloud& input, const Scen
         return done("only " + std::to_string(working.size()) + " points have a normal (the estimate needs a surface around each point), fewer than min_points");
 
     const float threshold = float(options.threshold);
-    const double cell = options.connectivity > 0 ? options.connectivity : 3.0 * sd::median_spacing(input, options.seed);
+    // Connectivity (Sec. 4.4): pixel neighbours on a depth image, a voxel
+    // grid of a few sample spacings otherwise (or when a cell is given).
+    const bool by_pixels = options.connectivity <= 0 && options.connectivity_pixels > 0 && input.is_organized();
+    const double cell = by_pixels ? 0.0 : options.connectivity > 0 ? options.connectivity : 3.0 * sd::median_spacing(input, options.seed);
     out.connectivity = cell;
+    out.connectivity_pixels = by_pixels ? options.connectivity_pixels : 0;
     const sd::SampleCells cells(input, working);
-    const sd::CellGrid grid(input.points(), working, cell);
+    const sd::CellGrid grid = by_pixels ? sd::CellGrid::image(input, working, options.connectivity_pixels) : sd::CellGrid(input.points(), working, cell);
     Random rng(options.seed);
     std::vector<char> assigned(std::size_t(input.size()), 0);
     std::vector<sd::AnyModel> found;

@@ -27,6 +27,10 @@ inline void validate(const SceneShapesOptions& options) {
         detail::throw_invalid("SceneShapesOptions: threshold must be finite and > 0 metres (got " + std::to_string(options.threshold) + ")");
     if (!(options.confidence > 0 && options.confidence < 1))
         detail::throw_invalid("SceneShapesOptions: confidence must be in (0, 1) (got " + std::to_string(options.confidence) + ")");
+    if (!(options.connectivity >= 0) || !std::isfinite(options.connectivity))
+        detail::throw_invalid("SceneShapesOptions: connectivity must be finite and >= 0 metres (got " + std::to_string(options.connectivity) + ")");
+    if (options.connectivity_pixels < 0 || options.connectivity_pixels > 16)
+        detail::throw_invalid("SceneShapesOptions: connectivity_pixels must be in [0, 16] (got " + std::to_string(options.connectivity_pixels) + ")");
     if (options.min_points < 3) detail::throw_invalid("SceneShapesOptions: min_points must be >= 3 (got " + std::to_string(options.min_points) + ")");
     if (!(options.planes || options.cylinders || options.spheres || options.cones))
         detail::throw_invalid("SceneShapesOptions: enable at least one shape type");

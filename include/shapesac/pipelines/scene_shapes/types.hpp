@@ -47,6 +47,12 @@ struct SceneShapesOptions {
     /// spacing of the cloud (a gap of more than a few sample spacings
     /// separates two surfaces, Schnabel et al. Sec. 4.4).
     double connectivity = 0.0;
+    /// On an organized cloud (a depth image) with connectivity 0: two points
+    /// are neighbours when they are within this many pixels of each other
+    /// in the image (2: a gap of one missing or outlying pixel does not cut
+    /// a surface, as the voxel cell's three spacings); 0 uses the voxel grid
+    /// on organized clouds too.
+    int connectivity_pixels = 2;
     /// Probability of having sampled a shape of min_points points before the
     /// search stops (Schnabel et al. Eq. 2).
     double confidence = 0.99;
@@ -75,7 +81,8 @@ struct SceneShapesResult {
     std::vector<int> label;          ///< per input point: index into shapes, -1 for none
     std::string message;             ///< why nothing or little was found; empty on a normal run
     bool normals_estimated = false;
-    double connectivity = 0.0;       ///< the connectivity cell used, metres
+    double connectivity = 0.0;       ///< the connectivity cell used, metres (0 with pixel neighbours)
+    int connectivity_pixels = 0;     ///< the pixel radius of the neighbours used (0: the voxel cell)
     std::size_t samples = 0;         ///< minimal samples drawn
     double elapsed_ms = 0.0;
 };
