@@ -272,71 +272,41 @@ TEST_CASE("scene shapes: the connectivity grid's components and touch test equal
 
 namespace {
 
-/// A Kinect v1 in its 320 x 240 mode (f = 262.5 px), out to the range where
-/// its disparity step q z^2 reaches the threshold `tau` (beyond it the floor
-/// breaks into steps thicker than the threshold).
-sim::DepthCameraModel qvga_kinect(double tau, bool ideal) {
-    sim::DepthCameraModel cam = sim::DepthCameraModel::kinect_v1();
-    cam.width = 320;
-    cam.height = 240;
-    cam.fx = cam.fy = 262.5;
-    cam.cx = 159.5;
-    cam.cy = 119.5;
+/// The QVGA Kinect out to the range where its disparity step q z^2 reaches
+/// the threshold `tau` (beyond it a floor breaks into steps thicker than the
+/// threshold).
+sim::DepthCameraModel kinect_to_threshold(double tau, bool ideal) {
+    sim::DepthCameraModel cam = sim::DepthCameraModel::kinect_v1_qvga();
     cam.max_depth = std::sqrt(tau / cam.disparity_step);
     return ideal ? cam.ideal() : cam;
 }
 
-struct SimRun {
-    eval::ShapeSceneScore score;
-    std::size_t truths_checked = 0, truths_off = 0;
-};
+double scene_threshold(sim::ShapeSceneKind kind) { return kind == sim::ShapeSceneKind::Room ? 0.02 : 0.01; }  // 3 sigma at the range's end
 
-/// Renders `frames` random scenes of `kind`, detects their shapes and scores them.
-SimRun run_shape_scenes(sim::ShapeSceneKind kind, bool ideal, int frames) {
-    SimRun run;
-    const double tau = kind == sim::ShapeSceneKind::Room ? 0.02 : 0.01;  // 3 sigma of the Kinect at the far end of each range
-    for (int seed = 1; seed <= frames; ++seed) {
-        Random rng{std::uint64_t(seed)};
-        sim::ShapeSceneParams p;
-        p.kind = kind;
-        const sim::ShapeScene sc = sim::make_shape_scene(rng, p);
-        const sim::CameraFrame f = sim::render(qvga_kinect(tau, ideal), sc.scene, sc.world_from_camera, rng);
-        std::vector<int> point_truth;
-        const auto truths = eval::shape_truths(sc.scene, sc.world_from_camera, f.cloud, f.point_labels, point_truth);
-        if (ideal) {
-            // Every truth's points lie on its model (the truths are the surfaces the camera saw).
-            std::vector<std::vector<Index>> members(truths.size());
-            for (std::size_t i = 0; i < point_truth.size(); ++i)
-                if (point_truth[i] >= 0) members[std::size_t(point_truth[i])].push_back(Index(i));
-            for (std::size_t t = 0; t < truths.size(); ++t)
-                for (const Index i : members[t]) {
-                    const Eigen::Vector3d x = f.cloud.point(i).cast<double>();
-                    const double d = std::visit(
-                        [&](const auto& m) {
-                            using M = std::decay_t<decltype(m)>;
-                            if constexpr (std::is_same_v<M, Plane<double>>) return std::abs(m.signed_distance(x));
-                            else if constexpr (std::is_same_v<M, Sphere<double>>) return std::abs((x - m.center()).norm() - m.radius());
-                            else if constexpr (std::is_same_v<M, Cylinder<double>>) {
-                                const Eigen::Vector3d q = x - m.point();
-                                return std::abs((q - q.dot(m.axis()) * m.axis()).norm() - m.radius());
-                            } else {
-                                const Eigen::Vector3d q = x - m.apex();
-                                const double along = q.dot(m.axis()), rho = (q - along * m.axis()).norm();
-                                return std::abs(rho * std::cos(m.half_angle()) - along * std::sin(m.half_angle()));
-                            }
-                        },
-                        truths[t].model);
-                    ++run.truths_checked;
-                    run.truths_off += d > 1e-4 ? 1 : 0;
+/// Points of `truths` further than 0.1 mm from their truth's model (ideal camera).
+std::size_t points_off_their_truth(const std::vector<eval::ShapeTruth>& truths, const PointCloud& cloud, const std::vector<int>& point_truth) {
+    std::size_t off = 0;
+    for (std::size_t i = 0; i < point_truth.size(); ++i) {
+        if (point_truth[i] < 0) continue;
+        const Eigen::Vector3d x = cloud.point(Index(i)).cast<double>();
+        const double d = std::visit(
+            [&](const auto& m) {
+                using M = std::decay_t<decltype(m)>;
+                if constexpr (std::is_same_v<M, Plane<double>>) return std::abs(m.signed_distance(x));
+                else if constexpr (std::is_same_v<M, Sphere<double>>) return std::abs((x - m.center()).norm() - m.radius());
+                else if constexpr (std::is_same_v<M, Cylinder<double>>) {
+                    const Eigen::Vector3d q = x - m.point();
+                    return std::abs((q - q.dot(m.axis()) * m.axis()).norm() - m.radius());
+                } else {
+                    const Eigen::Vector3d q = x - m.apex();
+                    const double along = q.dot(m.axis()), rho = (q - along * m.axis()).norm();
+                    return std::abs(rho * std::cos(m.half_angle()) - along * std::sin(m.half_angle()));
                 }
-        }
-        SceneShapesOptions o;
-        o.threshold = tau;
-        eval::ShapeTolerances tol;
-        tol.distance = tau;
-        run.score.add(eval::score_scene_shapes(detect_scene_shapes(f.cloud, o), truths, point_truth, o.min_points, tol));
+            },
+            truths[std::size_t(point_truth[i])].model);
+        off += d > 1e-4 ? 1 : 0;
     }
-    return run;
+    return off;
 }
 
 double recall(const eval::ShapeTypeCounts& c) { return c.truths ? double(c.found) / double(c.truths) : 0.0; }
@@ -344,15 +314,34 @@ double precision(const eval::ShapeTypeCounts& c) { return c.detections ? double(
 
 }  // namespace
 
+TEST_CASE("scene shapes on simulated rooms and tabletops: the truths are the surfaces the camera saw") {
+    for (const auto kind : {sim::ShapeSceneKind::Room, sim::ShapeSceneKind::Tabletop}) {
+        Random rng(3);
+        sim::ShapeSceneParams p;
+        p.kind = kind;
+        const sim::ShapeScene sc = sim::make_shape_scene(rng, p);
+        const sim::CameraFrame f = sim::render(kinect_to_threshold(scene_threshold(kind), true), sc.scene, sc.world_from_camera, rng);
+        std::vector<int> point_truth;
+        const auto truths = eval::shape_truths(sc.scene, sc.world_from_camera, f.cloud, f.point_labels, point_truth);
+        CHECK(truths.size() >= 4);
+        std::size_t labelled = 0;
+        for (const int t : point_truth) labelled += t >= 0 ? 1 : 0;
+        CHECK(labelled > 30000);
+        CHECK(points_off_their_truth(truths, f.cloud, point_truth) == 0);
+    }
+}
+
 TEST_CASE("scene shapes on simulated rooms and tabletops (depth camera): every type found, precision and recall") {
     // Rooms: balls, standing and lying pipes, traffic cones and boxes on a
     // floor; tabletops: the same, smaller, on a table (sim/shape_scene.hpp).
     for (const auto kind : {sim::ShapeSceneKind::Room, sim::ShapeSceneKind::Tabletop}) {
         CAPTURE(int(kind));
+        sim::ShapeSceneParams p;
+        p.kind = kind;
+        SceneShapesOptions o;
+        o.threshold = scene_threshold(kind);
         SUBCASE("ideal camera") {
-            const SimRun run = run_shape_scenes(kind, true, 6);
-            REQUIRE(run.truths_checked > 50000);
-            CHECK(run.truths_off == 0);
+            const auto run = eval::evaluate_shape_scenes(p, kinect_to_threshold(o.threshold, true), o, 6);
             const auto t = run.score.total();
             CAPTURE(t.truths);
             CAPTURE(t.found);
@@ -360,7 +349,6 @@ TEST_CASE("scene shapes on simulated rooms and tabletops (depth camera): every t
             CAPTURE(t.true_detections);
             CHECK(recall(t) >= 0.9);
             CHECK(precision(t) >= 0.9);
-            // Every type is there and found.
             for (const auto type : {SceneShapeType::Plane, SceneShapeType::Cylinder, SceneShapeType::Sphere, SceneShapeType::Cone}) {
                 CAPTURE(to_string(type));
                 CHECK(run.score.by_type[std::size_t(type)].truths > 0);
@@ -368,7 +356,7 @@ TEST_CASE("scene shapes on simulated rooms and tabletops (depth camera): every t
             }
         }
         SUBCASE("Kinect noise and disparity steps") {
-            const SimRun run = run_shape_scenes(kind, false, 6);
+            const auto run = eval::evaluate_shape_scenes(p, kinect_to_threshold(o.threshold, false), o, 6);
             const auto t = run.score.total();
             CAPTURE(t.truths);
             CAPTURE(t.found);

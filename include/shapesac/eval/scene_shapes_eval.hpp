@@ -18,9 +18,11 @@
 #pragma once
 
 #include <shapesac/core/point_cloud.hpp>
-#include <shapesac/pipelines/scene_shapes/types.hpp>
+#include <shapesac/pipelines/scene_shapes.hpp>
+#include <shapesac/sim/depth_camera.hpp>
 #include <shapesac/sim/primitive.hpp>
 #include <shapesac/sim/scene.hpp>
+#include <shapesac/sim/shape_scene.hpp>
 
 #include <Eigen/Geometry>
 
@@ -245,6 +247,36 @@ inline ShapeSceneScore score_scene_shapes(const SceneShapesResult& r, const std:
         by.found += found[t] ? 1 : 0;
     }
     return score;
+}
+
+/// Scores of a set of simulated frames.
+struct ShapeSceneRun {
+    ShapeSceneScore score;
+    std::size_t frames = 0, points = 0;
+    double detect_ms = 0.0;  ///< the detector's time, all frames
+};
+
+/// Renders `frames` random scenes of `params` (seeds first_seed, first_seed
+/// + 1, ...) with `camera`, runs the detector with `options` on each and
+/// scores it; the tolerances' distance is the detector's threshold.
+inline ShapeSceneRun evaluate_shape_scenes(const sim::ShapeSceneParams& params, const sim::DepthCameraModel& camera,
+                                           const SceneShapesOptions& options, int frames, std::uint64_t first_seed = 1) {
+    ShapeSceneRun run;
+    ShapeTolerances tol;
+    tol.distance = options.threshold;
+    for (int k = 0; k < frames; ++k) {
+        Random rng(first_seed + std::uint64_t(k));
+        const sim::ShapeScene sc = sim::make_shape_scene(rng, params);
+        const sim::CameraFrame f = sim::render(camera, sc.scene, sc.world_from_camera, rng);
+        std::vector<int> point_truth;
+        const std::vector<ShapeTruth> truths = shape_truths(sc.scene, sc.world_from_camera, f.cloud, f.point_labels, point_truth);
+        const SceneShapesResult r = detect_scene_shapes(f.cloud, options);
+        run.score.add(score_scene_shapes(r, truths, point_truth, options.min_points, tol));
+        run.detect_ms += r.elapsed_ms;
+        run.points += std::size_t(f.cloud.size());
+        ++run.frames;
+    }
+    return run;
 }
 
 }  // namespace shapesac::eval

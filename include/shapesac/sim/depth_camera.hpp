@@ -54,6 +54,18 @@ struct DepthCameraModel {
     /// Kinect v1 (the sensor of papers 000 and 003): 640 x 480, f = 525 px.
     static DepthCameraModel kinect_v1() { return DepthCameraModel{}; }
 
+    /// The Kinect v1 in its 320 x 240 depth mode (f = 262.5 px), the same
+    /// noise and disparity steps per pixel.
+    static DepthCameraModel kinect_v1_qvga() {
+        DepthCameraModel m;
+        m.width = 320;
+        m.height = 240;
+        m.fx = m.fy = 262.5;
+        m.cx = 159.5;
+        m.cy = 119.5;
+        return m;
+    }
+
     /// MESA SR-3000 time-of-flight camera (paper 001): 176 x 144 (QCIF) pixels
     /// of 40 um behind an 8 mm lens (f = 200 px, 47.5 x 39.6 deg field of
     /// view), range up to 7.5 m (paper 001, Sec. 2). Noise: our assumption of
