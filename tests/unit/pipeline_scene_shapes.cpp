@@ -309,6 +309,11 @@ std::size_t points_off_their_truth(const std::vector<eval::ShapeTruth>& truths, 
     return off;
 }
 
+std::string counts_text(const eval::ShapeTypeCounts& c) {
+    return std::to_string(c.found) + " of " + std::to_string(c.truths) + " truths found, " + std::to_string(c.true_detections) + " of " +
+           std::to_string(c.detections) + " detections true";
+}
+
 double recall(const eval::ShapeTypeCounts& c) { return c.truths ? double(c.found) / double(c.truths) : 0.0; }
 double precision(const eval::ShapeTypeCounts& c) { return c.detections ? double(c.true_detections) / double(c.detections) : 0.0; }
 
@@ -343,10 +348,7 @@ TEST_CASE("scene shapes on simulated rooms and tabletops (depth camera): every t
         SUBCASE("ideal camera") {
             const auto run = eval::evaluate_shape_scenes(p, kinect_to_threshold(o.threshold, true), o, 6);
             const auto t = run.score.total();
-            CAPTURE(t.truths);
-            CAPTURE(t.found);
-            CAPTURE(t.detections);
-            CAPTURE(t.true_detections);
+            INFO(counts_text(t));
             CHECK(recall(t) >= 0.9);
             CHECK(precision(t) >= 0.9);
             for (const auto type : {SceneShapeType::Plane, SceneShapeType::Cylinder, SceneShapeType::Sphere, SceneShapeType::Cone}) {
@@ -356,12 +358,8 @@ TEST_CASE("scene shapes on simulated rooms and tabletops (depth camera): every t
             }
         }
         SUBCASE("Kinect noise and disparity steps") {
-            const auto run = eval::evaluate_shape_scenes(p, kinect_to_threshold(o.threshold, false), o, 6);
-            const auto t = run.score.total();
-            CAPTURE(t.truths);
-            CAPTURE(t.found);
-            CAPTURE(t.detections);
-            CAPTURE(t.true_detections);
+            const auto t = eval::evaluate_shape_scenes(p, kinect_to_threshold(o.threshold, false), o, 6).score.total();
+            INFO(counts_text(t));
             CHECK(recall(t) >= 0.7);
             CHECK(precision(t) >= 0.8);
         }
