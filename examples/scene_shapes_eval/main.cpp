@@ -45,10 +45,9 @@ int main(int argc, char** argv) {
         sim::ShapeSceneParams params;
         params.kind = kind;
         SceneShapesOptions options;
-        options.threshold = kind == sim::ShapeSceneKind::Room ? 0.02 : 0.01;
-        sim::DepthCameraModel cam = resolution == "vga" ? sim::DepthCameraModel::kinect_v1() : sim::DepthCameraModel::kinect_v1_qvga();
-        cam.max_depth = std::sqrt(options.threshold / cam.disparity_step);
-        if (camera == "ideal") cam = cam.ideal();
+        options.threshold = eval::shape_scene_threshold(kind);
+        const sim::DepthCameraModel cam = eval::camera_to_threshold(
+            resolution == "vga" ? sim::DepthCameraModel::kinect_v1() : sim::DepthCameraModel::kinect_v1_qvga(), options.threshold, camera == "ideal");
         const eval::ShapeSceneRun run = eval::evaluate_shape_scenes(params, cam, options, frames, seed);
         for (const auto type : {SceneShapeType::Plane, SceneShapeType::Cylinder, SceneShapeType::Sphere, SceneShapeType::Cone})
             print_row(name, to_string(type), run.score.by_type[std::size_t(type)]);

@@ -272,16 +272,10 @@ TEST_CASE("scene shapes: the connectivity grid's components and touch test equal
 
 namespace {
 
-/// The QVGA Kinect out to the range where its disparity step q z^2 reaches
-/// the threshold `tau` (beyond it a floor breaks into steps thicker than the
-/// threshold).
+/// The QVGA Kinect out to where its disparity step reaches `tau`.
 sim::DepthCameraModel kinect_to_threshold(double tau, bool ideal) {
-    sim::DepthCameraModel cam = sim::DepthCameraModel::kinect_v1_qvga();
-    cam.max_depth = std::sqrt(tau / cam.disparity_step);
-    return ideal ? cam.ideal() : cam;
+    return eval::camera_to_threshold(sim::DepthCameraModel::kinect_v1_qvga(), tau, ideal);
 }
-
-double scene_threshold(sim::ShapeSceneKind kind) { return kind == sim::ShapeSceneKind::Room ? 0.02 : 0.01; }  // 3 sigma at the range's end
 
 /// Points of `truths` further than 0.1 mm from their truth's model (ideal camera).
 std::size_t points_off_their_truth(const std::vector<eval::ShapeTruth>& truths, const PointCloud& cloud, const std::vector<int>& point_truth) {
@@ -325,7 +319,7 @@ TEST_CASE("scene shapes on simulated rooms and tabletops: the truths are the sur
         sim::ShapeSceneParams p;
         p.kind = kind;
         const sim::ShapeScene sc = sim::make_shape_scene(rng, p);
-        const sim::CameraFrame f = sim::render(kinect_to_threshold(scene_threshold(kind), true), sc.scene, sc.world_from_camera, rng);
+        const sim::CameraFrame f = sim::render(kinect_to_threshold(eval::shape_scene_threshold(kind), true), sc.scene, sc.world_from_camera, rng);
         std::vector<int> point_truth;
         const auto truths = eval::shape_truths(sc.scene, sc.world_from_camera, f.cloud, f.point_labels, point_truth);
         CHECK(truths.size() >= 4);
@@ -344,7 +338,7 @@ TEST_CASE("scene shapes on simulated rooms and tabletops (depth camera): every t
         sim::ShapeSceneParams p;
         p.kind = kind;
         SceneShapesOptions o;
-        o.threshold = scene_threshold(kind);
+        o.threshold = eval::shape_scene_threshold(kind);
         SUBCASE("ideal camera") {
             const auto run = eval::evaluate_shape_scenes(p, kinect_to_threshold(o.threshold, true), o, 6);
             const auto t = run.score.total();

@@ -249,6 +249,19 @@ inline ShapeSceneScore score_scene_shapes(const SceneShapesResult& r, const std:
     return score;
 }
 
+/// The detector's threshold for a kind of shape scene: three times the
+/// Kinect's depth noise at the far end of its range (2 cm in rooms, 1 cm on
+/// tabletops).
+inline double shape_scene_threshold(sim::ShapeSceneKind kind) noexcept { return kind == sim::ShapeSceneKind::Room ? 0.02 : 0.01; }
+
+/// `camera` seeing out to the range where its disparity step q z^2 reaches
+/// `threshold` (beyond it a floor breaks into steps thicker than the
+/// threshold; 2.6 m for 2 cm, 1.9 m for 1 cm); `ideal` drops the noise after.
+inline sim::DepthCameraModel camera_to_threshold(sim::DepthCameraModel camera, double threshold, bool ideal) {
+    camera.max_depth = std::sqrt(threshold / camera.disparity_step);
+    return ideal ? camera.ideal() : camera;
+}
+
 /// Scores of a set of simulated frames.
 struct ShapeSceneRun {
     ShapeSceneScore score;
