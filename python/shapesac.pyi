@@ -43,6 +43,7 @@ class FitResult:
     dropped_non_finite: int
     engine: str
     refiner: str
+    sigma: Optional[float]
     covariance: Optional[npt.NDArray[np.float64]]
     # plane
     normal: Optional[npt.NDArray[np.float64]]
@@ -78,7 +79,9 @@ def fit(
 ) -> FitResult:
     """Fit one plane, cylinder or cuboid by sample consensus (GIL released).
 
-    refiner (planes): None or "least_squares", "local_optimization", "none"."""
+    engine: ransac, msac, mlesac, lmeds, prosac, magsac (threshold = largest noise sigma;
+    result.sigma), rht (planes) or lsq (planes, cylinders; every point, no constraint).
+    refiner (planes, the first five engines): None or "least_squares", "local_optimization", "none"."""
 
 class PipelineResult:
     """A pipeline's result: the tool's JSON keys as attributes, and .to_dict()."""

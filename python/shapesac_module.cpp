@@ -9,11 +9,14 @@
 // Python-specific lives in this file.
 #include <shapesac/consensus/estimators.hpp>
 #include <shapesac/consensus/refinement/refiners.hpp>
+#include <shapesac/consensus/registry.hpp>
+#include <shapesac/consensus/whole_cloud_fit.hpp>
 #include <shapesac/constraints/axis_angle.hpp>
 #include <shapesac/constraints/height_range.hpp>
 #include <shapesac/constraints/inlier_support.hpp>
 #include <shapesac/constraints/radius_range.hpp>
 #include <shapesac/io/read_input.hpp>
+#include <shapesac/kernels/narrow_columns.hpp>
 #include <shapesac/io/result_json.hpp>
 #include <shapesac/models/cuboid.hpp>
 #include <shapesac/models/cylinder.hpp>
@@ -34,6 +37,7 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -144,6 +148,9 @@ struct Input {
     std::size_t dropped = 0;             // non-finite rows dropped
     int width = 0, height = 0;           // organized input (H x W x 3)
     bool map_rows = false;               // `owned` dropped rows of the caller's array: map back through source_index
+    /// The engine reads a copy that only this Input holds (a conversion, or
+    /// `owned`), not memory the caller can still write.
+    bool private_points = false;
 
     /// The caller's row of engine point i (for a Cloud: its index in Cloud.points).
     std::int64_t row_of(Index i) const { return map_rows ? cloud->source_index(i) : std::int64_t(i); }
@@ -189,15 +196,9 @@ py::array columns_of_doubles(const py::array& a, std::size_t& non_finite) {
     float* z = y + n;
     if (a.strides(1) == py::ssize_t(sizeof(double)) && a.strides(0) == py::ssize_t(3 * sizeof(double)) &&
         reinterpret_cast<std::uintptr_t>(a.data()) % alignof(double) == 0) {
-        const double* src = static_cast<const double*>(a.data());
-        std::size_t bad = 0;
-        for (py::ssize_t i = 0; i < n; ++i) {
-            x[i] = narrow(src[3 * i]);
-            y[i] = narrow(src[3 * i + 1]);
-            z[i] = narrow(src[3 * i + 2]);
-            bad += detail::non_finite_row(x[i], y[i], z[i]);
-        }
-        non_finite = bad;
+        // The kernel layer's conversion (AVX2 where the CPU has it; the module
+        // itself is built for baseline x86-64).
+        non_finite = kernels::narrow_columns(static_cast<const double*>(a.data()), std::ptrdiff_t(n), x, y, z);
     } else {
         const auto* base = static_cast<const char*>(a.data());
         const py::ssize_t s0 = a.strides(0), s1 = a.strides(1);
@@ -301,6 +302,7 @@ std::unique_ptr<Input> make_input(py::handle points, py::handle normals) {
     std::optional<std::size_t> counted;
     py::array a = float_points(points, "points", in.width, in.height, &counted);
     in.keep = a;
+    in.private_points = !a.is(points);
     const py::ssize_t n = a.size() / 3;
     in.rows = std::size_t(n);
     if (n == 0) throw py::value_error("shapesac: points is empty (shape " + shape_text(a) + "); give at least one point");
@@ -344,6 +346,7 @@ std::unique_ptr<Input> make_input(py::handle points, py::handle normals) {
         in.owned.emplace(copy);
     }
     in.cloud = &*in.owned;
+    in.private_points = true;
     in.map_rows = true;
     in.dropped = in.owned->dropped_non_finite();
     in.view.emplace(view_over(*in.owned));
@@ -572,7 +575,11 @@ struct PyFitResult {
     std::size_t iterations = 0;
     double score = 0, time_ms = 0;
     std::size_t dropped_non_finite = 0;
+    std::optional<double> sigma;  // MAGSAC++'s noise estimate
     py::object covariance = py::none();
+    /// Planes: computes `covariance` on first read (a pass over the final
+    /// inliers that a caller who never reads it does not pay for).
+    std::function<py::object()> covariance_later;
     nlohmann::json doc;  // fit_result_json + engine, refiner, time_ms
 };
 
@@ -591,8 +598,22 @@ std::vector<float> range_quality(const StridedCloudView& v) {
 /// Every model refined by `Refiner`: by default as the library refines it
 /// (LeastSquares: one least-squares refit of the final inliers), as
 /// `Msac<Plane<float>>(o)` and `shapesac fit --refiner least_squares` do.
+/// A sample-consensus engine by name: one of the five of fit_with, or
+/// MAGSAC++ (`builtin` empty), which brings its own refiner (sigma-consensus++).
+struct ConsensusEngine {
+    std::string name;
+    std::optional<Estimator> builtin;
+};
+
 template <class Model, class Refiner, class View, class C>
-Result<Model> run_engine(Estimator e, const View& view, const ConsensusOptions& o, std::uint64_t seed, const C& constraint) {
+Result<Model> run_engine(const ConsensusEngine& engine, const View& view, const ConsensusOptions& o, std::uint64_t seed, const C& constraint) {
+    if (!engine.builtin) {
+        // MAGSAC++ alone (MagsacEntry), not the run-time policy facade, so that
+        // the module instantiates one engine per model and constraint.
+        typename MagsacEntry::template Engine<Model, Refiner> magsac(o);
+        return magsac.fit(view, seed, constraint);
+    }
+    const Estimator e = *engine.builtin;
     if constexpr (std::is_same_v<View, CloudView>) {
         // Contiguous columns (planes): RANSAC and MSAC only, the engines whose
         // fused kernels vectorise there; the caller sends the others the strided view.
@@ -606,9 +627,9 @@ Result<Model> run_engine(Estimator e, const View& view, const ConsensusOptions& 
 
 /// The engine on the fastest view the input offers; the result is the same on either.
 template <class Model, class Refiner, class C>
-Result<Model> run_on_input(const Input& in, Estimator e, const ConsensusOptions& o, std::uint64_t seed, const C& constraint) {
+Result<Model> run_on_input(const Input& in, const ConsensusEngine& e, const ConsensusOptions& o, std::uint64_t seed, const C& constraint) {
     if constexpr (std::is_same_v<Model, Plane<float>>)
-        if (in.columns && (e == Estimator::Ransac || e == Estimator::Msac))
+        if (in.columns && (e.builtin == Estimator::Ransac || e.builtin == Estimator::Msac))
             return run_engine<Model, Refiner>(e, *in.columns, o, seed, constraint);
     return run_engine<Model, Refiner>(e, *in.view, o, seed, constraint);
 }
@@ -617,8 +638,9 @@ Result<Model> run_on_input(const Input& in, Estimator e, const ConsensusOptions&
 /// "local_optimization" or "none", as `shapesac fit --refiner`; the other
 /// models are refined by least squares, as the tool refines them).
 template <class Model, class C>
-Result<Model> run_refined(const Input& in, Estimator e, const std::string& refiner, const ConsensusOptions& o, std::uint64_t seed,
+Result<Model> run_refined(const Input& in, const ConsensusEngine& e, const std::string& refiner, const ConsensusOptions& o, std::uint64_t seed,
                           const C& constraint) {
+    if (!e.builtin) return run_on_input<Model, LeastSquares>(in, e, o, seed, constraint);  // refined by sigma-consensus++
     if constexpr (std::is_same_v<Model, Plane<float>>) {
         if (refiner == LocalOptimization::kName) return run_on_input<Model, LocalOptimization>(in, e, o, seed, constraint);
         if (refiner == NoRefit::kName) return run_on_input<Model, NoRefit>(in, e, o, seed, constraint);
@@ -639,10 +661,14 @@ std::optional<Plane<float>::Fit> plane_fit_of_inliers(const Input& in, const Pla
     return Plane<float>::fit(*in.view, inliers);
 }
 
-template <class Model>
-PyFitResult fit_model(const Input& in, Estimator e, const std::string& refiner, const ConsensusOptions& o, std::uint64_t seed, const Node* root,
-                      const std::string& type) {
+/// The result of `run()` (called without the GIL: a Result<Model> of the
+/// points of `in`) as Python sees it. `shared` owns `in` where a plane's
+/// covariance may wait until it is read.
+template <class Model, class Run>
+PyFitResult fit_result(const std::shared_ptr<const Input>& shared, const Input& in, const std::string& engine, const std::string& refiner,
+                       const ConsensusOptions& o, const std::string& type, Run&& run) {
     Result<Model> r;
+    const bool lazy_covariance = shared && shared->private_points;
     std::optional<py::object> covariance;
     Eigen::MatrixXd cov;
     bool have_cov = false;
@@ -650,18 +676,19 @@ PyFitResult fit_model(const Input& in, Estimator e, const std::string& refiner, 
     {
         py::gil_scoped_release unlocked;
         const Stopwatch clock;
-        if (root && has_consensus_leaf(*root))
-            r = run_refined<Model>(in, e, refiner, o, seed, TreeConsensus{{}, root});
-        else
-            r = run_refined<Model>(in, e, refiner, o, seed, TreeHypothesis{{}, root});
+        r = run();
         ms = clock.elapsed_ms();
         // The covariance of the least-squares fit of the final inliers (the
-        // C++ models' Fit): planes (n, d), cylinders (tilt u, v, shift u, v, radius).
+        // C++ models' Fit): planes (n, d), cylinders (tilt u, v, shift u, v,
+        // radius). A plane's waits until it is read where the points are a
+        // private copy (below); memory the caller may overwrite is read now.
         if (r.found()) {
             if constexpr (std::is_same_v<Model, Plane<float>>) {
-                if (const auto f = plane_fit_of_inliers(in, *r.model, r.inliers, float(o.threshold))) {
-                    cov = f->covariance;
-                    have_cov = true;
+                if (!lazy_covariance) {
+                    if (const auto f = plane_fit_of_inliers(in, *r.model, r.inliers, float(o.threshold))) {
+                        cov = f->covariance;
+                        have_cov = true;
+                    }
                 }
             } else if constexpr (std::is_same_v<Model, CylinderModel>) {
                 if (const auto f = CylinderModel::fit(*in.view, r.inliers, *r.model)) {
@@ -687,9 +714,10 @@ PyFitResult fit_model(const Input& in, Estimator e, const std::string& refiner, 
     out.message = r.message;
     out.iterations = r.iterations;
     out.score = r.score;
+    out.sigma = r.sigma;
     out.time_ms = ms;
     out.dropped_non_finite = in.dropped;
-    out.engine = to_string(e);
+    out.engine = engine;
     out.refiner = refiner;
     if (have_cov) out.covariance = matrix(cov);
     out.doc = io::fit_result_json(r);
@@ -698,7 +726,56 @@ PyFitResult fit_model(const Input& in, Estimator e, const std::string& refiner, 
     out.doc["threshold"] = o.threshold;  // as the tool's "threshold": the value the fit ran at
     out.doc["time_ms"] = ms;
     if (in.dropped) out.doc["dropped_non_finite"] = in.dropped;
+    if constexpr (std::is_same_v<Model, Plane<float>>) {
+        if (r.found() && lazy_covariance) {
+            // Keeps the private points (and the engine's inlier list) until
+            // then; runs with the GIL held, so two threads reading it compute it once.
+            out.covariance_later = [shared, model = *r.model, inliers = std::move(r.inliers), t = float(o.threshold)]() -> py::object {
+                const auto f = plane_fit_of_inliers(*shared, model, inliers, t);
+                return f ? py::object(matrix(f->covariance)) : py::object(py::none());
+            };
+        }
+    }
     return out;
+}
+
+/// A sample-consensus engine's fit, the constraint tree as its constraint.
+template <class Model>
+PyFitResult fit_model(const std::shared_ptr<const Input>& shared, const Input& in, const ConsensusEngine& e, const std::string& refiner,
+                      const ConsensusOptions& o, std::uint64_t seed, const Node* root, const std::string& type) {
+    return fit_result<Model>(shared, in, e.name, refiner, o, type, [&]() {
+        if (root && has_consensus_leaf(*root)) return run_refined<Model>(in, e, refiner, o, seed, TreeConsensus{{}, root});
+        return run_refined<Model>(in, e, refiner, o, seed, TreeHypothesis{{}, root});
+    });
+}
+
+/// The points of `in` (and its normals) as a PointCloud: the cloud itself
+/// when it is one, else a copy (engine point i stays point i).
+PointCloud cloud_of(const Input& in) {
+    if (in.cloud) return *in.cloud;
+    if (in.view->has_normals()) return PointCloud(PointMatrix(in.view->points()), PointMatrix(in.view->normals()));
+    return PointCloud(PointMatrix(in.view->points()));
+}
+
+/// `rht` (planes) and `lsq` (planes, cylinders): the engines that draw no
+/// minimal samples (consensus/whole_cloud_fit.hpp), as `shapesac fit --engine`.
+template <class Model>
+PyFitResult fit_whole_cloud(const Input& in, const std::string& engine, const ConsensusOptions& o, std::uint64_t seed, const Node* root,
+                            const std::string& type) {
+    // What refines the result, as the tool reports it: RHT's own two PCA
+    // refits; the least-squares fit is the result.
+    const std::string refiner = engine == "rht" ? "pca" : NoRefit::kName;
+    return fit_result<Model>(nullptr, in, engine, refiner, o, type, [&]() -> Result<Model> {
+        PointCloud copy;
+        const PointCloud& cloud = in.cloud ? *in.cloud : (copy = cloud_of(in));
+        if constexpr (std::is_same_v<Model, Plane<float>>) {
+            if (engine == "lsq") return least_squares_plane_result(cloud, o.threshold);
+            if (root && has_consensus_leaf(*root)) return randomized_hough_plane(cloud, o.threshold, o.max_iterations, seed, TreeConsensus{{}, root});
+            return randomized_hough_plane(cloud, o.threshold, o.max_iterations, seed, TreeHypothesis{{}, root});
+        } else {
+            return least_squares_cylinder_result<Model>(cloud, o.threshold);
+        }
+    });
 }
 
 PyFitResult fit(py::handle points, const std::string& model, const std::string& engine, double threshold, double confidence,
@@ -707,22 +784,40 @@ PyFitResult fit(py::handle points, const std::string& model, const std::string& 
     if (model != "plane" && model != "cylinder" && model != "cuboid")
         throw py::value_error("shapesac: unknown model '" + model + "' (choose plane, cylinder or cuboid)");
     // The library's default refiner unless one is named (planes only, as the tool's --refiner).
-    const std::string refiner = refiner_name.value_or(LeastSquares::kName);
+    std::string refiner = refiner_name.value_or(LeastSquares::kName);
     if (refiner != LeastSquares::kName && refiner != LocalOptimization::kName && refiner != NoRefit::kName)
         throw py::value_error("shapesac: unknown refiner '" + refiner + "' (choose least_squares, local_optimization or none)");
     if (refiner != LeastSquares::kName && model != "plane")
         throw py::value_error("shapesac: refiner='" + refiner + "' applies to planes; cylinders and cuboids are refined by least squares");
-    const Estimator e = estimator_from_string(engine);
+    const std::string name = detail::lower_case(engine);
+    const bool whole_cloud = name == "rht" || name == "lsq";
+    ConsensusEngine e{name, std::nullopt};
+    if (!whole_cloud && name != MagsacEntry::kName) {
+        if (!BuiltinEstimators::contains(name)) {
+            std::string choices;
+            for (const std::string& n : BuiltinEstimators::names()) choices += n + ", ";
+            throw py::value_error("shapesac: unknown estimator '" + engine + "' (choose " + choices + "magsac, rht or lsq)");
+        }
+        e.builtin = estimator_from_string(name);
+    }
+    if (name == "rht" && model != "plane") throw py::value_error("shapesac: engine='rht' fits planes only (paper 002's plane identifier)");
+    if (name == "lsq" && model == "cuboid")
+        throw py::value_error("shapesac: engine='lsq' fits planes and cylinders; a cuboid needs a sample-consensus engine to tell its faces apart");
+    if (name == "lsq" && constraint) throw py::value_error("shapesac: engine='lsq' fits every point and takes no constraint");
+    if (refiner_name && (whole_cloud || name == MagsacEntry::kName))
+        throw py::value_error("shapesac: engine='" + name + "' brings its own refinement; refiner= applies to the other engines");
+    if (name == MagsacEntry::kName) refiner = SigmaConsensus::kName;  // part of MAGSAC++, as the tool reports it
     ConsensusOptions o(threshold, confidence, max_iterations);
     o.threads = threads;
     o.time_budget_ms = time_budget_ms;
     o.validate();
     if (constraint) check_applies(*constraint->node, model);
-    const std::unique_ptr<Input> holder = make_input(points, normals);
+    const std::shared_ptr<const Input> holder = make_input(points, normals);
     const Input& in = *holder;
     const Node* root = constraint ? constraint->node.get() : nullptr;
-    if (model == "plane") return fit_model<Plane<float>>(in, e, refiner, o, seed, root, model);
-    if (model == "cuboid") return fit_model<BoxModel>(in, e, refiner, o, seed, root, model);
+    if (model == "plane" && whole_cloud) return fit_whole_cloud<Plane<float>>(in, name, o, seed, root, model);
+    if (model == "plane") return fit_model<Plane<float>>(holder, in, e, refiner, o, seed, root, model);
+    if (model == "cuboid") return fit_model<BoxModel>(nullptr, in, e, refiner, o, seed, root, model);
     // Cylinders need normals: estimated as `shapesac fit` does when none are given
     // (k = 16 nearest neighbours, PCA, facing the sensor at the origin). Fewer
     // than 3 points have none (NaN), and the engine says there are too few.
@@ -747,9 +842,11 @@ PyFitResult fit(py::handle points, const std::string& model, const std::string& 
         with.cloud = &*with.owned;
         with.view.emplace(view_over(*with.owned));
         add_columns(with);
-        return fit_model<CylinderModel>(with, e, refiner, o, seed, root, model);
+        if (whole_cloud) return fit_whole_cloud<CylinderModel>(with, name, o, seed, root, model);
+        return fit_model<CylinderModel>(nullptr, with, e, refiner, o, seed, root, model);
     }
-    return fit_model<CylinderModel>(in, e, refiner, o, seed, root, model);
+    if (whole_cloud) return fit_whole_cloud<CylinderModel>(in, name, o, seed, root, model);
+    return fit_model<CylinderModel>(nullptr, in, e, refiner, o, seed, root, model);
 }
 
 std::string fmt(double v, int decimals = 4) {
@@ -1011,6 +1108,11 @@ engine: "ransac", "msac", "mlesac", "lmeds" or "prosac" (PROSAC ranks points
 by 1/range^2). The winner is refined by one least-squares refit of its
 inliers, the library's default: the same array and seed give the C++
 engine's result (`shapesac fit --refiner least_squares` for planes).
+"magsac" (MAGSAC++: `threshold` is the largest noise sigma expected, and
+result.sigma the one estimated; refined by sigma-consensus++), "rht" (planes:
+paper 002's randomized Hough transform) and "lsq" (planes and cylinders: the
+least-squares model of every point, no constraint) bring their own
+refinement and take no `refiner`; they equal `shapesac fit --engine NAME`.
 refiner (planes): None or "least_squares" (that default), "local_optimization"
 (LO-RANSAC: every new best reselected and refitted, then the final refit;
 the `shapesac fit` tool's default for planes) or "none" (the minimal-sample
@@ -1111,9 +1213,18 @@ PYBIND11_MODULE(shapesac, m) {
         .def_readonly("time_ms", &PyFitResult::time_ms, "the engine alone, milliseconds")
         .def_readonly("dropped_non_finite", &PyFitResult::dropped_non_finite, "input rows dropped for a NaN or infinite coordinate")
         .def_readonly("engine", &PyFitResult::engine)
+        .def_readonly("sigma", &PyFitResult::sigma, "engine='magsac': the noise sigma of the fitted surface, metres; None otherwise")
         .def_readonly("refiner", &PyFitResult::refiner)
-        .def_readonly("covariance", &PyFitResult::covariance,
-                      "planes: 4 x 4 of (n_x, n_y, n_z, d); cylinders: 5 x 5 of (tilt u, tilt v, shift u, shift v, radius); None for cuboids")
+        .def_property_readonly(
+            "covariance",
+            [](PyFitResult& r) {
+                if (r.covariance_later) {
+                    r.covariance = r.covariance_later();
+                    r.covariance_later = nullptr;  // frees the input it kept
+                }
+                return r.covariance;
+            },
+            "planes: 4 x 4 of (n_x, n_y, n_z, d); cylinders: 5 x 5 of (tilt u, tilt v, shift u, shift v, radius); None for cuboids")
         .def_property_readonly("normal", [](const PyFitResult& r) -> py::object { return r.plane ? py::object(vec3(r.plane->normal().cast<double>())) : py::none(); })
         .def_property_readonly("offset", [](const PyFitResult& r) -> py::object { return r.plane ? py::object(py::float_(r.plane->offset())) : py::none(); })
         .def_property_readonly("axis", [](const PyFitResult& r) -> py::object { return r.cylinder ? py::object(vec3(r.cylinder->axis().cast<double>())) : py::none(); })

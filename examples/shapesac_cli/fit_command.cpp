@@ -5,6 +5,7 @@
 
 #include <shapesac/consensus/estimators.hpp>
 #include <shapesac/consensus/refinement/refiners.hpp>
+#include <shapesac/consensus/whole_cloud_fit.hpp>
 #include <shapesac/constraints/axis_angle.hpp>
 #include <shapesac/constraints/radius_range.hpp>
 #include <shapesac/hough/randomized_hough.hpp>
@@ -71,14 +72,6 @@ std::vector<float> range_quality(const PointCloud& cloud) {
     return q;
 }
 
-template <class Model>
-std::vector<Index> within(const PointCloud& cloud, double threshold, const Model& model) {
-    std::vector<Index> out;
-    for (Index i = 0; i < cloud.size(); ++i)
-        if (double(model.distance(cloud.point(i))) < threshold) out.push_back(i);
-    return out;
-}
-
 /// "model", "inliers", "iterations", "stop_reason" (and "message"): the
 /// library's vocabulary (shapesac/io/result_json.hpp), shared with the ROS
 /// node and the Python bindings.
@@ -97,52 +90,6 @@ std::string refiner_name(const std::string& engine, const std::string& model, co
 
 PointClass class_of(const std::string& model) {
     return model == "plane" ? PointClass::Plane : model == "cylinder" ? PointClass::Cylinder : PointClass::Box;
-}
-
-/// Least-squares cylinder with no sample: the axis is the direction the
-/// normals are most perpendicular to (smallest eigenvector of sum n n^T);
-/// in the plane across it, the centre is the least-squares meeting point of
-/// the normal lines and the radius the mean distance to it; then the
-/// geometric Levenberg-Marquardt fit over every point.
-std::optional<Cylinder<double>> least_squares_cylinder(const PointCloud& cloud) {
-    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-    std::size_t with_normal = 0;
-    for (Index i = 0; i < cloud.size(); ++i) {
-        const Eigen::Vector3d n = cloud.normal(i).cast<double>();
-        if (!n.allFinite()) continue;
-        scatter.noalias() += n * n.transpose();
-        ++with_normal;
-    }
-    if (with_normal < 5) return std::nullopt;
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
-    const Eigen::Vector3d a = eig.eigenvectors().col(0).normalized();
-    const auto [u, v] = shapesac::detail::complete_basis(a);
-    Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
-    Eigen::Vector2d b = Eigen::Vector2d::Zero();
-    for (Index i = 0; i < cloud.size(); ++i) {
-        const Eigen::Vector3d n = cloud.normal(i).cast<double>(), p = cloud.point(i).cast<double>();
-        Eigen::Vector2d m(n.dot(u), n.dot(v));
-        if (!m.allFinite() || !(m.norm() > 1e-6)) continue;
-        m.normalize();
-        const Eigen::Matrix2d across = Eigen::Matrix2d::Identity() - m * m.transpose();
-        A += across;
-        b += across * Eigen::Vector2d(p.dot(u), p.dot(v));
-    }
-    if (!(std::abs(A.determinant()) > 1e-12)) return std::nullopt;
-    const Eigen::Vector2d c = A.ldlt().solve(b);
-    double radius = 0;
-    for (Index i = 0; i < cloud.size(); ++i) {
-        const Eigen::Vector3d p = cloud.point(i).cast<double>();
-        radius += (Eigen::Vector2d(p.dot(u), p.dot(v)) - c).norm();
-    }
-    radius /= double(cloud.size());
-    if (!(radius > 0) || !std::isfinite(radius)) return std::nullopt;
-    const Cylinder<double> initial(c.x() * u + c.y() * v, a, radius);
-    Points3d pts(Eigen::Index(cloud.size()), 3);
-    for (Index i = 0; i < cloud.size(); ++i) pts.row(Eigen::Index(i)) = cloud.point(i).cast<double>().transpose();
-    const auto fit = Cylinder<double>::fit(pts, initial);
-    if (!fit) return std::nullopt;
-    return fit->cylinder;
 }
 
 }  // namespace
@@ -312,44 +259,17 @@ CommandOutput FitCommand::run(const LoadedInput& input) const {
     nlohmann::json fit;
     const Stopwatch fit_clock;  // from here to the result: "time_ms"
     if (engine == "rht") {
-        hough::RhtOptions rho;
-        rho.threshold = threshold;
-        rho.max_iterations = o.max_iterations;
-        // The accumulator counts planes up to rho_max from the origin: cover the whole cloud.
-        double reach = 0;
-        for (Index i = 0; i < cloud.size(); ++i) reach = std::max(reach, double(cloud.point(i).norm()));
-        rho.ball.rho_max = std::max(rho.ball.rho_max, 1.01 * reach);
-        const hough::RandomizedHough rht(rho);
-        const Result<Plane<float>> r =
-            axis ? rht.fit(cloud, o.seed, DirectionNearAxis(axis_dir, max_angle)) : rht.fit(cloud, o.seed, NoConstraint{});
+        const Result<Plane<float>> r = axis ? randomized_hough_plane(cloud, threshold, o.max_iterations, o.seed, DirectionNearAxis(axis_dir, max_angle))
+                                            : randomized_hough_plane(cloud, threshold, o.max_iterations, o.seed);
         inliers = r.inliers;
         fit = result_json(r);
     } else if (engine == "lsq") {
         if (o.model == "plane") {
-            Result<Plane<float>> r;
-            r.iterations = 1;
-            if (const auto f = Plane<float>::fit_all(cloud.view())) {
-                r.model = f->plane;
-                r.inliers = within(cloud, threshold, f->plane);
-                r.stop_reason = StopReason::Converged;
-            } else {
-                r.stop_reason = cloud.size() < 3 ? StopReason::TooFewPoints : StopReason::NoValidModel;
-                r.message = "least squares: " + std::to_string(cloud.size()) + " points, fewer than 3 or all on a line";
-            }
+            const Result<Plane<float>> r = least_squares_plane_result(cloud, threshold);
             inliers = r.inliers;
             fit = result_json(r);
         } else {
-            Result<CylinderModel> r;
-            r.iterations = 1;
-            const auto c = cloud.has_normals() ? least_squares_cylinder(cloud) : std::nullopt;
-            if (c) {
-                r.model = c->cast<float, NormalAngleWithinDeg<20>>();
-                r.inliers = within(cloud, threshold, c->cast<float>());
-                r.stop_reason = StopReason::Converged;
-            } else {
-                r.stop_reason = cloud.size() < 5 ? StopReason::TooFewPoints : StopReason::NoValidModel;
-                r.message = "least squares: no cylinder (fewer than 5 points, or the normals do not define an axis)";
-            }
+            const Result<CylinderModel> r = least_squares_cylinder_result<CylinderModel>(cloud, threshold);
             inliers = r.inliers;
             fit = result_json(r);
         }

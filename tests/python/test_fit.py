@@ -125,3 +125,71 @@ def test_cylinder_and_cuboid_equal_the_tool(tmp_path, cli):
     same_document(r.to_dict(), doc, ignore)
     doc = cli("fit", "--model", "cuboid", "--threshold", "0.005", "--seed", 4, f)
     same_document(shapesac.fit(p, model="cuboid", threshold=0.005, seed=4).to_dict(), doc, ignore)
+
+
+@pytest.mark.parametrize("engine", ["magsac", "rht", "lsq"])
+def test_own_refinement_engines_equal_the_tool(tmp_path, cli, engine):
+    # MAGSAC++, the randomized Hough transform and the least-squares plane
+    # through the module and through `shapesac fit --engine`: the same document.
+    p = floor_and_wall(seed=5)
+    if engine == "lsq":
+        p = p[np.abs(p[:, 2]) < 0.01]  # the floor alone: one plane, no outliers, as lsq assumes
+    f = tmp_path / "scene.ply"
+    write_ply(f, p)
+    doc = cli("fit", "--model", "plane", "--threshold", "0.02", "--seed", 7, "--engine", engine, f)
+    r = shapesac.fit(p, threshold=0.02, seed=7, engine=engine)
+    same_document(r.to_dict(), doc)
+    assert r.found and r.engine == engine and r.refiner == doc["refiner"]
+    assert len(r.inliers) > 0.5 * len(p)
+    if engine == "magsac":
+        assert r.sigma is not None and 0 < r.sigma < 0.02
+    else:
+        assert r.sigma is None
+
+
+def test_own_refinement_engines_are_checked():
+    p = plane_scene()
+    with pytest.raises(ValueError, match="unknown estimator 'rhtt'"):
+        shapesac.fit(p, engine="rhtt")
+    with pytest.raises(ValueError, match="fits planes only"):
+        shapesac.fit(p, model="cylinder", engine="rht")
+    with pytest.raises(ValueError, match="a cuboid needs a sample-consensus engine"):
+        shapesac.fit(p, model="cuboid", engine="lsq")
+    with pytest.raises(ValueError, match="takes no constraint"):
+        shapesac.fit(p, engine="lsq", constraint=shapesac.normal_within_deg((0, 0, 1), 10))
+    for engine in ("magsac", "rht", "lsq"):
+        with pytest.raises(ValueError, match="brings its own refinement"):
+            shapesac.fit(p, engine=engine, refiner="least_squares")
+    # RHT takes the constraint tree as the sample-consensus engines do.
+    r = shapesac.fit(p, engine="rht", constraint=shapesac.normal_within_deg((0, 0, 1), 10))
+    assert not r.found or abs(abs(r.normal[2]) - 1) < 0.02
+
+
+def test_least_squares_cylinder_equals_the_tool(tmp_path, cli):
+    rng = np.random.default_rng(3)
+    t = rng.uniform(0, 2 * np.pi, 2000)
+    p = np.column_stack([0.05 * np.cos(t), 0.05 * np.sin(t), rng.uniform(0, 0.2, 2000)]).astype(np.float32)
+    f = tmp_path / "can.ply"
+    write_ply(f, p)
+    ignore = ("input", "time_ms", "total_ms", "normals", "normals_ms")
+    doc = cli("fit", "--model", "cylinder", "--engine", "lsq", "--threshold", "0.005", f)
+    r = shapesac.fit(p, model="cylinder", engine="lsq", threshold=0.005)
+    same_document(r.to_dict(), doc, ignore)
+    assert r.found and abs(r.radius - 0.05) < 2e-3 and abs(abs(r.axis[2]) - 1) < 1e-2
+
+
+def test_plane_covariance_is_that_of_the_fit_whatever_happens_to_the_array_later():
+    # float64 (converted into a private copy: the covariance is computed when
+    # first read) and float32 in place (computed with the fit): the same matrix,
+    # and writing into the caller's array after the fit changes neither.
+    p32 = np.asfortranarray(plane_scene(30000, seed=4))
+    p64 = p32.astype(np.float64)
+    r64 = shapesac.fit(p64, threshold=0.01)
+    r32 = shapesac.fit(p32, threshold=0.01)
+    p64[:] = 0.0
+    p32[:] = 0.0
+    assert r64.covariance.shape == (4, 4) and np.all(np.isfinite(r64.covariance))
+    assert np.array_equal(r64.covariance, r32.covariance)
+    assert r64.covariance is r64.covariance  # computed once
+    # Its normal block matches the fit's scatter: sigma^2 / lambda along the plane.
+    assert 0 < r64.covariance[0, 0] < 1e-6 and 0 < r64.covariance[3, 3] < 1e-6

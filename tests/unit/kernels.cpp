@@ -5,6 +5,7 @@
 #include <doctest/doctest.h>
 
 #include <shapesac/kernels/bit_mask.hpp>
+#include <shapesac/kernels/narrow_columns.hpp>
 #include <shapesac/kernels/height_band.hpp>
 #include <shapesac/kernels/plane_batch.hpp>
 #include <shapesac/kernels/plane_band.hpp>
@@ -182,6 +183,44 @@ TEST_CASE("kernels: the plane refit's moment lanes are the scalar reference's bi
     k::scalar::moment_lanes_fused(c.x.data(), c.y.data(), c.z.data(), std::ptrdiff_t(n), k::PlaneOfMoments{kNx, kNy, kNz, kD}, t, f,
                                   fused_reference);
     CHECK(std::memcmp(fused_reference, reference, sizeof fused_reference) == 0);
+}
+
+TEST_CASE("kernels: float64 rows narrow into the scalar reference's float32 columns and non-finite count, on every target") {
+    const TargetGuard guard;
+    // 8-row steps and a tail (n not a multiple of 8); values that round
+    // differently from truncation, NaN and infinities, and doubles beyond
+    // float's range (which become infinite, so their rows count as non-finite).
+    const std::ptrdiff_t n = 1003;
+    std::mt19937 rng(5u);
+    std::uniform_real_distribution<double> u(-4.0, 4.0);
+    std::vector<double> rows(std::size_t(3 * n));
+    for (double& v : rows) v = u(rng);
+    rows[3 * 2 + 1] = std::numeric_limits<double>::quiet_NaN();
+    rows[3 * 9 + 2] = -std::numeric_limits<double>::infinity();
+    rows[3 * 17 + 0] = 1e300;                     // overflows float
+    rows[3 * 17 + 1] = std::numeric_limits<double>::infinity();  // same row: counted once
+    rows[3 * 1001 + 0] = std::numeric_limits<double>::quiet_NaN();  // in the tail
+    rows[3 * 40 + 2] = 3.4028234663852886e+38;    // FLT_MAX itself: finite
+    const std::size_t expected_bad = 4;
+    const std::size_t m = std::size_t(n);
+    std::vector<float> rx(m), ry(m), rz(m);
+    CHECK(k::scalar::narrow_columns(rows.data(), n, rx.data(), ry.data(), rz.data()) == expected_bad);
+    CHECK(rx[5] == static_cast<float>(rows[15]));
+    CHECK(ry[5] == static_cast<float>(rows[16]));
+    CHECK(rz[5] == static_cast<float>(rows[17]));
+    for (const k::Target target : targets()) {
+        CAPTURE(k::name(target));
+        REQUIRE(k::force_target(target));
+        std::vector<float> x(m, -1.f), y(m, -1.f), z(m, -1.f);
+        CHECK(k::narrow_columns(rows.data(), n, x.data(), y.data(), z.data()) == expected_bad);
+        CHECK(same_bits(x, rx));
+        CHECK(same_bits(y, ry));
+        CHECK(same_bits(z, rz));
+        // Fewer rows than one vector step: the tail alone.
+        std::vector<float> sx(5), sy(5), sz(5);
+        CHECK(k::narrow_columns(rows.data(), 5, sx.data(), sy.data(), sz.data()) == 1);
+        CHECK(same_bits(sx, std::vector<float>(rx.begin(), rx.begin() + 5)));
+    }
 }
 
 TEST_CASE("kernels: four planes per pass count what the one-plane reference counts, on every target") {
