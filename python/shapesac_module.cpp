@@ -16,6 +16,7 @@
 #include <shapesac/constraints/inlier_support.hpp>
 #include <shapesac/constraints/radius_range.hpp>
 #include <shapesac/io/read_input.hpp>
+#include <shapesac/kernels/finite_scan.hpp>
 #include <shapesac/kernels/narrow_columns.hpp>
 #include <shapesac/io/result_json.hpp>
 #include <shapesac/models/cuboid.hpp>
@@ -268,6 +269,15 @@ py::array float_points(py::handle obj, const char* what, int& width, int& height
     return a;
 }
 
+/// Rows of the float32 array `a` (seen as `pm`) with a NaN or infinite
+/// coordinate: one vectorised test of the whole block when it is contiguous
+/// (nearly always all finite), the rows counted only when it is not.
+std::size_t non_finite_rows(const py::array& a, const StridedPointsMap& pm) {
+    const bool contiguous = (a.flags() & (py::array::c_style | py::array::f_style)) != 0;
+    if (contiguous && !kernels::any_non_finite(static_cast<const float*>(a.data()), std::ptrdiff_t(a.size()))) return 0;
+    return count_non_finite(pm).first;
+}
+
 /// Points (and optional normals) for an engine. Rows with a NaN or an
 /// infinite coordinate are dropped and counted, as PointCloud does; then the
 /// points are copied once into a PointCloud. Otherwise the array is seen in place.
@@ -320,7 +330,7 @@ std::unique_ptr<Input> make_input(py::handle points, py::handle normals) {
         if (na->size() / 3 != n)
             throw py::value_error("shapesac: normals have " + std::to_string(na->size() / 3) + " rows but points have " + std::to_string(n));
     }
-    const std::size_t bad = counted ? *counted : count_non_finite(pm).first;
+    const std::size_t bad = counted ? *counted : non_finite_rows(a, pm);
     if (bad == 0) {
         if (na) {
             const Eigen::Stride<Eigen::Dynamic, Eigen::Dynamic> ns(na->strides(na->ndim() - 1) / py::ssize_t(sizeof(float)),

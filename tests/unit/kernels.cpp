@@ -5,6 +5,7 @@
 #include <doctest/doctest.h>
 
 #include <shapesac/kernels/bit_mask.hpp>
+#include <shapesac/kernels/finite_scan.hpp>
 #include <shapesac/kernels/narrow_columns.hpp>
 #include <shapesac/kernels/height_band.hpp>
 #include <shapesac/kernels/plane_batch.hpp>
@@ -220,6 +221,34 @@ TEST_CASE("kernels: float64 rows narrow into the scalar reference's float32 colu
         std::vector<float> sx(5), sy(5), sz(5);
         CHECK(k::narrow_columns(rows.data(), 5, sx.data(), sy.data(), sz.data()) == 1);
         CHECK(same_bits(sx, std::vector<float>(rx.begin(), rx.begin() + 5)));
+    }
+}
+
+TEST_CASE("kernels: the finite scan finds one NaN or infinity anywhere in a block, on every target") {
+    const TargetGuard guard;
+    const std::ptrdiff_t n = 3 * 333;  // 31 whole 32-float steps and a tail of 3
+    std::vector<float> v(static_cast<std::size_t>(n));
+    for (std::ptrdiff_t i = 0; i < n; ++i) v[std::size_t(i)] = float(i) * 0.37f - 100.f;
+    v[17] = 3.40282347e+38f;  // FLT_MAX and the smallest subnormal are finite
+    v[18] = 1e-45f;
+    const float bad[] = {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
+                         -std::numeric_limits<float>::infinity()};
+    for (const k::Target target : targets()) {
+        CAPTURE(k::name(target));
+        REQUIRE(k::force_target(target));
+        CHECK_FALSE(k::any_non_finite(v.data(), n));
+        CHECK_FALSE(k::any_non_finite(v.data(), 0));
+        // Each position class: the first lane, inside a step, the step's last float, the tail.
+        for (const std::ptrdiff_t at : {std::ptrdiff_t(0), std::ptrdiff_t(45), std::ptrdiff_t(991), n - 1}) {
+            for (const float b : bad) {
+                std::vector<float> w = v;
+                w[std::size_t(at)] = b;
+                CAPTURE(at);
+                CHECK(k::any_non_finite(w.data(), n));
+                CHECK(k::any_non_finite(w.data(), n) == k::scalar::any_non_finite(w.data(), n));
+                CHECK_FALSE(k::any_non_finite(w.data(), at));  // the bad value just past the end
+            }
+        }
     }
 }
 
