@@ -8,6 +8,7 @@
 #include <shapesac/eval/scene_shapes_eval.hpp>
 #include <shapesac/pipelines/scene_shapes.hpp>
 #include <shapesac/sim/depth_camera.hpp>
+#include <shapesac/sim/lidar.hpp>
 #include <shapesac/sim/shape_scene.hpp>
 #include <shapesac/testing/primitive_scenes.hpp>
 
@@ -361,6 +362,45 @@ TEST_CASE("scene shapes on simulated rooms and tabletops (depth camera): every t
             CHECK(recall(t) >= 0.6);     // measured 0.68-0.89
             CHECK(precision(t) >= 0.7);  // measured 0.78-0.94
         }
+    }
+}
+
+TEST_CASE("scene shapes on simulated streets (LiDAR): the truths are the surfaces the beams hit, and the detector's floors") {
+    // A street around paper 002's XT32 (sim/shape_scene.hpp): the ground, a
+    // facade, poles, cones, bollards, cabinets and drain pipes.
+    sim::ShapeSceneParams p;
+    p.kind = sim::ShapeSceneKind::Street;
+    {
+        Random rng(3);
+        const sim::ShapeScene sc = sim::make_shape_scene(rng, p);
+        const sim::LidarFrame f = sim::render(eval::street_lidar(true), sc.scene, sc.world_from_camera, rng);
+        std::vector<int> point_truth;
+        const auto truths = eval::shape_truths(sc.scene, sc.world_from_camera, f.cloud, f.point_labels, point_truth);
+        CHECK(truths.size() >= 4);
+        std::size_t labelled = 0;
+        for (const int t : point_truth) labelled += t >= 0 ? 1 : 0;
+        CHECK(labelled > 15000);  // the ground and the facade take most of the 32 x 1000 beams
+        CHECK(points_off_their_truth(truths, f.cloud, point_truth) == 0);
+        // The sensor sits at the shell's centre, facing every way: the ground is
+        // seen all around it, nowhere nearer than the lowest beam's ring.
+        for (Index i = 0; i < f.cloud.size(); i += 97) CHECK(f.cloud.point(i).norm() > 0.4f);
+    }
+    SceneShapesOptions o;
+    o.threshold = eval::shape_scene_threshold(p.kind);
+    o.min_points = eval::shape_scene_min_points(p.kind);
+    for (const bool ideal : {true, false}) {
+        CAPTURE(ideal);
+        const auto run = eval::evaluate_shape_scenes(p, eval::street_lidar(ideal), o, 6);
+        const auto t = run.score.total();
+        INFO(counts_text(t));
+        // Regression floors below what g++ and clang builds measure on these 6
+        // scenes (recall 0.67-0.77, precision 0.67-0.74, with or without the
+        // range noise); far below the target (docs/scene_shapes.md: duplicate
+        // ground planes, poles seen by a few columns).
+        CHECK(recall(t) >= 0.5);
+        CHECK(precision(t) >= 0.5);
+        CHECK(run.score.by_type[std::size_t(SceneShapeType::Plane)].found >= 10);  // ground and facade of (nearly) every scene: 14-15
+        CHECK(run.score.by_type[std::size_t(SceneShapeType::Cylinder)].truths > 0);
     }
 }
 

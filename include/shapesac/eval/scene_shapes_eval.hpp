@@ -20,6 +20,7 @@
 #include <shapesac/core/point_cloud.hpp>
 #include <shapesac/pipelines/scene_shapes.hpp>
 #include <shapesac/sim/depth_camera.hpp>
+#include <shapesac/sim/lidar.hpp>
 #include <shapesac/sim/primitive.hpp>
 #include <shapesac/sim/scene.hpp>
 #include <shapesac/sim/shape_scene.hpp>
@@ -251,8 +252,25 @@ inline ShapeSceneScore score_scene_shapes(const SceneShapesResult& r, const std:
 
 /// The detector's threshold for a kind of shape scene: three times the
 /// Kinect's depth noise at the far end of its range (2 cm in rooms, 1 cm on
-/// tabletops).
-inline double shape_scene_threshold(sim::ShapeSceneKind kind) noexcept { return kind == sim::ShapeSceneKind::Room ? 0.02 : 0.01; }
+/// tabletops); in a street four times the XT32's 0.5 cm range noise (2 cm:
+/// the beam's 0.36 degree footprint adds up to 3 cm across a surface at 5 m).
+inline double shape_scene_threshold(sim::ShapeSceneKind kind) noexcept { return kind == sim::ShapeSceneKind::Tabletop ? 0.01 : 0.02; }
+
+/// The fewest points a shape needs in a kind of scene: the detector's default
+/// (200) for the depth camera; 60 for the XT32 in a street, whose beams 1
+/// degree apart and columns 0.36 degrees apart put about 70 points on a pole
+/// 20 cm across at 5 m, the scene's far range (17 beams by 4 columns); smaller
+/// surfaces are counted apart, as every scene's are.
+inline std::size_t shape_scene_min_points(sim::ShapeSceneKind kind) noexcept { return kind == sim::ShapeSceneKind::Street ? 60 : 200; }
+
+/// The XT32 of paper 002 as the street scenes' LiDAR: without its shell's
+/// spurious returns (paper 002 filters them out by range before any fit);
+/// `ideal` drops the range noise too.
+inline sim::LidarModel street_lidar(bool ideal) {
+    sim::LidarModel m = sim::LidarModel::hesai_xt32();
+    m.shell = false;
+    return ideal ? m.ideal() : m;
+}
 
 /// `camera` seeing out to the range where its disparity step q z^2 reaches
 /// `threshold` (beyond it a floor breaks into steps thicker than the
@@ -270,17 +288,19 @@ struct ShapeSceneRun {
 };
 
 /// Renders `frames` random scenes of `params` (seeds first_seed, first_seed
-/// + 1, ...) with `camera`, runs the detector with `options` on each and
-/// scores it; the tolerances' distance is the detector's threshold.
-inline ShapeSceneRun evaluate_shape_scenes(const sim::ShapeSceneParams& params, const sim::DepthCameraModel& camera,
-                                           const SceneShapesOptions& options, int frames, std::uint64_t first_seed = 1) {
+/// + 1, ...) with `sensor` (a sim::DepthCameraModel or a sim::LidarModel),
+/// runs the detector with `options` on each and scores it; the tolerances'
+/// distance is the detector's threshold.
+template <class Sensor>
+ShapeSceneRun evaluate_shape_scenes(const sim::ShapeSceneParams& params, const Sensor& sensor, const SceneShapesOptions& options, int frames,
+                                    std::uint64_t first_seed = 1) {
     ShapeSceneRun run;
     ShapeTolerances tol;
     tol.distance = options.threshold;
     for (int k = 0; k < frames; ++k) {
         Random rng(first_seed + std::uint64_t(k));
         const sim::ShapeScene sc = sim::make_shape_scene(rng, params);
-        const sim::CameraFrame f = sim::render(camera, sc.scene, sc.world_from_camera, rng);
+        const auto f = sim::render(sensor, sc.scene, sc.world_from_camera, rng);
         std::vector<int> point_truth;
         const std::vector<ShapeTruth> truths = shape_truths(sc.scene, sc.world_from_camera, f.cloud, f.point_labels, point_truth);
         const SceneShapesResult r = detect_scene_shapes(f.cloud, options);

@@ -2,13 +2,17 @@
 // whole-scene shape detector (pipelines/scene_shapes.hpp): a room (floor,
 // walls, balls, standing and lying pipes, traffic cones and boxes on the
 // floor) and a tabletop (a table with balls, cans, cones and boxes), seen by a
-// depth camera. Every surface is an analytic primitive, so the truth of each
+// depth camera; and a street (the ground, a facade, lamp posts and sign poles,
+// traffic cones, bollards, cabinets and drain pipes) around paper 002's
+// rolling-sphere LiDAR. Every surface is an analytic primitive, so the truth of each
 // shape is exact (eval/scene_shapes_eval.hpp turns the primitives into shape
 // truths and scores a detection against them).
 //
 // World frame: z up, floor z = 0; the camera stands at the origin's side and
 // looks along +y, pitched down. Objects stand apart (a gap of `object_gap`)
-// and inside the camera's view.
+// and inside the camera's view. In a street the LiDAR sits at the sphere's
+// centre (its radius above the ground) at the origin, the facade runs along x
+// on one side, and the objects stand around the sensor on the other.
 #pragma once
 
 #include <shapesac/core/random.hpp>
@@ -24,7 +28,7 @@
 
 namespace shapesac::sim {
 
-enum class ShapeSceneKind : std::uint8_t { Room, Tabletop };
+enum class ShapeSceneKind : std::uint8_t { Room, Tabletop, Street };
 
 struct ShapeSceneParams {
     ShapeSceneKind kind = ShapeSceneKind::Room;
@@ -41,6 +45,18 @@ struct ShapeSceneParams {
     double object_gap = 0.08;  ///< metres between objects' footprints
     double camera_height_min = 1.0, camera_height_max = 1.4;  ///< a robot's head camera (room)
     double camera_pitch_min_deg = 30.0, camera_pitch_max_deg = 45.0;
+    /// Street: poles from sign posts to lamp posts (capped: a post's top is
+    /// above every beam of the XT32 near the sensor, so it is rarely seen).
+    double pole_radius_min = 0.04, pole_radius_max = 0.15;
+    double pole_height_min = 2.0, pole_height_max = 4.0;
+    /// Street objects stand this far from the sensor: beyond the shell's
+    /// spurious returns (paper 002's r_fil = 0.35 m) and the lowest beam's
+    /// ground ring (0.5 m at -16 degrees from 0.145 m), within the range
+    /// where a 0.3 m cone still spans 8 of the 32 beams.
+    double street_range_min = 1.0, street_range_max = 5.0;
+    double facade_distance_min = 3.0, facade_distance_max = 6.0;
+    /// The sensor's height: paper 002's shell radius (the LiDAR at its centre).
+    double lidar_height = 0.145;
 };
 
 struct ShapeScene {
@@ -52,7 +68,7 @@ struct ShapeScene {
 namespace detail {
 
 /// Object kinds of a shape scene.
-enum class ShapeObject { Ball, StandingPipe, LyingPipe, Cone, Box };
+enum class ShapeObject { Ball, StandingPipe, LyingPipe, Cone, Box, Pole };
 
 /// Adds one object of `kind` on the support plane z = `base` at `at`
 /// (scale `s` on every size); false when its footprint does not fit.
@@ -91,6 +107,12 @@ bool add_shape_object(ShapeScene& out, Random& rng, const ShapeSceneParams& p, S
                 Primitive::cone({at.x(), at.y(), base + h}, -Eigen::Vector3d::UnitZ(), alpha, 0.1 * h, h, ObjectClass::Other)));
             return true;
         }
+        case ShapeObject::Pole: {
+            const double r = rng.uniform(p.pole_radius_min, p.pole_radius_max), h = rng.uniform(p.pole_height_min, p.pole_height_max);
+            if (!fits(at, r)) return false;
+            out.object_ids.push_back(out.scene.add(Primitive::cylinder(yaw_pose({at.x(), at.y(), base + h / 2}, yaw), r, h, ObjectClass::Other)));
+            return true;
+        }
         case ShapeObject::Box: {
             const Eigen::Vector3d size(s * rng.uniform(p.box_side_min, p.box_side_max), s * rng.uniform(p.box_side_min, p.box_side_max),
                                        s * rng.uniform(p.box_side_min, p.box_side_max));
@@ -104,8 +126,42 @@ bool add_shape_object(ShapeScene& out, Random& rng, const ShapeSceneParams& p, S
 
 }  // namespace detail
 
+/// A street around the LiDAR: the ground, a facade along x at y = d, and
+/// objects at free places between the sensor's near range and the facade
+/// (poles twice as often as any other kind: a street's commonest upright).
+inline ShapeScene make_street_scene(Random& rng, const ShapeSceneParams& params) {
+    ShapeScene out;
+    out.scene.add(Primitive::plane(Eigen::Vector3d::UnitZ(), 0.0, ObjectClass::Floor));
+    const double facade = rng.uniform(params.facade_distance_min, params.facade_distance_max);
+    out.scene.add(Primitive::plane(Eigen::Vector3d(0, -1, 0), facade, ObjectClass::Wall));
+    Eigen::Isometry3d sensor = Eigen::Isometry3d::Identity();
+    sensor.translation() = Eigen::Vector3d(0, 0, params.lidar_height);
+    sensor.linear() = Eigen::AngleAxisd(rng.uniform(0.0, 2 * 3.14159265358979323846), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    out.world_from_camera = sensor;
+    std::vector<std::pair<Eigen::Vector2d, double>> placed;
+    const auto fits = [&](const Eigen::Vector2d& at, double r) {
+        if (at.y() + r > facade - params.object_gap) return false;  // in front of the facade
+        for (const auto& [c, rc] : placed)
+            if ((c - at).norm() < r + rc + params.object_gap) return false;
+        placed.emplace_back(at, r);
+        return true;
+    };
+    constexpr detail::ShapeObject kinds[] = {detail::ShapeObject::Pole, detail::ShapeObject::Pole,      detail::ShapeObject::Cone,
+                                             detail::ShapeObject::Ball, detail::ShapeObject::LyingPipe, detail::ShapeObject::Box};
+    const int n = detail::uniform_int(rng, params.objects_min, params.objects_max);
+    for (int k = 0, tries = 0; k < n && tries < 50 * n; ++tries) {
+        const auto kind = kinds[rng.uniform_index(6)];
+        const double range = rng.uniform(params.street_range_min, params.street_range_max);
+        const double azimuth = rng.uniform(0.0, 2 * 3.14159265358979323846);
+        const Eigen::Vector2d at(range * std::cos(azimuth), range * std::sin(azimuth));
+        if (detail::add_shape_object(out, rng, params, kind, 0.0, 1.0, at, fits)) ++k;
+    }
+    return out;
+}
+
 /// A random scene of `params.kind`.
 inline ShapeScene make_shape_scene(Random& rng, const ShapeSceneParams& params = {}) {
+    if (params.kind == ShapeSceneKind::Street) return make_street_scene(rng, params);
     ShapeScene out;
     const bool room = params.kind == ShapeSceneKind::Room;
     out.scene.add(Primitive::plane(Eigen::Vector3d::UnitZ(), 0.0, ObjectClass::Floor));
