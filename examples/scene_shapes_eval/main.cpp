@@ -36,8 +36,8 @@ int main(int argc, char** argv) {
     std::string camera = "kinect", resolution = "vga";
     std::uint64_t seed = 1;
     app.add_option("--frames", frames, "scenes of each kind (default 20)")->check(CLI::Range(1, 100000));
-    app.add_option("--camera", camera, "kinect (noise, disparity steps, dropouts; the LiDAR's range noise) or ideal (exact depth and range)")
-        ->check(CLI::IsMember({"kinect", "ideal"}));
+    app.add_option("--camera", camera, "kinect or noisy (the Kinect's noise, disparity steps and dropouts; the LiDAR's range noise) or ideal (exact depth and range)")
+        ->check(CLI::IsMember({"kinect", "noisy", "ideal"}));
     std::vector<std::string> kinds{"room", "tabletop", "street"};
     app.add_option("--kinds", kinds, "the scene kinds to run (default room tabletop street)")->check(CLI::IsMember({"room", "tabletop", "street"}));
     app.add_option("--resolution", resolution, "vga (640 x 480) or qvga (320 x 240)")->check(CLI::IsMember({"vga", "qvga"}));

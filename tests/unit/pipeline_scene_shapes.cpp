@@ -394,12 +394,12 @@ TEST_CASE("scene shapes on simulated streets (LiDAR): the truths are the surface
         const auto t = run.score.total();
         INFO(counts_text(t));
         // Regression floors below what g++ and clang builds measure on these 6
-        // scenes (recall 0.67-0.77, precision 0.67-0.74, with or without the
-        // range noise); far below the target (docs/scene_shapes.md: duplicate
-        // ground planes, poles seen by a few columns).
-        CHECK(recall(t) >= 0.5);
-        CHECK(precision(t) >= 0.5);
-        CHECK(run.score.by_type[std::size_t(SceneShapeType::Plane)].found >= 10);  // ground and facade of (nearly) every scene: 14-15
+        // scenes (recall 0.70-0.75, precision 0.79-0.84, with or without the
+        // range noise); far below the target (docs/scene_shapes.md: a facade
+        // split in two by a pole in front of it, thin poles seen by a few columns).
+        CHECK(recall(t) >= 0.6);
+        CHECK(precision(t) >= 0.65);
+        CHECK(run.score.by_type[std::size_t(SceneShapeType::Plane)].found >= 10);  // ground and facade of (nearly) every scene: 13-15
         CHECK(run.score.by_type[std::size_t(SceneShapeType::Cylinder)].truths > 0);
     }
 }

@@ -55,6 +55,10 @@ struct ShapeSceneParams {
     /// where a 0.3 m cone still spans 8 of the 32 beams.
     double street_range_min = 1.0, street_range_max = 5.0;
     double facade_distance_min = 3.0, facade_distance_max = 6.0;
+    /// The building whose facade it is: a block of this length along the
+    /// street and height (a house to a five-storey block), 10 m deep.
+    double building_length_min = 10.0, building_length_max = 30.0;
+    double building_height_min = 6.0, building_height_max = 15.0;
     /// The sensor's height: paper 002's shell radius (the LiDAR at its centre).
     double lidar_height = 0.145;
 };
@@ -126,14 +130,18 @@ bool add_shape_object(ShapeScene& out, Random& rng, const ShapeSceneParams& p, S
 
 }  // namespace detail
 
-/// A street around the LiDAR: the ground, a facade along x at y = d, and
-/// objects at free places between the sensor's near range and the facade
-/// (poles twice as often as any other kind: a street's commonest upright).
+/// A street around the LiDAR: the ground, a building whose facade runs along
+/// x at y = d, and objects at free places between the sensor's near range
+/// and the facade (poles twice as often as any other kind: a street's
+/// commonest upright).
 inline ShapeScene make_street_scene(Random& rng, const ShapeSceneParams& params) {
     ShapeScene out;
     out.scene.add(Primitive::plane(Eigen::Vector3d::UnitZ(), 0.0, ObjectClass::Floor));
     const double facade = rng.uniform(params.facade_distance_min, params.facade_distance_max);
-    out.scene.add(Primitive::plane(Eigen::Vector3d(0, -1, 0), facade, ObjectClass::Wall));
+    const Eigen::Vector3d building(rng.uniform(params.building_length_min, params.building_length_max), 10.0,
+                                   rng.uniform(params.building_height_min, params.building_height_max));
+    const double along = rng.uniform(-0.3, 0.3) * building.x();  // the sensor somewhere along its middle
+    out.scene.add(Primitive::box(detail::yaw_pose({along, facade + building.y() / 2, building.z() / 2}, 0.0), building, ObjectClass::Wall));
     Eigen::Isometry3d sensor = Eigen::Isometry3d::Identity();
     sensor.translation() = Eigen::Vector3d(0, 0, params.lidar_height);
     sensor.linear() = Eigen::AngleAxisd(rng.uniform(0.0, 2 * 3.14159265358979323846), Eigen::Vector3d::UnitZ()).toRotationMatrix();
