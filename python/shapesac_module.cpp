@@ -16,9 +16,9 @@
 #include <shapesac/constraints/inlier_support.hpp>
 #include <shapesac/constraints/radius_range.hpp>
 #include <shapesac/io/read_input.hpp>
+#include <shapesac/io/result_json.hpp>
 #include <shapesac/kernels/finite_scan.hpp>
 #include <shapesac/kernels/narrow_columns.hpp>
-#include <shapesac/io/result_json.hpp>
 #include <shapesac/models/cuboid.hpp>
 #include <shapesac/models/cylinder.hpp>
 #include <shapesac/models/plane.hpp>
@@ -37,8 +37,8 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
-#include <limits>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -180,15 +180,16 @@ void add_columns(Input& in) {
 
 /// A float64 coordinate as float32, by IEEE 754's conversion: a value beyond
 /// float's range becomes +-inf (as NumPy's cast makes it), so that its row is
-/// dropped as non-finite, and NaN stays NaN. A plain cast, so the loop vectorises.
+/// dropped as non-finite, and NaN stays NaN (kernels/narrow_columns.hpp rounds
+/// the same way).
 static_assert(std::numeric_limits<float>::is_iec559 && std::numeric_limits<double>::is_iec559,
               "the float64 -> float32 conversion relies on IEEE 754 semantics");
 inline float narrow(double v) noexcept { return static_cast<float>(v); }
 
 /// An N x 3 float64 array as a new float32 one with contiguous x, y, z
-/// columns (Fortran order): one pass, and C order (NumPy's default) read
-/// without strides so that the loop vectorises. The rows that are not finite
-/// as float32 are counted on the way into `non_finite`.
+/// columns (Fortran order): one pass, C order (NumPy's default) by the
+/// kernel layer's vectorised conversion, any other layout through strides.
+/// The rows that are not finite as float32 are counted on the way into `non_finite`.
 py::array columns_of_doubles(const py::array& a, std::size_t& non_finite) {
     const py::ssize_t n = a.shape(0);
     py::array_t<float, py::array::f_style> out({n, py::ssize_t(3)});
@@ -605,9 +606,6 @@ std::vector<float> range_quality(const StridedCloudView& v) {
     return q;
 }
 
-/// Every model refined by `Refiner`: by default as the library refines it
-/// (LeastSquares: one least-squares refit of the final inliers), as
-/// `Msac<Plane<float>>(o)` and `shapesac fit --refiner least_squares` do.
 /// A sample-consensus engine by name: one of the five of fit_with, or
 /// MAGSAC++ (`builtin` empty), which brings its own refiner (sigma-consensus++).
 struct ConsensusEngine {
@@ -615,6 +613,9 @@ struct ConsensusEngine {
     std::optional<Estimator> builtin;
 };
 
+/// Every model refined by `Refiner`: by default as the library refines it
+/// (LeastSquares: one least-squares refit of the final inliers), as
+/// `Msac<Plane<float>>(o)` and `shapesac fit --refiner least_squares` do.
 template <class Model, class Refiner, class View, class C>
 Result<Model> run_engine(const ConsensusEngine& engine, const View& view, const ConsensusOptions& o, std::uint64_t seed, const C& constraint) {
     if (!engine.builtin) {
@@ -759,10 +760,9 @@ PyFitResult fit_model(const std::shared_ptr<const Input>& shared, const Input& i
     });
 }
 
-/// The points of `in` (and its normals) as a PointCloud: the cloud itself
-/// when it is one, else a copy (engine point i stays point i).
+/// The points of `in` (and its normals) copied into a PointCloud (engine
+/// point i stays point i); used where `in` is not a PointCloud already.
 PointCloud cloud_of(const Input& in) {
-    if (in.cloud) return *in.cloud;
     if (in.view->has_normals()) return PointCloud(PointMatrix(in.view->points()), PointMatrix(in.view->normals()));
     return PointCloud(PointMatrix(in.view->points()));
 }
