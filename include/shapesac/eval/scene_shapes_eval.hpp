@@ -261,7 +261,9 @@ inline double shape_scene_threshold(sim::ShapeSceneKind kind) noexcept { return 
 /// degree apart and columns 0.36 degrees apart put about 70 points on a pole
 /// 20 cm across at 5 m, the scene's far range (17 beams by 4 columns); smaller
 /// surfaces are counted apart, as every scene's are.
-inline std::size_t shape_scene_min_points(sim::ShapeSceneKind kind) noexcept { return kind == sim::ShapeSceneKind::Street ? 60 : 200; }
+inline std::size_t shape_scene_min_points(sim::ShapeSceneKind kind) noexcept {
+    return kind == sim::ShapeSceneKind::Street ? 60 : SceneShapesOptions{}.min_points;
+}
 
 /// The XT32 of paper 002 as the street scenes' LiDAR: without its shell's
 /// spurious returns (paper 002 filters them out by range before any fit);

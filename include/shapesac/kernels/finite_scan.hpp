@@ -9,11 +9,11 @@
 // does a quarter of that per instruction.
 #pragma once
 
+#include <shapesac/core/cloud_view.hpp>
 #include <shapesac/kernels/target.hpp>
 
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
 
 namespace shapesac::kernels {
 
@@ -22,11 +22,7 @@ namespace scalar {
 /// True when any of v[0, n) has an all-ones exponent (NaN or infinity).
 inline bool any_non_finite(const float* v, std::ptrdiff_t n) noexcept {
     std::uint32_t seen = 0;
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
-        std::uint32_t b;
-        std::memcpy(&b, v + i, sizeof b);
-        seen |= (b & 0x7f800000u) == 0x7f800000u ? 1u : 0u;
-    }
+    for (std::ptrdiff_t i = 0; i < n; ++i) seen |= shapesac::detail::non_finite_bit(v[i]);
     return seen != 0;
 }
 

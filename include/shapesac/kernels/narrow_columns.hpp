@@ -12,22 +12,14 @@
 // and does not vectorise the stride-3 reads.
 #pragma once
 
+#include <shapesac/core/cloud_view.hpp>
 #include <shapesac/kernels/target.hpp>
 
 #include <cstddef>
-#include <cstdint>
-#include <cstring>
 
 namespace shapesac::kernels {
 
 namespace scalar {
-
-/// 1 when the float has an all-ones exponent (NaN or infinity).
-inline std::size_t non_finite_float(float v) noexcept {
-    std::uint32_t b;
-    std::memcpy(&b, &v, sizeof b);
-    return (b & 0x7f800000u) == 0x7f800000u ? 1u : 0u;
-}
 
 /// Rows [0, n) of `rows` (x, y, z doubles, row after row) into the columns;
 /// returns the number of rows with a coordinate that is not finite as float.
@@ -37,7 +29,7 @@ inline std::size_t narrow_columns(const double* rows, std::ptrdiff_t n, float* x
         x[i] = static_cast<float>(rows[3 * i]);
         y[i] = static_cast<float>(rows[3 * i + 1]);
         z[i] = static_cast<float>(rows[3 * i + 2]);
-        bad += non_finite_float(x[i]) | non_finite_float(y[i]) | non_finite_float(z[i]);
+        bad += shapesac::detail::non_finite_row(x[i], y[i], z[i]);
     }
     return bad;
 }
