@@ -100,6 +100,84 @@ TEST_CASE("paper 003 pipeline: cups and boxes of simulated scenes against the tr
     CHECK(boxes.recall() >= 0.85);
 }
 
+TEST_CASE("paper 003 pipeline: a sphere competes with a solid's model on the same points") {
+    pipelines::TabletopObjectsOptions o;
+    Random rng(5);
+    const double thr = 0.005;
+    // The half of a 5 cm ball a camera above sees, and a 4 cm can's wall and lid; 2 mm noise.
+    Points3d ball(600, 3), can(600, 3);
+    for (Eigen::Index i = 0; i < 600; ++i) {
+        const double a = rng.uniform(0.0, 6.283185307179586), z = rng.uniform(0.0, 1.0);
+        const Eigen::Vector3d d(std::sqrt(1 - z * z) * std::cos(a), std::sqrt(1 - z * z) * std::sin(a), z);
+        ball.row(i) = (Eigen::Vector3d(0.1, 0.2, 0.05) + (0.05 + rng.normal(0.0, 0.002)) * d).transpose();
+        const double rho = i % 3 == 0 ? 0.04 * std::sqrt(rng.uniform(0.0, 1.0)) : 0.04 + rng.normal(0.0, 0.002);
+        can.row(i) << rho * std::cos(a), rho * std::sin(a), i % 3 == 0 ? 0.1 + rng.normal(0.0, 0.002) : rng.uniform(0.0, 0.1);
+    }
+    std::string why;
+    // A cylinder's cost on a ball is high (its band bends away from the wall); on a can, the noise's.
+    CHECK(pipelines::tabletop::sphere_explains_better(ball, thr, 0.3, o, 1, why));
+    CHECK(why.find("a ball or a bowl") != std::string::npos);
+    const auto s = pipelines::tabletop::sphere_rival(ball, thr, 0.3, o, 1);
+    CHECK(s.radius == doctest::Approx(0.05).epsilon(0.05));
+    CHECK(s.cost < 0.2);
+    why.clear();
+    CHECK_FALSE(pipelines::tabletop::sphere_explains_better(can, thr, 0.15, o, 1, why));
+    CHECK(why.empty());
+    CHECK(pipelines::tabletop::sphere_rival(can, thr, 0.15, o, 1).cost > 0.3);
+    // The samples: a sphere beating a model of cost c holds 1 - c of the points.
+    CHECK(pipelines::tabletop::samples_to_beat(0.2, 0.99, 400) == 9);
+    CHECK(pipelines::tabletop::samples_to_beat(1.0, 0.99, 400) == 400);
+    CHECK(pipelines::tabletop::samples_to_beat(0.0, 0.99, 400) == 1);
+}
+
+TEST_CASE("paper 003 pipeline: a ball or a blob is neither a cup nor a box, a can lying on its side is a cylinder") {
+    sim::TabletopParams prm;
+    prm.distractors_min = 1;
+    prm.distractors_max = 2;
+    prm.lying_cylinders_min = prm.lying_cylinders_max = 1;
+    std::size_t balls = 0, on_balls = 0, lying = 0, lying_found = 0;
+    for (std::uint64_t seed = 301; seed <= 324; ++seed) {
+        const Frame f = render_tabletop(seed, false, prm);
+        const auto r = pipelines::detect_tabletop_objects(f.frame.cloud);
+        CAPTURE(seed);
+        if (!r.table.found()) continue;
+        const auto ev = eval::evaluate_detections(f.truth.objects, as_eval(r), rule_for(f.truth));
+        std::vector<char> matched(r.objects.size(), 0);
+        for (const auto& [t, k] : ev.matches) {
+            matched[k] = 1;
+            const auto& truth = f.truth.objects[t];
+            // A lying cylinder: its axis across the table normal.
+            if (truth.object_class != sim::ObjectClass::Cup || std::abs(truth.rotation.col(2).dot(f.truth.table_plane->normal)) > 0.5) continue;
+            // (Matched as a cup: reported as a cylinder, not as the box Algorithm 2 alone makes of it.)
+            CHECK(std::abs(double(r.objects[k].radius) - truth.radius) < 0.012);
+        }
+        for (const auto& truth : f.truth.objects) {
+            if (truth.visible_points < 150) continue;
+            if (truth.object_class == sim::ObjectClass::Cup && std::abs(truth.rotation.col(2).dot(f.truth.table_plane->normal)) < 0.5) {
+                ++lying;
+                for (const auto& [t, k] : ev.matches) lying_found += &f.truth.objects[t] == &truth;
+            }
+            balls += truth.object_class == sim::ObjectClass::Other;  // a blob is three overlapping spheres
+        }
+        // An unmatched detection over a ball or a blob (within a sphere's radius and the
+        // matching rule's 5 cm of its centre) was taken for a cup or a box.
+        for (std::size_t k = 0; k < r.objects.size(); ++k) {
+            const auto over = [&](const sim::ObjectTruth& t) {
+                return t.object_class == sim::ObjectClass::Other && t.visible_points >= 150 &&
+                       (r.objects[k].center.cast<double>() - t.centre).norm() <= 0.5 * t.size.maxCoeff() + 0.05;
+            };
+            on_balls += !matched[k] && std::any_of(f.truth.objects.begin(), f.truth.objects.end(), over);
+        }
+    }
+    MESSAGE("spheres of balls and blobs in view: " << balls << ", detections on them: " << on_balls << "; lying cans: " << lying << ", found: " << lying_found);
+    REQUIRE(balls >= 30);
+    REQUIRE(lying >= 15);
+    // A sphere explains a ball better than a cylinder or a box does (sphere_rival.hpp):
+    // over 100 cluttered frames 5 % of the balls and blobs in view still draw a detection.
+    CHECK(double(on_balls) <= 0.15 * double(balls));
+    CHECK(double(lying_found) >= 0.6 * double(lying));
+}
+
 TEST_CASE("paper 003 pipeline: a noise-free cup and box are measured to millimetres") {
     sim::TabletopParams prm;
     prm.cups_min = prm.cups_max = 1;

@@ -11,8 +11,9 @@
 //           the regions it refuses (objects that touch, stack, lie down or
 //           hide each other) split into surfaces, grouped into solids by
 //           convexity and fitted as cuboids or cylinders in any pose
-//           (tabletop/surface_segments.hpp, solid_fit.hpp, solids.hpp); what
-//           each object stands on.
+//           (tabletop/surface_segments.hpp, solid_fit.hpp, solids.hpp); each
+//           object must explain its points better than a sphere (a ball is
+//           neither, tabletop/sphere_rival.hpp); what each object stands on.
 // Beyond the paper: the object points are limited to the table's convex
 // outline (the paper's false boxes on walls and chairs next to the table,
 // Sec. IV.B), and the band t and the inlier thresholds grow with the Kinect's
@@ -159,6 +160,7 @@ inline std::size_t paper_objects(const PointCloud& objects_cloud, const PointMat
         if (!obj) continue;
         for (const Index i : regions[c]) taken[std::size_t(i)] = 1;
         obj->points = points_of_members(objects_cloud, normals, seg, obj->members, tr, tt);
+        let_cylinder_compete(*obj, options, options.seed + 7919 * std::uint64_t(c) + 3);
         ++found;
         solids.push_back(std::move(*obj));
     }

@@ -14,6 +14,7 @@
 #include <shapesac/pipelines/tabletop/cup_check.hpp>
 #include <shapesac/pipelines/tabletop/options.hpp>
 #include <shapesac/pipelines/tabletop/region.hpp>
+#include <shapesac/pipelines/tabletop/sphere_rival.hpp>
 #include <shapesac/pipelines/tabletop/solids.hpp>
 
 #include <cmath>
@@ -82,6 +83,10 @@ inline std::optional<SolidObject> paper_region_object(const PointCloud& cloud, c
         why = "not a cup: " + why_cup + "; not a box: " + why_box;
         return std::nullopt;
     }
+    // A ball's circle on the table passes the cup's tests, its rounded top a
+    // one-faced box's (sphere_rival.hpp).
+    const double thr = f.shape == SolidShape::Cylinder ? cup_thr : box_thr;
+    if (sphere_explains_better(q, thr, f.cost, o, seed + 2, why)) return std::nullopt;
     obj.bottom = 0.0;
     obj.top = height;
     obj.lo = lo.cast<double>();
@@ -89,6 +94,26 @@ inline std::optional<SolidObject> paper_region_object(const PointCloud& cloud, c
     obj.paper = true;
     obj.members.assign(region.begin(), region.end());
     return obj;
+}
+
+/// Algorithm 2's box is made of planes, and a can lying on its side passes
+/// it: its top is a strip within the inlier distance of a plane, its flanks
+/// two more. Where the region holds a curved piece of the surface split, a
+/// cylinder in any pose (fit_solid_cylinder) competes with the box on the
+/// region's points, and the lower cost is the object, as between a cup and a
+/// box above; the cylinder is then judged like any solid (the see-through test).
+inline void let_cylinder_compete(SolidObject& obj, const TabletopObjectsOptions& o, std::uint64_t seed) {
+    if (obj.fit.shape != SolidShape::Cuboid || obj.points.curved < o.segmentation.min_curved_points) return;
+    std::string why;
+    const double threshold = o.threshold_at(mean_depth(obj.points), o.cup_threshold);
+    auto cylinder = fit_solid_cylinder(obj.points, threshold, o, seed, why);
+    // The split can part a lying can's wall into narrow flat strips and thin
+    // curved bands between them: hypotheses from every point as well.
+    const auto from_all = fit_solid_cylinder(obj.points, threshold, o, seed + 1, why, true);
+    if (from_all && (!cylinder || from_all->cost < cylinder->cost)) cylinder = from_all;
+    if (!cylinder || cylinder->cost >= obj.fit.cost || cylinder->size.z() > o.object_edge_max) return;
+    obj.fit = *cylinder;
+    obj.paper = false;
 }
 
 }  // namespace shapesac::pipelines::tabletop

@@ -464,16 +464,17 @@ inline std::optional<SolidFit> fit_solid_cuboid(const SolidPoints& s, double thr
     return fit;
 }
 
-/// The solid as a cylinder, or nothing (and `why`).
+/// The solid as a cylinder, or nothing (and `why`). `every_point_a_wall`:
+/// hypotheses from every point, not only the curved pieces.
 inline std::optional<SolidFit> fit_solid_cylinder(const SolidPoints& s, double threshold, const TabletopObjectsOptions& o, std::uint64_t seed,
-                                                  std::string& why) {
+                                                  std::string& why, bool every_point_a_wall = false) {
     const Eigen::Index n = s.q.rows();
     // The wall: the curved pieces (a short wide tin seen from above shows
     // mostly its lid). A far cup's wall can come out of the split as narrow
     // "faces" (the depth noise's distance spans a third of its circle): with
     // no curved piece, every point is a wall candidate, and the share, the
     // arc and the wall's normals below decide. The flat ends count in the share.
-    const bool walls_only = s.curved >= o.segmentation.min_curved_points;
+    const bool walls_only = !every_point_a_wall && s.curved >= o.segmentation.min_curved_points;
     PointMatrix pts, nrm;
     if (!detail::wall_samples(s, walls_only, o.max_fit_points, pts, nrm)) {
         why = "too few normals";

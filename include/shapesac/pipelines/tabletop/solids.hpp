@@ -15,6 +15,7 @@
 #include <shapesac/pipelines/tabletop/options.hpp>
 #include <shapesac/pipelines/tabletop/region.hpp>
 #include <shapesac/pipelines/tabletop/solid_fit.hpp>
+#include <shapesac/pipelines/tabletop/sphere_rival.hpp>
 #include <shapesac/pipelines/tabletop/surface_graph.hpp>
 #include <shapesac/pipelines/tabletop/surface_segments.hpp>
 
@@ -109,7 +110,12 @@ inline std::optional<SolidObject> classify_solid(const SolidPoints& s, double de
     }
     SolidObject obj;
     // Both hold (a short can seen from above, a box with rounded edges): the lower cost.
-    obj.fit = box && (!cylinder || box->cost <= cylinder->cost) ? *box : *cylinder;
+    const bool box_wins = box && (!cylinder || box->cost <= cylinder->cost);
+    obj.fit = box_wins ? *box : *cylinder;
+    // And it must beat a sphere: a ball passes a cylinder's tests, and its
+    // rounded top a box's with one face (sphere_rival.hpp).
+    const double thr = o.threshold_at(depth, box_wins ? o.box_threshold : o.cup_threshold);
+    if (sphere_explains_better(s.q, thr, obj.fit.cost, o, seed + 2, why)) return std::nullopt;
     obj.points = s;
     obj.bottom = bottom;
     obj.top = top;
