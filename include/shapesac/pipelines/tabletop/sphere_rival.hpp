@@ -1,4 +1,4 @@
-// shapesac/pipelines/tabletop/sphere_rival.hpp — is a cylinder's solid a ball?
+// shapesac/pipelines/tabletop/sphere_rival.hpp — is a cup or a box a ball?
 //
 // A ball on the table has a circle for its silhouette, and the band of it a
 // camera sees lies within a Kinect's inlier distance of a cylinder whose
@@ -14,10 +14,10 @@
 #pragma once
 
 #include <shapesac/consensus/estimators.hpp>
+#include <shapesac/consensus/stopping/adaptive_stopping.hpp>
 #include <shapesac/core/cloud_view.hpp>
 #include <shapesac/models/sphere.hpp>
 #include <shapesac/pipelines/tabletop/options.hpp>
-#include <shapesac/pipelines/tabletop/region.hpp>
 
 #include <Eigen/Core>
 
@@ -37,15 +37,9 @@ struct SphereRival {
 /// Samples enough to draw, with probability `confidence`, one all-inlier
 /// 4-point sample of a sphere that beats a model of cost `cost`: every point
 /// off the sphere adds 1 to its cost, so such a sphere holds at least 1 - cost
-/// of the points (the standard count, Fischler & Bolles 1981; Hartley &
-/// Zisserman Eq. 4.18). At most `cap`.
+/// of the points (the engine's adaptive count, Fischler & Bolles 1981). At most `cap`.
 inline std::size_t samples_to_beat(double cost, double confidence, std::size_t cap) {
-    const double w = 1.0 - cost;
-    if (!(w > 0.0)) return cap;
-    const double all_in = w * w * w * w;
-    if (all_in >= 1.0) return 1;
-    const double k = std::ceil(std::log(1.0 - confidence) / std::log(1.0 - all_in));
-    return std::size_t(std::clamp(k, 1.0, double(cap)));
+    return std::min(cap, shapesac::detail::required_samples(1.0 - cost, Sphere<float>::kSampleSize, confidence));
 }
 
 /// The best sphere through `q` (rows x, y, z in any frame) by MSAC, sampled to
@@ -57,8 +51,10 @@ SphereRival sphere_rival(const Eigen::MatrixBase<Derived>& q, double threshold, 
     SphereRival out;
     const Eigen::Index n = q.rows();
     if (n < 4) return out;
-    const PointMatrix all = q.template cast<float>();
-    const PointMatrix sample = strided_rows(all, o.max_fit_points);
+    // Hypotheses from an even stride through the rows (as strided_rows), copied once.
+    const Eigen::Index m = std::min<Eigen::Index>(n, Eigen::Index(o.max_fit_points));
+    PointMatrix sample(m, 3);
+    for (Eigen::Index k = 0; k < m; ++k) sample.row(k) = q.row(k * n / m).template cast<float>();
     const ConsensusOptions co(threshold, o.confidence, samples_to_beat(to_beat, o.confidence, o.max_iterations));
     const auto r = Msac<Sphere<float>>(co).fit(view_of(sample), seed);
     if (!r.found()) return out;
