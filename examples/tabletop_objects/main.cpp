@@ -32,6 +32,7 @@
 #include <exception>
 #include <map>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -108,6 +109,9 @@ int evaluate(const fs::path& dir, std::size_t groups, std::size_t limit, std::si
     std::vector<Row> rows(groups);
     std::vector<double> ms;
     std::size_t no_table = 0, distractors = 0, on_distractors = 0;
+    struct {
+        std::size_t reported = 0, on_distractors = 0, on_cups_boxes = 0, on_nothing = 0;
+    } unidentified;
     for (std::size_t s = 0; s < scenes.size(); ++s) {
         eval::print_progress(s, scenes.size());
         const sim::GroundTruth truth = sim::read_ground_truth(scenes[s].string());
@@ -138,6 +142,24 @@ int evaluate(const fs::path& dir, std::size_t groups, std::size_t limit, std::si
                     ++on_distractors;
                     break;
                 }
+        }
+        // Unidentified objects (neither cuboid nor cylinder): on a distractor,
+        // on a cup or box the solids missed, or on nothing (by their points' centroid).
+        for (const auto& u : r.unidentified) {
+            Eigen::Vector3d c = Eigen::Vector3d::Zero();
+            for (const Index i : u.indices) c += cloud.point(i).cast<double>();
+            c /= double(std::max<std::size_t>(1, u.indices.size()));
+            const sim::ObjectTruth* near = nullptr;
+            double best = std::numeric_limits<double>::infinity();
+            for (const auto& t : truth.objects) {
+                const double d = (t.centre - c).norm();
+                if (t.visible_points > 0 && d <= 0.5 * t.size.maxCoeff() + 0.05 && d < best) best = d, near = &t;
+            }
+            ++unidentified.reported;
+            if (!near) ++unidentified.on_nothing;
+            else if (near->object_class == sim::ObjectClass::Other) ++unidentified.on_distractors;
+            else if (near->object_class == sim::ObjectClass::Cup || near->object_class == sim::ObjectClass::Box) ++unidentified.on_cups_boxes;
+            else ++unidentified.on_nothing;
         }
         Row& row = rows[s * groups / scenes.size()];
         ++row.frames;
@@ -176,6 +198,8 @@ int evaluate(const fs::path& dir, std::size_t groups, std::size_t limit, std::si
     std::printf("frames without a table: %zu; time per frame: mean %.2f ms, median %.2f ms\n", no_table, mean, ms[ms.size() / 2]);
     if (distractors > 0)
         std::printf("distractors (balls, blobs) in view: %zu; false detections on them: %zu\n", distractors, on_distractors);
+    std::printf("unidentified objects (neither cuboid nor cylinder): %zu; on distractors %zu, on cups or boxes %zu, on nothing %zu\n",
+                unidentified.reported, unidentified.on_distractors, unidentified.on_cups_boxes, unidentified.on_nothing);
     return 0;
 }
 
@@ -183,8 +207,8 @@ int evaluate(const fs::path& dir, std::size_t groups, std::size_t limit, std::si
 /// recall per OSD category (eval/labelled_detection.hpp), by the overlap
 /// criterion and by paper 003's, and the table found or not.
 int evaluate_labelled(const std::vector<fs::path>& files, const pipelines::TabletopObjectsOptions& options, const fs::path& pictures) {
-    std::map<eval::OsdCategory, eval::LabelledCounts> per;
-    std::map<eval::OsdCategory, std::size_t> frames, tables;
+    std::map<eval::OsdCategory, eval::LabelledCounts> per, identified;
+    std::map<eval::OsdCategory, std::size_t> frames, tables, unidentified;
     std::vector<double> ms;
     for (std::size_t f = 0; f < files.size(); ++f) {
         eval::print_progress(f, files.size());
@@ -193,11 +217,16 @@ int evaluate_labelled(const std::vector<fs::path>& files, const pipelines::Table
             detail::throw_invalid(files[f].string() + ": no per-point label field (an mOSD frame has one)");
         const auto r = pipelines::detect_tabletop_objects(data.cloud, options);
         ms.push_back(r.elapsed_ms);
+        // Every object reported once: the cuboids and cylinders claim their
+        // objects first, then the unidentified ones (neither).
         std::vector<std::vector<Index>> dets;
         for (const auto& o : r.objects) dets.push_back(o.indices);
         const auto c = eval::osd_category_of_name(files[f].stem().string());
+        identified[c] += eval::evaluate_labelled_detections(data.fields.label, dets);
+        for (const auto& o : r.unidentified) dets.push_back(o.indices);
         const auto counts = eval::evaluate_labelled_detections(data.fields.label, dets);
         per[c] += counts;
+        unidentified[c] += r.unidentified.size();
         ++frames[c];
         // The table is found when nearly all its inliers carry a table label.
         std::size_t on_table = 0;
@@ -215,22 +244,28 @@ int evaluate_labelled(const std::vector<fs::path>& files, const pipelines::Table
     std::printf("Labelled frames: %zu; a detection is true when >= 50 %% of its points are one object's and it holds >= 50 %% of that object's "
                 "points (paper 003: >= 95 %% both ways)\n",
                 files.size());
-    std::printf("%-10s %6s %6s %7s %6s %6s %6s | %9s %7s | %9s %7s\n", "category", "frames", "tables", "objects", "found", "true", "false",
-                "precision", "recall", "paper P", "paper R");
-    eval::LabelledCounts all;
-    std::size_t all_frames = 0, all_tables = 0;
-    const auto row = [](const char* name, std::size_t fr, std::size_t tb, const eval::LabelledCounts& k) {
-        std::printf("%-10s %6zu %6zu %7zu %6zu %6zu %6zu | %8s%% %6s%% | %8s%% %6s%%\n", name, fr, tb, k.objects, k.detections, k.true_detections,
-                    k.false_detections(), percent(k.precision()).c_str(), percent(k.recall()).c_str(), percent(k.strict_precision()).c_str(),
-                    percent(k.strict_recall()).c_str());
+    std::printf("found: cuboids, cylinders and unidentified objects (unid: of them, neither cuboid nor cylinder); "
+                "the last two columns: cuboids and cylinders alone\n");
+    std::printf("%-10s %6s %6s %7s %6s %5s %6s %6s | %9s %7s | %9s %7s | %9s %7s\n", "category", "frames", "tables", "objects", "found", "unid",
+                "true", "false", "precision", "recall", "paper P", "paper R", "solids P", "solids R");
+    eval::LabelledCounts all, all_identified;
+    std::size_t all_frames = 0, all_tables = 0, all_unidentified = 0;
+    const auto row = [](const char* name, std::size_t fr, std::size_t tb, std::size_t unid, const eval::LabelledCounts& k,
+                        const eval::LabelledCounts& solids) {
+        std::printf("%-10s %6zu %6zu %7zu %6zu %5zu %6zu %6zu | %8s%% %6s%% | %8s%% %6s%% | %8s%% %6s%%\n", name, fr, tb, k.objects, k.detections, unid,
+                    k.true_detections, k.false_detections(), percent(k.precision()).c_str(), percent(k.recall()).c_str(),
+                    percent(k.strict_precision()).c_str(), percent(k.strict_recall()).c_str(), percent(solids.precision()).c_str(),
+                    percent(solids.recall()).c_str());
     };
     for (const auto& [c, k] : per) {
-        row(eval::to_string(c), frames[c], tables[c], k);
+        row(eval::to_string(c), frames[c], tables[c], unidentified[c], k, identified[c]);
         all += k;
+        all_identified += identified[c];
         all_frames += frames[c];
         all_tables += tables[c];
+        all_unidentified += unidentified[c];
     }
-    row("all", all_frames, all_tables, all);
+    row("all", all_frames, all_tables, all_unidentified, all, all_identified);
     std::sort(ms.begin(), ms.end());
     double mean = 0;
     for (const double v : ms) mean += v;
@@ -328,6 +363,9 @@ int main(int argc, char** argv) {
                 std::printf("box (on %s): centre (%.3f, %.3f, %.3f) m, size %.3f x %.3f x %.3f m, %zu points, inlier share %.2f\n", on.c_str(), o.center.x(),
                             o.center.y(), o.center.z(), o.size.x(), o.size.y(), o.size.z(), o.indices.size(), o.inlier_share);
         }
+        for (const auto& u : r.unidentified)
+            std::printf("unidentified (neither cuboid nor cylinder): centre (%.3f, %.3f, %.3f) m, footprint %.3f x %.3f m, height %.3f m, %zu points\n",
+                        u.center.x(), u.center.y(), u.center.z(), u.size.x(), u.size.y(), u.height, u.indices.size());
         for (const auto& why : r.rejected) std::printf("not an object: %s\n", why.c_str());
         if (!r.message.empty()) std::printf("%s\n", r.message.c_str());
         std::printf("%zu solids, %.2f ms\n", r.clusters, r.elapsed_ms);

@@ -13,7 +13,9 @@
 //           convexity and fitted as cuboids or cylinders in any pose
 //           (tabletop/surface_segments.hpp, solid_fit.hpp, solids.hpp); each
 //           object must explain its points better than a sphere (a ball is
-//           neither, tabletop/sphere_rival.hpp); what each object stands on.
+//           neither, tabletop/sphere_rival.hpp); what each object stands on;
+//           what is left standing on the table, neither cuboid nor cylinder,
+//           reported apart as unidentified (tabletop/unidentified.hpp).
 // Beyond the paper: the object points are limited to the table's convex
 // outline (the paper's false boxes on walls and chairs next to the table,
 // Sec. IV.B), and the band t and the inlier thresholds grow with the Kinect's
@@ -33,6 +35,7 @@
 #include <shapesac/spatial/euclidean_clustering.hpp>
 #include <shapesac/pipelines/tabletop/surface_graph.hpp>
 #include <shapesac/pipelines/tabletop/surface_segments.hpp>
+#include <shapesac/pipelines/tabletop/unidentified.hpp>
 #include <shapesac/spatial/normal_estimation.hpp>
 
 #include <Eigen/Geometry>
@@ -86,6 +89,9 @@ struct DetectedObject {
 struct TabletopObjectsResult {
     TablePlaneResult table;
     std::vector<DetectedObject> objects;  ///< in the order of their solids (largest first)
+    /// Objects on the table that are neither cuboid nor cylinder (a bowl, a
+    /// ball, a bag): never cups or boxes, but there (tabletop/unidentified.hpp).
+    std::vector<UnidentifiedObject> unidentified;
     std::size_t clusters = 0;             ///< solids examined (surfaces grouped by convexity)
     std::vector<std::string> rejected;    ///< per solid that is neither a cuboid nor a cylinder: why
     std::string message;                  ///< why nothing was found; empty when objects were
@@ -290,6 +296,7 @@ inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, co
     tabletop::assign_support(solids, options);
     tabletop::claim_leftovers(graph, seg.label, solids, 2 * options.segmentation.absorb_rings);
     for (const tabletop::SolidObject& s : solids) out.objects.push_back(tabletop::as_detected(s, sensor_from_table, object_points, options));
+    out.unidentified = tabletop::unidentified_objects(objects_cloud, refused, solids, tr, tt, sensor_from_table, object_points, options);
     if (out.objects.empty())
         return finish("no cup, box or cylinder among " + std::to_string(out.clusters) + " solids" +
                       (out.rejected.empty() ? std::string() : " (last: " + out.rejected.back() + ")"));
