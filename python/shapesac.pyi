@@ -92,6 +92,8 @@ class PipelineResult:
     regions: int
     inliers: Any  # index array (table, objects); a count (ground)
     object_points: List[npt.NDArray[np.int64]]
+    unidentified: List[Dict[str, Any]]  # TabletopObjects: neither cuboid nor cylinder
+    unidentified_points: List[npt.NDArray[np.int64]]
     message: str
     time_ms: float
     # GroundNormal

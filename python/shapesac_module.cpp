@@ -995,6 +995,9 @@ PyDoc tabletop_objects(py::handle cloud, std::optional<std::vector<double>> intr
     py::list pts;
     for (const auto& obj : r.objects) pts.append(source_rows(obj.indices, pc));
     d.extra["object_points"] = pts;
+    py::list unidentified_pts;
+    for (const auto& obj : r.unidentified) unidentified_pts.append(source_rows(obj.indices, pc));
+    d.extra["unidentified_points"] = unidentified_pts;
     return d;
 }
 

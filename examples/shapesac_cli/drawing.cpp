@@ -24,6 +24,7 @@ Rgb colour_of(PointClass c) {
         case PointClass::Plane: return {230, 30, 30};
         case PointClass::Cylinder: return {40, 200, 70};
         case PointClass::Box: return {40, 110, 240};
+        case PointClass::Other: return {230, 190, 40};
         case PointClass::None: break;
     }
     return {150, 150, 150};

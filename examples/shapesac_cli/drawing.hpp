@@ -20,7 +20,8 @@
 
 namespace shapesac::cli {
 
-enum class PointClass : std::uint8_t { None = 0, Plane = 1, Cylinder = 2, Box = 3 };
+/// Other: an object that is neither (the unidentified objects of `objects`).
+enum class PointClass : std::uint8_t { None = 0, Plane = 1, Cylinder = 2, Box = 3, Other = 4 };
 
 /// What the drawing shows, one entry per point of the input cloud.
 struct Overlay {

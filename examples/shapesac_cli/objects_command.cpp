@@ -40,14 +40,17 @@ CommandOutput ObjectsCommand::run(const LoadedInput& input) const {
     std::uint32_t label = 2;
     for (const auto& o : result.objects)
         out.overlay.mark(o.indices, o.shape == pipelines::SolidShape::Cylinder ? PointClass::Cylinder : PointClass::Box, label++);
+    for (const auto& o : result.unidentified) out.overlay.mark(o.indices, PointClass::Other, label++);
     return out;
 }
 
 std::string ObjectsCommand::summary(const nlohmann::json& doc) const {
     std::size_t cups = 0, boxes = 0, cylinders = 0;
     for (const auto& o : doc["objects"]) (o["label"] == "cup" ? cups : o["label"] == "box" ? boxes : cylinders)++;
-    char buf[128];
-    std::snprintf(buf, sizeof buf, "; %zu cup(s), %zu box(es), %zu other cylinder(s), %.2f ms", cups, boxes, cylinders, doc["time_ms"].get<double>());
+    const std::size_t unidentified = doc.contains("unidentified") ? doc["unidentified"].size() : 0;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "; %zu cup(s), %zu box(es), %zu other cylinder(s), %zu unidentified, %.2f ms", cups, boxes, cylinders, unidentified,
+                  doc["time_ms"].get<double>());
     std::string s = doc["input"].get<std::string>() + ": " + table_summary(doc["table"], doc) + buf;
     if (cups + boxes + cylinders == 0 && doc.contains("message")) s += " (" + doc["message"].get<std::string>() + ")";
     for (const auto& o : doc["objects"]) {

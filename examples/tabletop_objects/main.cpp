@@ -76,6 +76,11 @@ void write_overlay(const fs::path& file, const PointCloud& cloud, const pipeline
             p[2] = cylinder ? shade / 2 : 240;
         }
     }
+    for (const auto& u : r.unidentified)  // neither cuboid nor cylinder: yellow
+        for (const Index i : u.indices) {
+            std::uint8_t* p = px(i);
+            p[0] = 230, p[1] = 190, p[2] = 40;
+        }
     io::write_png_rgb(file, w, h, rgb);
 }
 
@@ -307,7 +312,7 @@ int main(int argc, char** argv) {
     app.add_option("--intrinsics", intrinsics, "FX,FY,CX,CY of a depth image (default: Kinect v1)");
     app.add_option("--depth-scale", depth_scale, "metres per depth unit (default 0.001)");
     app.add_option("--gravity", gravity, "X,Y,Z gravity in the camera frame (an accelerometer); replaces the pitch range");
-    app.add_option("--output", output, "write the frame with the table (red), cups (green) and boxes (blue) to this PNG");
+    app.add_option("--output", output, "write the frame with the table (red), cylinders (green), boxes (blue) and unidentified objects (yellow) to this PNG");
     app.add_option("--object-height-max", options.object_height_max, "T: object points lie below it (m)");
     app.add_option("--table-band", options.table_band, "t: points below it belong to the table (m)");
     app.add_option("--seed", options.seed, "random seed of the estimators");

@@ -9,8 +9,9 @@
 // less one object, and never below the targets (precision >= 95 %, recall
 // >= 90 %) where it meets them: a change that loses two objects in a
 // category, or one where the figure sits at its target, fails here.
-// Cylindric recall is short of its target (the bowls, neither cups nor
-// cylinders, are refused). docs/tabletop_objects.md has the table.
+// The detections are the cuboids and cylinders, then the unidentified
+// objects (neither: the bowls), as `--evaluate` counts them; the solids
+// alone must keep their own floors. docs/tabletop_objects.md has the table.
 #include <doctest/doctest.h>
 #include <support/real_data.hpp>
 
@@ -25,7 +26,7 @@
 using namespace shapesac;
 
 TEST_CASE("paper 003 pipeline on the 45 mOSD learn scenes: precision and recall per OSD category") {
-    std::map<eval::OsdCategory, eval::LabelledCounts> per;
+    std::map<eval::OsdCategory, eval::LabelledCounts> per, solids;
     std::size_t files = 0, tables = 0;
     for (int n = 0; n <= 44; ++n) {
         const std::string name = "mosd-learn/learn" + std::to_string(n) + ".pcd";
@@ -54,6 +55,22 @@ TEST_CASE("paper 003 pipeline on the 45 mOSD learn scenes: precision and recall 
             CHECK(std::abs(o.rotation.determinant() - 1.f) < 1e-3f);
             CHECK(o.support < int(r.objects.size()));
         }
+        solids[eval::osd_category(true, n)] += eval::evaluate_labelled_detections(label, dets);
+        std::vector<char> taken(label.size(), 0);
+        for (const auto& d : dets)
+            for (const Index i : d) taken[std::size_t(i)] = 1;
+        for (const auto& u : r.unidentified) {
+            // Neither a cuboid nor a cylinder, on the table, physical, and none of an object's points.
+            CHECK(!u.indices.empty());
+            CHECK(!u.why.empty());
+            CHECK(u.height > 0.f);
+            CHECK(u.size.maxCoeff() <= 0.5f);
+            CHECK(std::abs(u.rotation.determinant() - 1.f) < 1e-3f);
+            std::size_t shared = 0;
+            for (const Index i : u.indices) shared += taken[std::size_t(i)];
+            CHECK(shared == 0);
+            dets.push_back(u.indices);
+        }
         per[eval::osd_category(true, n)] += eval::evaluate_labelled_detections(label, dets);
     }
     if (files == 0) SHAPESAC_SKIP("no mOSD learn scene under " << test::real_data_dir().string());
@@ -62,14 +79,17 @@ TEST_CASE("paper 003 pipeline on the 45 mOSD learn scenes: precision and recall 
     struct Floor {
         eval::OsdCategory category;
         double precision, recall;
+        double solids_precision, solids_recall;  ///< the cuboids and cylinders alone
     };
-    // Now: boxes 100 % / 100 %, stacked 100 % / 100 %, occluded 100 % / 100 %, cylindric 97.1 % / 86.8 %.
-    const Floor floors[] = {{eval::OsdCategory::Boxes, 0.95, 0.97},
-                            {eval::OsdCategory::Stacked, 0.95, 0.95},
-                            {eval::OsdCategory::Occluded, 0.95, 0.93},
-                            {eval::OsdCategory::Cylindric, 0.95, 0.84}};
+    // Now, every object: boxes 100 % / 100 %, stacked 95.2 % / 100 %, occluded 100 % / 100 %, cylindric 97.4 % / 100 %;
+    // the solids alone: 100 / 100, 100 / 100, 100 / 100, 97.1 / 86.8 (the 5 bowls are unidentified objects).
+    const Floor floors[] = {{eval::OsdCategory::Boxes, 0.95, 0.97, 0.95, 0.97},
+                            {eval::OsdCategory::Stacked, 0.95, 0.95, 0.95, 0.95},
+                            {eval::OsdCategory::Occluded, 0.95, 0.93, 0.95, 0.93},
+                            {eval::OsdCategory::Cylindric, 0.95, 0.97, 0.95, 0.84}};
     for (const Floor& f : floors) {
         const eval::LabelledCounts& k = per[f.category];
+        const eval::LabelledCounts& alone = solids[f.category];
         const std::string category = eval::to_string(f.category);
         CAPTURE(category);
         MESSAGE(category << ": " << k.objects << " objects, " << k.detections << " reported, " << k.true_detections
@@ -78,6 +98,8 @@ TEST_CASE("paper 003 pipeline on the 45 mOSD learn scenes: precision and recall 
         CHECK(k.objects > 0);
         CHECK(k.precision() >= f.precision);
         CHECK(k.recall() >= f.recall);
+        CHECK(alone.precision() >= f.solids_precision);
+        CHECK(alone.recall() >= f.solids_recall);
     }
 }
 

@@ -130,12 +130,12 @@ TEST_CASE("paper 003 pipeline: a sphere competes with a solid's model on the sam
     CHECK(pipelines::tabletop::samples_to_beat(0.0, 0.99, 400) == 1);
 }
 
-TEST_CASE("paper 003 pipeline: a ball or a blob is neither a cup nor a box, a can lying on its side is a cylinder") {
+TEST_CASE("paper 003 pipeline: a ball or a blob is neither a cup nor a box but an unidentified object, a can lying on its side is a cylinder") {
     sim::TabletopParams prm;
     prm.distractors_min = 1;
     prm.distractors_max = 2;
     prm.lying_cylinders_min = prm.lying_cylinders_max = 1;
-    std::size_t balls = 0, on_balls = 0, lying = 0, lying_found = 0;
+    std::size_t balls = 0, on_balls = 0, lying = 0, lying_found = 0, unidentified = 0, unidentified_on_distractors = 0;
     for (std::uint64_t seed = 301; seed <= 324; ++seed) {
         const Frame f = render_tabletop(seed, false, prm);
         const auto r = pipelines::detect_tabletop_objects(f.frame.cloud);
@@ -168,8 +168,26 @@ TEST_CASE("paper 003 pipeline: a ball or a blob is neither a cup nor a box, a ca
             };
             on_balls += !matched[k] && std::any_of(f.truth.objects.begin(), f.truth.objects.end(), over);
         }
+        // The unidentified objects (neither cuboid nor cylinder) lie on a ball, a blob
+        // or a cup or box the solids missed, by their points' centroid: never on nothing.
+        for (const auto& u : r.unidentified) {
+            Eigen::Vector3d c = Eigen::Vector3d::Zero();
+            for (const Index i : u.indices) c += f.frame.cloud.point(i).cast<double>();
+            c /= double(u.indices.size());
+            const auto near = [&](const sim::ObjectTruth& t) {
+                return t.visible_points > 0 && (c - t.centre).norm() <= 0.5 * t.size.maxCoeff() + 0.05;
+            };
+            const auto on = std::find_if(f.truth.objects.begin(), f.truth.objects.end(), near);
+            CHECK(on != f.truth.objects.end());
+            if (on != f.truth.objects.end()) unidentified_on_distractors += on->object_class == sim::ObjectClass::Other;
+            ++unidentified;
+        }
     }
-    MESSAGE("spheres of balls and blobs in view: " << balls << ", detections on them: " << on_balls << "; lying cans: " << lying << ", found: " << lying_found);
+    MESSAGE("spheres of balls and blobs in view: " << balls << ", detections on them: " << on_balls << "; lying cans: " << lying << ", found: " << lying_found
+                                                    << "; unidentified objects: " << unidentified << ", on balls and blobs: " << unidentified_on_distractors);
+    // Here: 26 unidentified objects, 25 on balls and blobs; over 100 cluttered frames 119, 110 on balls and blobs, 9 on missed cups and boxes.
+    CHECK(double(unidentified_on_distractors) >= 0.8 * double(unidentified));
+    CHECK(double(unidentified_on_distractors) >= 0.35 * double(balls));  // measured 25 of 51 spheres (a blob is three)
     REQUIRE(balls >= 30);
     REQUIRE(lying >= 15);
     // A sphere explains a ball better than a cylinder or a box does (sphere_rival.hpp):

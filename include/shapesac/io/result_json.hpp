@@ -138,12 +138,26 @@ inline nlohmann::json objects_json(const std::vector<pipelines::DetectedObject>&
     return a;
 }
 
+/// One object that is neither cuboid nor cylinder: "label" ("unidentified"),
+/// "center", "size" (its footprint's extents along the first two columns of
+/// "rotation", then its height), "rotation" (camera from object, column 2
+/// the table normal), "height", "support" ("table"), "points", "why" (why its
+/// largest piece is neither a cuboid nor a cylinder).
+inline nlohmann::json unidentified_json(const pipelines::UnidentifiedObject& o) {
+    return nlohmann::json{{"label", "unidentified"},        {"center", vec_json(o.center)}, {"size", vec_json(o.size)},
+                          {"rotation", matrix_json(o.rotation)}, {"height", number_json(o.height)}, {"support", "table"},
+                          {"points", o.indices.size()},       {"why", o.why}};
+}
+
 /// The document of `shapesac objects`, less "input": {"table", "objects",
-/// "message" (when the pipeline gave one), "regions" (solids examined), "time_ms"}.
+/// "unidentified" (objects that are neither cuboid nor cylinder), "message"
+/// (when the pipeline gave one), "regions" (solids examined), "time_ms"}.
 inline nlohmann::json objects_result_json(const pipelines::TabletopObjectsResult& result) {
     nlohmann::json doc;
     doc["table"] = table_json(result.table);
     doc["objects"] = objects_json(result.objects);
+    doc["unidentified"] = nlohmann::json::array();
+    for (const auto& o : result.unidentified) doc["unidentified"].push_back(unidentified_json(o));
     if (!result.message.empty()) doc["message"] = result.message;
     doc["regions"] = result.clusters;
     doc["time_ms"] = result.elapsed_ms;
