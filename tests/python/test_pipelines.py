@@ -66,6 +66,15 @@ def test_objects_on_real_frames_equal_the_tool(data_dir, cli, scene):
     r = shapesac.tabletop_objects(shapesac.read(str(f)))
     same_document(r.to_dict(), cli("objects", f))
     assert len(r.to_dict()["objects"]) >= 1
+    # Each unidentified object (learn36's bowl) comes with its points, none of them an object's.
+    d = r.to_dict()
+    assert len(r.unidentified_points) == len(d["unidentified"])
+    taken = set(np.concatenate(r.object_points).tolist())
+    for u, pts in zip(d["unidentified"], r.unidentified_points):
+        assert u["label"] == "unidentified" and u["support"] == "table"
+        assert len(pts) == u["points"] > 0 and not taken.intersection(pts.tolist())
+    if scene == "learn36.pcd":
+        assert len(d["unidentified"]) == 1
 
 
 def test_ground_on_kitti_equals_the_tool(data_dir, cli):

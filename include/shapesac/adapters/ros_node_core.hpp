@@ -138,9 +138,9 @@ struct NodeOutput {
     std::string json;
     /// plane / table / objects' table / ground: n.p + d = 0, n toward the sensor.
     std::optional<Eigen::Vector4d> plane;
-    std::vector<NodeMarker> markers;  ///< table outline, cylinders, boxes (table and objects)
+    std::vector<NodeMarker> markers;  ///< table outline, cylinders, boxes, unidentified objects (table and objects)
     /// The inlier points with a `label` channel: 1 the plane (table, ground
-    /// band), 2.. the objects in the order of the JSON's "objects".
+    /// band), 2.. the objects in the order of the JSON's "objects", then its "unidentified".
     PointCloud inliers;
     io::PointFields inlier_fields;
     NodeDiagnostics diagnostics;
@@ -205,6 +205,21 @@ inline NodeMarker object_marker(const pipelines::DetectedObject& o, int id) {
         m.scale = o.size.cast<double>();
         m.rgba = {0.1f, 0.3f, 0.9f, 0.8f};  // blue
     }
+    return m;
+}
+
+/// An object that is neither cuboid nor cylinder: its footprint's box, up from the table.
+inline NodeMarker unidentified_marker(const pipelines::UnidentifiedObject& o, int id) {
+    NodeMarker m;
+    m.id = id;
+    m.position = o.center.cast<double>();
+    m.type = NodeMarker::Type::Cube;
+    m.ns = "unidentified";
+    Eigen::Matrix3d r = o.rotation.cast<double>();
+    if (r.determinant() < 0) r.col(2) = -r.col(2);
+    m.orientation = Eigen::Quaterniond(r).normalized();
+    m.scale = o.size.cast<double>();
+    m.rgba = {0.9f, 0.75f, 0.15f, 0.6f};  // yellow, as the tool's drawing
     return m;
 }
 
@@ -399,6 +414,10 @@ private:
         for (const auto& obj : r.objects) {
             detail::append_labelled(cloud, obj.indices, label++, pts, labels);
             out.markers.push_back(detail::object_marker(obj, id++));
+        }
+        for (const auto& u : r.unidentified) {
+            detail::append_labelled(cloud, u.indices, label++, pts, labels);
+            out.markers.push_back(detail::unidentified_marker(u, id++));
         }
         detail::set_inliers(out, pts, std::move(labels));
         out.diagnostics.stop_reason = !r.table.found() ? "not_found" : r.objects.empty() ? "no_objects" : "found";
