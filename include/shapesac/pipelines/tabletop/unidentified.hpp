@@ -229,30 +229,43 @@ inline std::vector<UnidentifiedObject> unidentified_objects(const PointCloud& ob
     std::vector<Eigen::Vector3d> q(std::size_t(objects_cloud.size()));
     for (Index i = 0; i < objects_cloud.size(); ++i) q[std::size_t(i)] = tr * objects_cloud.point(i).cast<double>() + tt;
     std::vector<char> owned(q.size(), 0);
-    std::unordered_set<std::int64_t> object_cells;
-    std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> object_boxes;
-    for (const SolidObject& s : objects) {
-        Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-        for (const std::int32_t i : s.members) {
-            owned[std::size_t(i)] = 1;
-            const Eigen::Vector3d& p = q[std::size_t(i)];
-            lo = lo.cwiseMin(p.head<2>()), hi = hi.cwiseMax(p.head<2>());
-            const std::int64_t c = detail::footprint_cell(p, cell);
-            for (int dx = -1; dx <= 1; ++dx)
-                for (int dy = -1; dy <= 1; ++dy) object_cells.insert(detail::cell_moved(c, dx, dy));
-        }
-        if (!s.members.empty()) object_boxes.emplace_back(lo, hi);
-    }
+    for (const SolidObject& s : objects)
+        for (const std::int32_t i : s.members) owned[std::size_t(i)] = 1;
     std::vector<FootprintGroup> groups = detail::touching_groups(refused, owned, q, cell);
     detail::join_within_width(groups, double(o.cluster_tolerance));
-    for (FootprintGroup& G : groups) {
+    // The tests that need no other object first.
+    std::vector<double> tops;
+    std::vector<std::size_t> kept;
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+        const FootprintGroup& G = groups[g];
         if (G.members.size() < o.min_cluster_points || G.bottom > o.support_tolerance || G.width() > o.object_edge_max) continue;
         std::vector<double> z(G.members.size());
         for (std::size_t k = 0; k < z.size(); ++k) z[k] = q[std::size_t(G.members[k])].z();
         const double top = quantile_pair(z, 0.01, 0.99).second;
         if (top > o.object_height_max + 0.5 * o.height_slack) continue;
+        kept.push_back(g);
+        tops.push_back(top);
+    }
+    if (kept.empty()) return out;
+    // The found objects' footprints: their cells grown by one, and their boxes.
+    std::unordered_set<std::int64_t> seen_cells, object_cells;
+    std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> object_boxes;
+    for (const SolidObject& s : objects) {
+        Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+        for (const std::int32_t i : s.members) {
+            const Eigen::Vector3d& p = q[std::size_t(i)];
+            lo = lo.cwiseMin(p.head<2>()), hi = hi.cwiseMax(p.head<2>());
+            seen_cells.insert(detail::footprint_cell(p, cell));
+        }
+        if (!s.members.empty()) object_boxes.emplace_back(lo, hi);
+    }
+    for (const std::int64_t c : seen_cells)
+        for (int dx = -1; dx <= 1; ++dx)
+            for (int dy = -1; dy <= 1; ++dy) object_cells.insert(detail::cell_moved(c, dx, dy));
+    for (std::size_t k = 0; k < kept.size(); ++k) {
+        const FootprintGroup& G = groups[kept[k]];
         if (detail::under_or_over_an_object(G, object_cells, object_boxes)) continue;
-        out.push_back(detail::as_unidentified(G, q, top, sensor_from_table, object_points));
+        out.push_back(detail::as_unidentified(G, q, tops[k], sensor_from_table, object_points));
     }
     return out;
 }
