@@ -62,7 +62,7 @@ namespace tabletop {
 /// A group of refused pieces: its points in the objects' cloud and on the table.
 struct FootprintGroup {
     std::vector<std::int32_t> members;
-    std::vector<std::int64_t> cells;  ///< footprint cells, sorted, unique
+    std::vector<std::uint64_t> cells;  ///< footprint cells, sorted, unique
     Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
     Eigen::Vector2d hi = Eigen::Vector2d::Constant(-std::numeric_limits<double>::infinity());
     double bottom = std::numeric_limits<double>::infinity();
@@ -74,14 +74,22 @@ struct FootprintGroup {
 
 namespace detail {
 
-inline std::int64_t footprint_cell(const Eigen::Vector3d& q, double cell) {
-    const auto cx = std::int64_t(std::floor(q.x() / cell)), cy = std::int64_t(std::floor(q.y() / cell));
-    return (cx << 32) ^ (cy & 0xffffffff);
+/// A footprint cell's key: its two 32-bit cell coordinates (wrapped, as
+/// unsigned) packed into 64 bits.
+inline std::uint64_t pack_cell(std::int64_t cx, std::int64_t cy) {
+    return (std::uint64_t(std::uint32_t(cx)) << 32) | std::uint64_t(std::uint32_t(cy));
 }
 
-inline std::int64_t cell_moved(std::int64_t c, int dx, int dy) {
-    const std::int64_t cx = c >> 32, cy = std::int64_t(std::int32_t(c & 0xffffffff));
-    return ((cx + dx) << 32) ^ ((cy + dy) & 0xffffffff);
+inline std::int64_t unpack_coordinate(std::uint32_t u) { return u >= 0x80000000u ? std::int64_t(u) - 0x100000000LL : std::int64_t(u); }
+
+inline std::uint64_t footprint_cell(const Eigen::Vector3d& q, double cell) {
+    // Clamped to 32 bits before the conversion: a cell beyond is as far from the table as any.
+    const auto coordinate = [cell](double v) { return std::int64_t(std::clamp(std::floor(v / cell), -2147483648.0, 2147483647.0)); };
+    return pack_cell(coordinate(q.x()), coordinate(q.y()));
+}
+
+inline std::uint64_t cell_moved(std::uint64_t c, int dx, int dy) {
+    return pack_cell(unpack_coordinate(std::uint32_t(c >> 32)) + dx, unpack_coordinate(std::uint32_t(c & 0xffffffffu)) + dy);
 }
 
 inline double box_area(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
@@ -99,11 +107,11 @@ inline std::vector<FootprintGroup> touching_groups(const std::vector<RefusedSoli
                                                    const std::vector<Eigen::Vector3d>& q, double cell) {
     std::vector<int> parent(refused.size());
     std::iota(parent.begin(), parent.end(), 0);
-    std::unordered_map<std::int64_t, int> cell_piece;
+    std::unordered_map<std::uint64_t, int> cell_piece;
     for (std::size_t g = 0; g < refused.size(); ++g)
         for (const std::int32_t i : refused[g].members) {
             if (owned[std::size_t(i)]) continue;
-            const std::int64_t c = footprint_cell(q[std::size_t(i)], cell);
+            const std::uint64_t c = footprint_cell(q[std::size_t(i)], cell);
             for (int dx = -1; dx <= 1; ++dx)
                 for (int dy = -1; dy <= 1; ++dy)
                     if (const auto it = cell_piece.find(cell_moved(c, dx, dy)); it != cell_piece.end())
@@ -165,10 +173,10 @@ inline void join_within_width(std::vector<FootprintGroup>& groups, double slack)
 /// More than half of the group over or under a found object: by its
 /// footprint cells against the objects' (grown by a cell), or by its
 /// footprint box inside one object's.
-inline bool under_or_over_an_object(const FootprintGroup& G, const std::unordered_set<std::int64_t>& object_cells,
+inline bool under_or_over_an_object(const FootprintGroup& G, const std::unordered_set<std::uint64_t>& object_cells,
                                     const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& object_boxes) {
     std::size_t inside = 0;
-    for (const std::int64_t c : G.cells) inside += object_cells.count(c);
+    for (const std::uint64_t c : G.cells) inside += object_cells.count(c);
     if (2 * inside > G.cells.size()) return true;
     const double area = box_area(G.lo, G.hi);
     if (area <= 0) return false;
@@ -248,7 +256,7 @@ inline std::vector<UnidentifiedObject> unidentified_objects(const PointCloud& ob
     }
     if (kept.empty()) return out;
     // The found objects' footprints: their cells grown by one, and their boxes.
-    std::unordered_set<std::int64_t> seen_cells, object_cells;
+    std::unordered_set<std::uint64_t> seen_cells, object_cells;
     std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> object_boxes;
     for (const SolidObject& s : objects) {
         Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
@@ -259,7 +267,7 @@ inline std::vector<UnidentifiedObject> unidentified_objects(const PointCloud& ob
         }
         if (!s.members.empty()) object_boxes.emplace_back(lo, hi);
     }
-    for (const std::int64_t c : seen_cells)
+    for (const std::uint64_t c : seen_cells)
         for (int dx = -1; dx <= 1; ++dx)
             for (int dy = -1; dy <= 1; ++dy) object_cells.insert(detail::cell_moved(c, dx, dy));
     for (std::size_t k = 0; k < kept.size(); ++k) {
