@@ -28,6 +28,7 @@
 #include <shapesac/pipelines/tabletop/options.hpp>
 #include <shapesac/pipelines/tabletop/region.hpp>
 #include <shapesac/pipelines/tabletop/solids.hpp>
+#include <shapesac/spatial/euclidean_clustering.hpp>
 
 #include <Eigen/Eigenvalues>
 
@@ -35,7 +36,6 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <numeric>
 #include <string>
 #include <unordered_map>
 #include <unordered_set>
@@ -97,32 +97,25 @@ inline double box_area(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
     return e.x() * e.y();
 }
 
-inline int find_root(std::vector<int>& parent, int a) {
-    while (parent[std::size_t(a)] != a) a = parent[std::size_t(a)] = parent[std::size_t(parent[std::size_t(a)])];
-    return a;
-}
-
 /// The refused pieces' free points grouped by touching footprints.
 inline std::vector<FootprintGroup> touching_groups(const std::vector<RefusedSolid>& refused, const std::vector<char>& owned,
                                                    const std::vector<Eigen::Vector3d>& q, double cell) {
-    std::vector<int> parent(refused.size());
-    std::iota(parent.begin(), parent.end(), 0);
-    std::unordered_map<std::uint64_t, int> cell_piece;
+    spatial::detail::DisjointSets pieces(refused.size());
+    std::unordered_map<std::uint64_t, Index> cell_piece;
     for (std::size_t g = 0; g < refused.size(); ++g)
         for (const std::int32_t i : refused[g].members) {
             if (owned[std::size_t(i)]) continue;
             const std::uint64_t c = footprint_cell(q[std::size_t(i)], cell);
             for (int dx = -1; dx <= 1; ++dx)
                 for (int dy = -1; dy <= 1; ++dy)
-                    if (const auto it = cell_piece.find(cell_moved(c, dx, dy)); it != cell_piece.end())
-                        parent[std::size_t(find_root(parent, int(g)))] = find_root(parent, it->second);
-            cell_piece[c] = int(g);
+                    if (const auto it = cell_piece.find(cell_moved(c, dx, dy)); it != cell_piece.end()) pieces.unite(Index(g), it->second);
+            cell_piece[c] = Index(g);
         }
     std::vector<int> group_of(refused.size(), -1);
     std::vector<FootprintGroup> groups;
     std::vector<char> seen(owned.size(), 0);
     for (std::size_t g = 0; g < refused.size(); ++g) {
-        const int root = find_root(parent, int(g));
+        const auto root = pieces.find(Index(g));
         if (group_of[std::size_t(root)] < 0) group_of[std::size_t(root)] = int(groups.size()), groups.emplace_back();
         FootprintGroup& G = groups[std::size_t(group_of[std::size_t(root)])];
         std::size_t added = 0;
