@@ -98,19 +98,17 @@ inline std::optional<SolidObject> paper_region_object(const PointCloud& cloud, c
 
 /// Algorithm 2's box is made of planes, and a can lying on its side passes
 /// it: its top is a strip within the inlier distance of a plane, its flanks
-/// two more. Where the region holds a curved piece of the surface split, a
-/// cylinder in any pose (fit_solid_cylinder) competes with the box on the
-/// region's points, and the lower cost is the object, as between a cup and a
-/// box above; the cylinder is then judged like any solid (the see-through test).
+/// two more. A cylinder in any pose (fit_rival_cylinder) competes with every
+/// box the paper's test finds, on the region's points, and the lower cost is
+/// the object, as between a cup and a box above; the cylinder is then judged
+/// like any solid (the see-through test). A far can's wall can come out of
+/// the split with no curved piece at all (its smoothed normals make it flat
+/// strips), so the competition does not wait for one.
 inline void let_cylinder_compete(SolidObject& obj, const TabletopObjectsOptions& o, std::uint64_t seed) {
-    if (obj.fit.shape != SolidShape::Cuboid || obj.points.curved < o.segmentation.min_curved_points) return;
+    if (obj.fit.shape != SolidShape::Cuboid) return;
     std::string why;
     const double threshold = o.threshold_at(mean_depth(obj.points), o.cup_threshold);
-    auto cylinder = fit_solid_cylinder(obj.points, threshold, o, seed, why);
-    // The split can part a lying can's wall into narrow flat strips and thin
-    // curved bands between them: hypotheses from every point as well.
-    const auto from_all = fit_solid_cylinder(obj.points, threshold, o, seed + 1, why, true);
-    if (from_all && (!cylinder || from_all->cost < cylinder->cost)) cylinder = from_all;
+    const auto cylinder = fit_rival_cylinder(obj.points, threshold, obj.fit.cost, o, seed, why);
     if (!cylinder || cylinder->cost >= obj.fit.cost || cylinder->size.z() > o.object_edge_max) return;
     obj.fit = *cylinder;
     obj.paper = false;

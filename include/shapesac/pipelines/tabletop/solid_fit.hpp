@@ -543,4 +543,29 @@ inline std::optional<SolidFit> fit_solid_cylinder(const SolidPoints& s, double t
     return fit;
 }
 
+/// The solid as a cylinder that competes with a box of cost `rival_cost`
+/// (infinite: no box holds): from the curved pieces' hypotheses first, then,
+/// where a box holds and those find no cylinder or a costlier one, from every
+/// point's as well, and the lower cost of the two. The surface split can part
+/// a lying can's wall into narrow flat strips with thin curved bands between
+/// them: the bands alone then miss its axis, and the strips pass as a box's
+/// faces. Where no box holds, the search from every point is not made: the
+/// solid is then no box, and what only that search would call a cylinder
+/// (blobs of balls) stays unidentified.
+inline std::optional<SolidFit> fit_rival_cylinder(const SolidPoints& s, double threshold, double rival_cost, const TabletopObjectsOptions& o,
+                                                  std::uint64_t seed, std::string& why) {
+    auto cylinder = fit_solid_cylinder(s, threshold, o, seed, why);
+    // With too few curved points the first fit already drew from every point.
+    const bool walls_only = s.curved >= o.segmentation.min_curved_points;
+    if (!walls_only || !std::isfinite(rival_cost) || (cylinder && cylinder->cost < rival_cost)) return cylinder;
+    std::string why_all;
+    auto from_all = fit_solid_cylinder(s, threshold, o, seed + 1, why_all, true);
+    if (!from_all) return cylinder;
+    if (!cylinder || from_all->cost < cylinder->cost) {
+        why.clear();
+        return from_all;
+    }
+    return cylinder;
+}
+
 }  // namespace shapesac::pipelines::tabletop

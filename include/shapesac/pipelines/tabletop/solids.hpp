@@ -20,6 +20,7 @@
 #include <shapesac/pipelines/tabletop/surface_segments.hpp>
 
 #include <algorithm>
+#include <limits>
 #include <map>
 #include <cmath>
 #include <optional>
@@ -95,7 +96,8 @@ inline std::optional<SolidObject> classify_solid(const SolidPoints& s, double de
     }
     std::string why_box, why_cylinder;
     auto box = fit_solid_cuboid(s, o.threshold_at(depth, o.box_threshold), o, why_box);
-    auto cylinder = fit_solid_cylinder(s, o.threshold_at(depth, o.cup_threshold), o, seed, why_cylinder);
+    const double box_cost = box ? box->cost : std::numeric_limits<double>::infinity();
+    auto cylinder = fit_rival_cylinder(s, o.threshold_at(depth, o.cup_threshold), box_cost, o, seed, why_cylinder);
     if (box && box->size.maxCoeff() > o.object_edge_max) {
         why_box = "an edge of " + std::to_string(box->size.maxCoeff()) + " m (longer than object_edge_max)";
         box.reset();
