@@ -291,6 +291,7 @@ inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, co
     tabletop::drop_see_through(solids, frame_view, refused);
     tabletop::join_refused(refused, solids, frame_view, options, options.seed + 15485863);
     tabletop::split_stacked(refused, solids, frame_view, options, options.seed + 32452843);
+    tabletop::split_stacked_boxes(solids, frame_view, options, options.seed + 49979687);
     for (const tabletop::RefusedSolid& f : refused) out.rejected.push_back(f.why);
     tabletop::merge_parts(solids, frame_view, options, options.seed + 104729);
     tabletop::assign_support(solids, options);

@@ -21,6 +21,7 @@
 #include <cmath>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace shapesac::pipelines::tabletop {
@@ -75,44 +76,93 @@ inline std::vector<double> lower_tops(const SolidPoints& s, double top, const Ta
     return heights;
 }
 
+/// Solid `s` (points of the objects' cloud `members`) cut at the first of
+/// `heights` that leaves two objects no visible point refutes: the points up
+/// to the height (within the fit's threshold) the lower one, those above it
+/// the upper one. Nothing where no cut does.
+inline std::optional<std::pair<SolidObject, SolidObject>> cut_at_lower_top(const SolidPoints& s, const std::vector<std::int32_t>& members,
+                                                                           const std::vector<double>& heights, const SeeThroughFrame& frame,
+                                                                           const TabletopObjectsOptions& o, std::uint64_t seed) {
+    const Eigen::Index n = s.q.rows();
+    const double band = o.threshold_at(mean_depth(s), o.box_threshold);
+    for (const double height : heights) {
+        std::vector<char> below(std::size_t(n), 0), above(std::size_t(n), 0);
+        std::vector<std::int32_t> low_members, high_members;
+        for (Eigen::Index i = 0; i < n; ++i) {
+            const bool low = s.q(i, 2) <= height + band;
+            (low ? below : above)[std::size_t(i)] = 1;
+            (low ? low_members : high_members).push_back(members[std::size_t(i)]);
+        }
+        if (low_members.size() < o.min_cluster_points || high_members.size() < o.min_cluster_points) continue;
+        std::string why;
+        const SolidPoints lower = subset_of(s, below), upper = subset_of(s, above);
+        auto a = classify_solid(lower, mean_depth(lower), o, seed, why);
+        auto b = classify_solid(upper, mean_depth(upper), o, seed + 1, why);
+        std::size_t through = 0;
+        if (!a || !b || !solid_holds(a->fit, low_members, frame, through) || !solid_holds(b->fit, high_members, frame, through)) continue;
+        a->members = std::move(low_members);
+        b->members = std::move(high_members);
+        return std::make_pair(std::move(*a), std::move(*b));
+    }
+    return std::nullopt;
+}
+
 /// Refused solids cut at a lower top into two objects, each no visible
 /// point refutes; the cut parts replace the solid in `objects`.
 inline void split_stacked(std::vector<RefusedSolid>& refused, std::vector<SolidObject>& objects, const SeeThroughFrame& frame,
                           const TabletopObjectsOptions& o, std::uint64_t seed) {
     for (std::size_t k = 0; k < refused.size();) {
         const SolidPoints& s = refused[k].points;
-        const Eigen::Index n = s.q.rows();
-        std::vector<double> z(static_cast<std::size_t>(n));
-        for (Eigen::Index i = 0; i < n; ++i) z[std::size_t(i)] = s.q(i, 2);
+        std::vector<double> z(static_cast<std::size_t>(s.q.rows()));
+        for (Eigen::Index i = 0; i < s.q.rows(); ++i) z[std::size_t(i)] = s.q(i, 2);
         const double top = upper_quantile(z, 0.99);
-        const double band = o.threshold_at(mean_depth(s), o.box_threshold);
-        bool cut = false;
-        for (const double height : lower_tops(s, top, o)) {
-            std::vector<char> below(std::size_t(n), 0), above(std::size_t(n), 0);
-            std::vector<std::int32_t> low_members, high_members;
-            for (Eigen::Index i = 0; i < n; ++i) {
-                const bool low = s.q(i, 2) <= height + band;
-                (low ? below : above)[std::size_t(i)] = 1;
-                (low ? low_members : high_members).push_back(refused[k].members[std::size_t(i)]);
-            }
-            if (low_members.size() < o.min_cluster_points || high_members.size() < o.min_cluster_points) continue;
-            std::string why;
-            const SolidPoints lower = subset_of(s, below), upper = subset_of(s, above);
-            auto a = classify_solid(lower, mean_depth(lower), o, seed + 2 * k, why);
-            auto b = classify_solid(upper, mean_depth(upper), o, seed + 2 * k + 1, why);
-            std::size_t through = 0;
-            if (!a || !b || !solid_holds(a->fit, low_members, frame, through) || !solid_holds(b->fit, high_members, frame, through)) continue;
-            a->members = std::move(low_members);
-            b->members = std::move(high_members);
-            objects.push_back(std::move(*a));
-            objects.push_back(std::move(*b));
-            cut = true;
-            break;
-        }
-        if (cut)
-            refused.erase(refused.begin() + std::ptrdiff_t(k));
-        else
+        auto parts = cut_at_lower_top(s, refused[k].members, lower_tops(s, top, o), frame, o, seed + 2 * k);
+        if (!parts) {
             ++k;
+            continue;
+        }
+        objects.push_back(std::move(parts->first));
+        objects.push_back(std::move(parts->second));
+        refused.erase(refused.begin() + std::ptrdiff_t(k));
+    }
+}
+
+/// Whether most points of the horizontal faces of `s` at `height` (within
+/// `band`) lie inside the box `f` by more than `band`: the camera sees a
+/// box's surface, never its inside, so such a face refutes the one box and
+/// is the top of a lower object, the box above standing on it.
+inline bool face_inside_box(const SolidPoints& s, const SolidFit& f, double height, double band, double cos_tol) {
+    const Eigen::Vector3d h = 0.5 * f.size - Eigen::Vector3d::Constant(band);
+    if ((h.array() <= 0).any()) return false;
+    std::size_t on = 0, inside = 0;
+    for (Eigen::Index i = 0; i < s.q.rows(); ++i) {
+        const int k = s.face[std::size_t(i)];
+        if (k < 0 || std::abs(s.faces[std::size_t(k)].normal.z()) < cos_tol || std::abs(s.q(i, 2) - height) > band) continue;
+        ++on;
+        const Eigen::Vector3d local = f.rotation.transpose() * (s.q.row(i).transpose() - f.center);
+        inside += (local.cwiseAbs().array() < h.array()).all();
+    }
+    return 2 * inside > on;
+}
+
+/// Upright boxes that hold a lower top inside them (a box stacked on
+/// another, both taken as one box by Algorithm 2 on their region or by the
+/// solids) cut there into two objects, as refused solids are (split_stacked).
+inline void split_stacked_boxes(std::vector<SolidObject>& objects, const SeeThroughFrame& frame, const TabletopObjectsOptions& o, std::uint64_t seed) {
+    const double cos_tol = std::cos(deg_to_rad(o.face_angle_tolerance_deg));
+    const std::size_t count = objects.size();
+    for (std::size_t k = 0; k < count; ++k) {
+        const SolidObject& obj = objects[k];
+        if (obj.fit.shape != SolidShape::Cuboid || !obj.fit.upright) continue;
+        const double band = o.threshold_at(mean_depth(obj.points), o.box_threshold);
+        std::vector<double> inside;
+        for (const double height : lower_tops(obj.points, obj.top, o))
+            if (face_inside_box(obj.points, obj.fit, height, band, cos_tol)) inside.push_back(height);
+        if (inside.empty()) continue;
+        auto parts = cut_at_lower_top(obj.points, obj.members, inside, frame, o, seed + 2 * k);
+        if (!parts) continue;
+        objects[k] = std::move(parts->first);
+        objects.push_back(std::move(parts->second));
     }
 }
 
