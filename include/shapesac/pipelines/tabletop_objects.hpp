@@ -82,6 +82,9 @@ struct DetectedObject {
     Eigen::Matrix3f rotation = Eigen::Matrix3f::Identity();
     Eigen::Vector3f axis = Eigen::Vector3f::UnitZ();  ///< cylinders: the axis (camera frame, pointing up from the table)
     int support = -1;            ///< what it stands on: -1 the table, else the index of the object below
+    /// It stands on another object and reaches past the crop (T + height_slack):
+    /// `height` and `size` are those of its part below the crop, a lower bound.
+    bool cut_at_crop = false;
     std::vector<Index> indices;  ///< its points, ascending indices into the input cloud
     double inlier_share = 0.0;   ///< share of its points on the cylinder / the box's faces
 };
@@ -123,6 +126,7 @@ inline DetectedObject as_detected(const SolidObject& s, const Eigen::Isometry3d&
     d.axis = d.rotation.col(2);
     d.radius = float(f.radius);
     d.support = s.support;
+    d.cut_at_crop = s.cut_at_crop;
     d.inlier_share = f.inlier_share;
     // The vertical extent: the half extents projected on the table normal.
     d.height = float((f.rotation.transpose() * Eigen::Vector3d::UnitZ()).cwiseAbs().dot(f.size));
@@ -291,6 +295,7 @@ inline TabletopObjectsResult detect_tabletop_objects(const PointCloud& cloud, co
     tabletop::drop_see_through(solids, frame_view, refused);
     tabletop::join_refused(refused, solids, frame_view, options, options.seed + 15485863);
     tabletop::split_stacked(refused, solids, frame_view, options, options.seed + 32452843);
+    tabletop::loads_past_crop(refused, solids, frame_view, options, options.seed + 67867967);
     tabletop::split_stacked_boxes(solids, frame_view, options, options.seed + 49979687);
     for (const tabletop::RefusedSolid& f : refused) out.rejected.push_back(f.why);
     tabletop::merge_parts(solids, frame_view, options, options.seed + 104729);

@@ -38,6 +38,9 @@ struct SolidObject {
     Eigen::Vector2d lo = Eigen::Vector2d::Zero(), hi = Eigen::Vector2d::Zero();  ///< its footprint's box on the table
     int support = -1;                   ///< -1: the table; else the index of the object it stands on
     bool paper = false;                 ///< found by paper 003's test on a whole region (paper_check.hpp), standing on the table
+    /// It stands on another object and reaches past the crop (T + height_slack):
+    /// its height and size are those of the part below the crop.
+    bool cut_at_crop = false;
 };
 
 /// Points of the objects' cloud (`members`) in the table frame (rotation
@@ -84,13 +87,14 @@ inline SolidPoints solid_points(const PointCloud& cloud, const PointMatrix& norm
 /// One solid as an object, or nothing and why. `depth`: its mean distance
 /// from the sensor (the thresholds grow with the depth noise).
 inline std::optional<SolidObject> classify_solid(const SolidPoints& s, double depth, const TabletopObjectsOptions& o, std::uint64_t seed,
-                                                 std::string& why) {
+                                                 std::string& why, bool past_crop = false) {
     const Eigen::Index n = s.q.rows();
     std::vector<double> z(static_cast<std::size_t>(n));
     for (Eigen::Index i = 0; i < n; ++i) z[std::size_t(i)] = s.q(i, 2);
     const auto [bottom, top] = quantile_pair(z, 0.01, 0.99);
     // Line 3 of Algorithm 2: HeighObject <= ThreHeObject (a solid reaching the crop is taller).
-    if (top > o.object_height_max + 0.5 * o.height_slack) {
+    // (`past_crop`: a load on another object, cut by the crop: stacked_split.hpp.)
+    if (!past_crop && top > o.object_height_max + 0.5 * o.height_slack) {
         why = "taller than T";
         return std::nullopt;
     }

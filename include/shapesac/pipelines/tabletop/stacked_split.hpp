@@ -166,4 +166,51 @@ inline void split_stacked_boxes(std::vector<SolidObject>& objects, const SeeThro
     }
 }
 
+/// Whether most points of `s` lie over the footprint of one of the first
+/// `found` objects, its lowest points (`bottom`) at that object's top.
+inline bool rests_on_found(const SolidPoints& s, double bottom, const std::vector<SolidObject>& objects, std::size_t found,
+                           const TabletopObjectsOptions& o) {
+    for (std::size_t b = 0; b < found; ++b) {
+        const SolidObject& under = objects[b];
+        if (std::abs(under.top - bottom) > o.support_tolerance) continue;
+        std::size_t over = 0;
+        for (Eigen::Index i = 0; i < s.q.rows(); ++i)
+            over += s.q(i, 0) >= under.lo.x() && s.q(i, 0) <= under.hi.x() && s.q(i, 1) >= under.lo.y() && s.q(i, 1) <= under.hi.y();
+        if (2 * over > std::size_t(s.q.rows())) return true;
+    }
+    return false;
+}
+
+/// Paper 003 bounds an object's height by T, not a stack's: a box standing
+/// on another can reach past the crop (T + height_slack), and Step 4 cuts its
+/// top off; its solid is then refused as taller than T. A refused solid
+/// that reaches the crop and rests on an object found (its lowest points at
+/// that object's top, most of it over that object's footprint) is such a
+/// load, not a wall or a person behind the table (they rise from the
+/// table's height, beside the objects): it is judged like any solid with the
+/// T test waived, and marked cut_at_crop (its height is the part below the crop).
+inline void loads_past_crop(std::vector<RefusedSolid>& refused, std::vector<SolidObject>& objects, const SeeThroughFrame& frame,
+                            const TabletopObjectsOptions& o, std::uint64_t seed) {
+    const double reach = o.object_height_max + 0.5 * o.height_slack;
+    const std::size_t found = objects.size();
+    for (std::size_t k = 0; k < refused.size();) {
+        const SolidPoints& s = refused[k].points;
+        std::vector<double> z(static_cast<std::size_t>(s.q.rows()));
+        for (Eigen::Index i = 0; i < s.q.rows(); ++i) z[std::size_t(i)] = s.q(i, 2);
+        const auto [bottom, top] = quantile_pair(z, 0.01, 0.99);
+        std::optional<SolidObject> obj;
+        std::size_t through = 0;
+        std::string why;
+        if (top > reach && rests_on_found(s, bottom, objects, found, o)) obj = classify_solid(s, mean_depth(s), o, seed + k, why, true);
+        if (!obj || !solid_holds(obj->fit, refused[k].members, frame, through)) {
+            ++k;
+            continue;
+        }
+        obj->members = std::move(refused[k].members);
+        obj->cut_at_crop = true;
+        objects.push_back(std::move(*obj));
+        refused.erase(refused.begin() + std::ptrdiff_t(k));
+    }
+}
+
 }  // namespace shapesac::pipelines::tabletop
