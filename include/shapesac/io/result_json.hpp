@@ -113,7 +113,9 @@ inline nlohmann::json table_result_json(const pipelines::TablePlaneResult& resul
 /// "center"; a cylinder's "radius", "axis" (up from the table), "length"; a
 /// cuboid's "size" (extents along the columns of "rotation") and "rotation"
 /// (camera from object); then "height" above the table, "support" ("table"
-/// or the index of the object it stands on), "points", "inlier_share".
+/// or the index of the object it stands on), "cut_at_crop" (a load reaching
+/// past the crop: "height" and "size" are its part below it), "points",
+/// "inlier_share".
 inline nlohmann::json object_json(const pipelines::DetectedObject& o) {
     nlohmann::json j{{"label", pipelines::to_string(o.label)}, {"shape", pipelines::to_string(o.shape)}, {"center", vec_json(o.center)}};
     if (o.shape == pipelines::SolidShape::Cylinder) {
@@ -126,6 +128,7 @@ inline nlohmann::json object_json(const pipelines::DetectedObject& o) {
     }
     j["height"] = number_json(o.height);
     j["support"] = o.support < 0 ? nlohmann::json("table") : nlohmann::json(o.support);
+    j["cut_at_crop"] = o.cut_at_crop;
     j["points"] = o.indices.size();
     j["inlier_share"] = number_json(o.inlier_share);
     return j;
