@@ -19,6 +19,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -145,9 +146,28 @@ inline bool face_inside_box(const SolidPoints& s, const SolidFit& f, double heig
     return 2 * inside > on;
 }
 
-/// Upright boxes that hold a lower top inside them (a box stacked on
-/// another, both taken as one box by Algorithm 2 on their region or by the
-/// solids) cut there into two objects, as refused solids are (split_stacked).
+/// Whether at least an object's worth of the points of `s` (Algorithm 1's
+/// min_cluster_points) lies above `height` + `band`, over the footprint of its
+/// horizontal faces at `height`: a box's top has nothing standing on it
+/// but a load (a box fitted to the lower one leaves the load to its outliers).
+inline bool load_over_face(const SolidPoints& s, double height, double band, double cos_tol, const TabletopObjectsOptions& o) {
+    Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    for (Eigen::Index i = 0; i < s.q.rows(); ++i) {
+        const int k = s.face[std::size_t(i)];
+        if (k < 0 || std::abs(s.faces[std::size_t(k)].normal.z()) < cos_tol || std::abs(s.q(i, 2) - height) > band) continue;
+        lo = lo.cwiseMin(s.q.row(i).leftCols<2>().transpose());
+        hi = hi.cwiseMax(s.q.row(i).leftCols<2>().transpose());
+    }
+    std::size_t above = 0;
+    for (Eigen::Index i = 0; i < s.q.rows(); ++i)
+        above += s.q(i, 2) > height + band && s.q(i, 0) >= lo.x() && s.q(i, 0) <= hi.x() && s.q(i, 1) >= lo.y() && s.q(i, 1) <= hi.y();
+    return above >= o.min_cluster_points;
+}
+
+/// Upright boxes that hold a lower top inside them, or a load on their top
+/// (a box stacked on another, both taken as one box by Algorithm 2 on their
+/// region or by the solids), cut there into two objects, as refused solids
+/// are (split_stacked).
 inline void split_stacked_boxes(std::vector<SolidObject>& objects, const SeeThroughFrame& frame, const TabletopObjectsOptions& o, std::uint64_t seed) {
     const double cos_tol = std::cos(deg_to_rad(o.face_angle_tolerance_deg));
     const std::size_t count = objects.size();
@@ -157,7 +177,8 @@ inline void split_stacked_boxes(std::vector<SolidObject>& objects, const SeeThro
         const double band = o.threshold_at(mean_depth(obj.points), o.box_threshold);
         std::vector<double> inside;
         for (const double height : lower_tops(obj.points, obj.top, o))
-            if (face_inside_box(obj.points, obj.fit, height, band, cos_tol)) inside.push_back(height);
+            if (face_inside_box(obj.points, obj.fit, height, band, cos_tol) || load_over_face(obj.points, height, band, cos_tol, o))
+                inside.push_back(height);
         if (inside.empty()) continue;
         auto parts = cut_at_lower_top(obj.points, obj.members, inside, frame, o, seed + 2 * k);
         if (!parts) continue;
