@@ -80,7 +80,9 @@ inline std::vector<double> lower_tops(const SolidPoints& s, double top, const Ta
 /// Solid `s` (points of the objects' cloud `members`) cut at the first of
 /// `heights` that leaves two objects no visible point refutes: the points up
 /// to the height (within the fit's threshold) the lower one, those above it
-/// the upper one. Nothing where no cut does.
+/// the upper one. The upper one stands on the lower: paper 003's T bounds
+/// each object, so the crop may cut the upper one's top (loads_past_crop,
+/// below), and it is judged with the T test waived. Nothing where no cut does.
 inline std::optional<std::pair<SolidObject, SolidObject>> cut_at_lower_top(const SolidPoints& s, const std::vector<std::int32_t>& members,
                                                                            const std::vector<double>& heights, const SeeThroughFrame& frame,
                                                                            const TabletopObjectsOptions& o, std::uint64_t seed) {
@@ -98,9 +100,10 @@ inline std::optional<std::pair<SolidObject, SolidObject>> cut_at_lower_top(const
         std::string why;
         const SolidPoints lower = subset_of(s, below), upper = subset_of(s, above);
         auto a = classify_solid(lower, mean_depth(lower), o, seed, why);
-        auto b = classify_solid(upper, mean_depth(upper), o, seed + 1, why);
+        auto b = classify_solid(upper, mean_depth(upper), o, seed + 1, why, true);
         std::size_t through = 0;
         if (!a || !b || !solid_holds(a->fit, low_members, frame, through) || !solid_holds(b->fit, high_members, frame, through)) continue;
+        b->cut_at_crop = b->top > o.object_height_max + 0.5 * o.height_slack;
         a->members = std::move(low_members);
         b->members = std::move(high_members);
         return std::make_pair(std::move(*a), std::move(*b));
