@@ -1,6 +1,8 @@
 // Paper 003's tabletop objects end to end (the table plane, the object
 // points, the surfaces, the solids) on the real Kinect frames of the mOSD
-// learn set, one frame per iteration in turn. The row reports an error
+// learn set, one frame per iteration in turn, each of the 45 once per run
+// (the frames' times differ by a factor of three: a run that stopped short
+// would leave the last, cylindric, scenes out). The row reports an error
 // naming the file when ../shared/data/real is absent.
 #include <shapesac/io/pcd.hpp>
 #include <shapesac/pipelines/tabletop_objects.hpp>
@@ -50,6 +52,6 @@ void BM_TabletopObjects_Real_MOSD(benchmark::State& state) {
     }
     state.counters["objects"] = benchmark::Counter(double(objects), benchmark::Counter::kAvgIterations);
 }
-BENCHMARK(BM_TabletopObjects_Real_MOSD)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TabletopObjects_Real_MOSD)->Iterations(45)->Unit(benchmark::kMillisecond);
 
 }  // namespace
