@@ -86,6 +86,12 @@ struct SolidPoints {
     Eigen::Vector3d camera = Eigen::Vector3d::Zero();  ///< the sensor's centre in the table frame
 };
 
+/// The heights of the solid's points above the table (the table frame's z).
+inline std::vector<double> heights_of(const SolidPoints& s) {
+    const auto z = s.q.col(2);  // column-major: contiguous
+    return std::vector<double>(z.data(), z.data() + z.size());
+}
+
 namespace detail {
 
 /// Robust range of values: the p and 1 - p quantiles.

@@ -88,10 +88,7 @@ inline SolidPoints solid_points(const PointCloud& cloud, const PointMatrix& norm
 /// from the sensor (the thresholds grow with the depth noise).
 inline std::optional<SolidObject> classify_solid(const SolidPoints& s, double depth, const TabletopObjectsOptions& o, std::uint64_t seed,
                                                  std::string& why, bool past_crop = false) {
-    const Eigen::Index n = s.q.rows();
-    std::vector<double> z(static_cast<std::size_t>(n));
-    for (Eigen::Index i = 0; i < n; ++i) z[std::size_t(i)] = s.q(i, 2);
-    const auto [bottom, top] = quantile_pair(z, 0.01, 0.99);
+    const auto [bottom, top] = quantile_pair(heights_of(s), 0.01, 0.99);
     // Line 3 of Algorithm 2: HeighObject <= ThreHeObject (a solid reaching the crop is taller).
     // (`past_crop`: a load on another object, cut by the crop: stacked_split.hpp.)
     if (!past_crop && top > o.object_height_max + 0.5 * o.height_slack) {

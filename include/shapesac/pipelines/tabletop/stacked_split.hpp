@@ -117,9 +117,7 @@ inline void split_stacked(std::vector<RefusedSolid>& refused, std::vector<SolidO
                           const TabletopObjectsOptions& o, std::uint64_t seed) {
     for (std::size_t k = 0; k < refused.size();) {
         const SolidPoints& s = refused[k].points;
-        std::vector<double> z(static_cast<std::size_t>(s.q.rows()));
-        for (Eigen::Index i = 0; i < s.q.rows(); ++i) z[std::size_t(i)] = s.q(i, 2);
-        const double top = upper_quantile(z, 0.99);
+        const double top = upper_quantile(heights_of(s), 0.99);
         auto parts = cut_at_lower_top(s, refused[k].members, lower_tops(s, top, o), frame, o, seed + 2 * k);
         if (!parts) {
             ++k;
@@ -131,6 +129,12 @@ inline void split_stacked(std::vector<RefusedSolid>& refused, std::vector<SolidO
     }
 }
 
+/// Whether point `i` of `s` lies on a horizontal face at `height` (within `band`).
+inline bool on_level_face(const SolidPoints& s, Eigen::Index i, double height, double band, double cos_tol) {
+    const int k = s.face[std::size_t(i)];
+    return k >= 0 && std::abs(s.faces[std::size_t(k)].normal.z()) >= cos_tol && std::abs(s.q(i, 2) - height) <= band;
+}
+
 /// Whether most points of the horizontal faces of `s` at `height` (within
 /// `band`) lie inside the box `f` by more than `band`: the camera sees a
 /// box's surface, never its inside, so such a face refutes the one box and
@@ -140,8 +144,7 @@ inline bool face_inside_box(const SolidPoints& s, const SolidFit& f, double heig
     if ((h.array() <= 0).any()) return false;
     std::size_t on = 0, inside = 0;
     for (Eigen::Index i = 0; i < s.q.rows(); ++i) {
-        const int k = s.face[std::size_t(i)];
-        if (k < 0 || std::abs(s.faces[std::size_t(k)].normal.z()) < cos_tol || std::abs(s.q(i, 2) - height) > band) continue;
+        if (!on_level_face(s, i, height, band, cos_tol)) continue;
         ++on;
         const Eigen::Vector3d local = f.rotation.transpose() * (s.q.row(i).transpose() - f.center);
         inside += (local.cwiseAbs().array() < h.array()).all();
@@ -156,8 +159,7 @@ inline bool face_inside_box(const SolidPoints& s, const SolidFit& f, double heig
 inline bool load_over_face(const SolidPoints& s, double height, double band, double cos_tol, const TabletopObjectsOptions& o) {
     Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
     for (Eigen::Index i = 0; i < s.q.rows(); ++i) {
-        const int k = s.face[std::size_t(i)];
-        if (k < 0 || std::abs(s.faces[std::size_t(k)].normal.z()) < cos_tol || std::abs(s.q(i, 2) - height) > band) continue;
+        if (!on_level_face(s, i, height, band, cos_tol)) continue;
         lo = lo.cwiseMin(s.q.row(i).leftCols<2>().transpose());
         hi = hi.cwiseMax(s.q.row(i).leftCols<2>().transpose());
     }
@@ -219,9 +221,7 @@ inline void loads_past_crop(std::vector<RefusedSolid>& refused, std::vector<Soli
     const std::size_t found = objects.size();
     for (std::size_t k = 0; k < refused.size();) {
         const SolidPoints& s = refused[k].points;
-        std::vector<double> z(static_cast<std::size_t>(s.q.rows()));
-        for (Eigen::Index i = 0; i < s.q.rows(); ++i) z[std::size_t(i)] = s.q(i, 2);
-        const auto [bottom, top] = quantile_pair(z, 0.01, 0.99);
+        const auto [bottom, top] = quantile_pair(heights_of(s), 0.01, 0.99);
         std::optional<SolidObject> obj;
         std::size_t through = 0;
         std::string why;
