@@ -1289,7 +1289,7 @@ PYBIND11_MODULE(shapesac, m) {
     m.def("tabletop_objects", &tabletop_objects,
           "tabletop_objects(cloud, intrinsics=None, depth_scale=0.001, ..., object_height_max=0.30, min_inlier_share=0.80) -> PipelineResult\n\n"
           "Paper 003's cups and boxes on the table (the `shapesac objects` tool); the table flags as table_plane(). Attributes: table, objects "
-          "(list of dicts: label, shape, center, radius/axis/length or size/rotation, height, support, points, inlier_share), message, "
+          "(list of dicts: label, shape, center, radius/axis/length or size/rotation, height, support, cut_at_crop, points, inlier_share), message, "
           "regions, time_ms, inliers (the table's) and object_points (one index array per object).",
           py::arg("cloud"), py::kw_only(), py::arg("intrinsics") = py::none(), py::arg("depth_scale") = io::depth_scale_millimetres,
           py::arg("engine") = "msac", py::arg("threshold") = 0.02, py::arg("seed") = std::uint64_t(1), py::arg("gravity") = py::none(),

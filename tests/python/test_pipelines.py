@@ -31,7 +31,8 @@ def test_tabletop_objects_on_a_simulated_frame():
     assert len(r.object_points) == len(d["objects"]) >= 1
     for o, pts in zip(d["objects"], r.object_points):
         assert o["label"] in ("cup", "box", "cylinder") and o["points"] == len(pts)
-        assert set(o) >= {"label", "shape", "center", "height", "support", "points", "inlier_share"}
+        assert set(o) >= {"label", "shape", "center", "height", "support", "cut_at_crop", "points", "inlier_share"}
+        assert isinstance(o["cut_at_crop"], bool)
 
 
 def test_ground_normal_on_a_simulated_lidar_frame():

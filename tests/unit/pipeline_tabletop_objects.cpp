@@ -444,6 +444,70 @@ TEST_CASE("paper 003 pipeline: a solid is cut at a lower top, the top of the obj
 
 namespace {
 
+/// Points of a solid (table frame): a grid of horizontal-face points at
+/// height z over [x0, x1] x [y0, y1] (face 0), then `load` points on a curved
+/// piece at height z_load over [lx0, lx1] x [y0, y1] (a load on that face).
+pipelines::tabletop::SolidPoints level_face_and_load(double z, double x0, double x1, double y0, double y1, int load, double z_load, double lx0,
+                                                     double lx1) {
+    pipelines::tabletop::SolidPoints s;
+    std::vector<Eigen::Vector3d> pts;
+    for (double x = x0; x <= x1 + 1e-9; x += 0.01)
+        for (double y = y0; y <= y1 + 1e-9; y += 0.01) pts.push_back({x, y, z});
+    const std::size_t on_face = pts.size();
+    for (int k = 0; k < load; ++k) pts.push_back({lx0 + (lx1 - lx0) * (k + 0.5) / load, 0.5 * (y0 + y1), z_load});
+    s.q.resize(Eigen::Index(pts.size()), 3);
+    s.nq.resize(Eigen::Index(pts.size()), 3);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+        s.q.row(Eigen::Index(i)) = pts[i].transpose();
+        s.nq.row(Eigen::Index(i)) = Eigen::RowVector3d::UnitZ();
+        s.face.push_back(i < on_face ? 0 : -1);
+    }
+    s.faces = {{Eigen::Vector3d::UnitZ(), on_face}};
+    s.curved = pts.size() - on_face;
+    return s;
+}
+
+}  // namespace
+
+TEST_CASE("paper 003 pipeline: a box that holds a lower top inside it, or a load on it, is a stack; a load rests on the object found below") {
+    using namespace pipelines::tabletop;
+    const pipelines::TabletopObjectsOptions o;
+    const double band = 0.005, cos_tol = std::cos(deg_to_rad(o.face_angle_tolerance_deg));
+    // A box 20 cm on each side standing on the table, as one fit.
+    SolidFit box;
+    box.shape = pipelines::SolidShape::Cuboid;
+    box.center = Eigen::Vector3d(0.0, 0.0, 0.10);
+    box.size = Eigen::Vector3d(0.20, 0.20, 0.20);
+    SUBCASE("a horizontal face inside the box refutes it as one box; beside it, it does not") {
+        CHECK(face_inside_box(level_face_and_load(0.06, -0.05, 0.05, -0.05, 0.05, 0, 0, 0, 0), box, 0.06, band, cos_tol));
+        CHECK_FALSE(face_inside_box(level_face_and_load(0.06, 0.15, 0.25, -0.05, 0.05, 0, 0, 0, 0), box, 0.06, band, cos_tol));
+        // Points at another height are not that face.
+        CHECK_FALSE(face_inside_box(level_face_and_load(0.06, -0.05, 0.05, -0.05, 0.05, 0, 0, 0, 0), box, 0.12, band, cos_tol));
+    }
+    SUBCASE("an object's worth of points over a face is a load on it; fewer, or beside it, are not") {
+        const double need = double(o.min_cluster_points);
+        CHECK(load_over_face(level_face_and_load(0.06, -0.1, 0.1, -0.1, 0.1, int(need), 0.12, -0.05, 0.05), 0.06, band, cos_tol, o));
+        CHECK_FALSE(load_over_face(level_face_and_load(0.06, -0.1, 0.1, -0.1, 0.1, int(need) - 1, 0.12, -0.05, 0.05), 0.06, band, cos_tol, o));
+        CHECK_FALSE(load_over_face(level_face_and_load(0.06, -0.1, 0.1, -0.1, 0.1, int(2 * need), 0.12, 0.2, 0.3), 0.06, band, cos_tol, o));
+    }
+    SUBCASE("a load rests on a found object when its lowest points are at that object's top, most of it over its footprint") {
+        std::vector<SolidObject> found(1);
+        found[0].top = 0.20;
+        found[0].lo = Eigen::Vector2d(-0.10, -0.10);
+        found[0].hi = Eigen::Vector2d(0.10, 0.10);
+        const SolidPoints on_top = level_face_and_load(0.20, -0.05, 0.05, -0.05, 0.05, 0, 0, 0, 0);
+        CHECK(rests_on_found(on_top, 0.20, found, 1, o));
+        CHECK(rests_on_found(on_top, 0.20 + 0.9 * o.support_tolerance, found, 1, o));
+        // From the table's height (a wall or a person behind the objects), or beside the object: no.
+        CHECK_FALSE(rests_on_found(on_top, 0.0, found, 1, o));
+        CHECK_FALSE(rests_on_found(level_face_and_load(0.20, 0.15, 0.35, -0.05, 0.05, 0, 0, 0, 0), 0.20, found, 1, o));
+        // Only the first `found` objects count.
+        CHECK_FALSE(rests_on_found(on_top, 0.20, found, 0, o));
+    }
+}
+
+namespace {
+
 /// One planar face of points (a grid, table frame) with the given normal:
 /// a rectangle of w x h, or the disc inscribed in it.
 pipelines::tabletop::SolidPoints face_patch(const Eigen::Vector3d& normal, double w, double h, bool disc) {

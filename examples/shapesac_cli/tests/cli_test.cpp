@@ -469,6 +469,7 @@ TEST_CASE("real: objects on a stacked-boxes mOSD frame, with shape, rotation and
         REQUIRE(o["rotation"].size() == 3);
         CHECK(o["rotation"][0].size() == 3);
         CHECK_FALSE(o.contains("axis"));
+        CHECK(o["cut_at_crop"] == false);  // both boxes stand below the crop
         if (o["support"] == "table") ++on_table;
         else if (o["support"].is_number_integer()) {
             ++on_object;
